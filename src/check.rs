@@ -1,0 +1,281 @@
+//! Gradient checks: every analytic Jacobian block against forward-mode AD (`Dual64`, one
+//! direction per column, through the same generic code) and against central finite
+//! differences. Used by the test-suite and by the `verify` harness.
+//!
+//! Errors are reported per block as the maximum absolute difference and the maximum
+//! difference **relative to the block's largest reference entry** (norm-wise relative
+//! error, robust to entries that are exactly zero).
+
+use crate::dynamics::{rhs, rhs_jacobians, SailControl};
+use crate::error::Result;
+use crate::leg::{grid, mismatch, LegInput, LegJacobian, LegShape};
+use crate::propagate::Tolerances;
+use crate::scalar::Scalar;
+use nalgebra::{SVector, Vector6};
+use num_dual::Dual64;
+
+/// Pass/fail thresholds of a block check: a block passes a reference when
+/// `max|analytic − ref| ≤ atol` **or** `≤ rtol · max|ref|` (an exactly-zero block, e.g. the
+/// logit sensitivities of a leg with equal controls on every segment, is judged absolutely).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Thresholds {
+    /// Relative threshold against AD.
+    pub rtol_ad: f64,
+    /// Absolute threshold against AD.
+    pub atol_ad: f64,
+    /// Relative threshold against FD.
+    pub rtol_fd: f64,
+    /// Absolute threshold against FD.
+    pub atol_fd: f64,
+}
+
+impl Thresholds {
+    /// Thresholds for the RHS Jacobians (exact formulas: AD agrees to rounding).
+    pub const RHS: Thresholds = Thresholds { rtol_ad: 1e-12, atol_ad: 1e-14, rtol_fd: 1e-6, atol_fd: 1e-9 };
+    /// Thresholds for propagated blocks (analytic variational vs AD through the integrator,
+    /// both at tolerance 1e-13; FD with relative step 1e-5).
+    pub const PROPAGATED: Thresholds = Thresholds { rtol_ad: 1e-6, atol_ad: 1e-10, rtol_fd: 1e-6, atol_fd: 1e-8 };
+}
+
+/// Comparison of one analytic block with its AD and FD references.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockCheck {
+    /// Block name, e.g. `∂mc/∂x0`.
+    pub name: String,
+    /// max |analytic − AD|.
+    pub abs_ad: f64,
+    /// max |analytic − AD| / max |AD|.
+    pub rel_ad: f64,
+    /// max |analytic − FD|.
+    pub abs_fd: f64,
+    /// max |analytic − FD| / max |FD|.
+    pub rel_fd: f64,
+}
+
+impl BlockCheck {
+    /// Whether the block passes against AD.
+    pub fn passes_ad(&self, t: &Thresholds) -> bool {
+        self.abs_ad <= t.atol_ad || self.rel_ad <= t.rtol_ad
+    }
+    /// Whether the block passes against FD.
+    pub fn passes_fd(&self, t: &Thresholds) -> bool {
+        self.abs_fd <= t.atol_fd || self.rel_fd <= t.rtol_fd
+    }
+}
+
+/// `(max |a − b|, max |a − b| / max |b|)` over two equally long column-major blocks.
+pub fn block_error(a: &[f64], b: &[f64]) -> (f64, f64) {
+    assert_eq!(a.len(), b.len());
+    let abs = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let scale = b.iter().map(|y| y.abs()).fold(0.0, f64::max);
+    (abs, if scale > 0.0 { abs / scale } else { abs })
+}
+
+/// Jacobian of `g: R^n → R^m` by forward-mode AD, column-major `m × n`.
+pub fn jacobian_ad<const M: usize>(p: &[f64], g: impl Fn(&[Dual64]) -> Result<SVector<Dual64, M>>) -> Result<Vec<f64>> {
+    let mut out = Vec::with_capacity(M * p.len());
+    for k in 0..p.len() {
+        let pd: Vec<Dual64> = p.iter().enumerate().map(|(i, &x)| Dual64::new(x, if i == k { 1.0 } else { 0.0 })).collect();
+        let y = g(&pd)?;
+        out.extend(y.iter().map(|d| d.eps));
+    }
+    Ok(out)
+}
+
+/// Jacobian of `g` by central differences with step `h·max(1, |p_k|)`, column-major.
+pub fn jacobian_fd<const M: usize>(p: &[f64], h: f64, g: impl Fn(&[f64]) -> Result<SVector<f64, M>>) -> Result<Vec<f64>> {
+    let mut out = Vec::with_capacity(M * p.len());
+    let mut q = p.to_vec();
+    for k in 0..p.len() {
+        let hk = h * p[k].abs().max(1.0);
+        q[k] = p[k] + hk;
+        let yp = g(&q)?;
+        q[k] = p[k] - hk;
+        let ym = g(&q)?;
+        q[k] = p[k];
+        out.extend((yp - ym).iter().map(|d| d / (2.0 * hk)));
+    }
+    Ok(out)
+}
+
+fn columns(jac: &[f64], m: usize, range: std::ops::Range<usize>) -> &[f64] {
+    &jac[range.start * m..range.end * m]
+}
+
+fn check_blocks(blocks: &[(&str, std::ops::Range<usize>, Vec<f64>)], ad: &[f64], fd: &[f64], m: usize) -> Vec<BlockCheck> {
+    blocks
+        .iter()
+        .map(|(name, range, analytic)| {
+            let (abs_ad, rel_ad) = block_error(analytic, columns(ad, m, range.clone()));
+            let (abs_fd, rel_fd) = block_error(analytic, columns(fd, m, range.clone()));
+            BlockCheck { name: name.to_string(), abs_ad, rel_ad, abs_fd, rel_fd }
+        })
+        .collect()
+}
+
+/// Check `∂f/∂x` and `∂f/∂(a, c, β)` of the sail RHS at `(x, u)`.
+pub fn check_rhs(x: &Vector6<f64>, u: &SailControl<f64>) -> Result<Vec<BlockCheck>> {
+    let j = rhs_jacobians(x, u)?;
+    let p: Vec<f64> = x.iter().copied().chain([u.cone, u.clock, u.beta]).collect();
+    fn g<D: Scalar>(p: &[D]) -> Result<SVector<D, 6>> {
+        let x = SVector::<D, 6>::from_column_slice(&p[..6]);
+        rhs(&x, &SailControl { cone: p[6], clock: p[7], beta: p[8] })
+    }
+    let ad = jacobian_ad(&p, g::<Dual64>)?;
+    let fd = jacobian_fd(&p, 1e-6, g::<f64>)?;
+    let blocks = [
+        ("∂f/∂x", 0..6, j.dfdx().as_slice().to_vec()),
+        ("∂f/∂(cone,clock,β)", 6..9, j.dfdu().as_slice().to_vec()),
+    ];
+    Ok(check_blocks(&blocks, &ad, &fd, 6))
+}
+
+/// A leg on the softmax grid: the decision-level inputs of one leg.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridLeg {
+    /// Shape (n_seg, cut).
+    pub shape: LegShape,
+    /// Start state.
+    pub x0: Vector6<f64>,
+    /// End state.
+    pub x1: Vector6<f64>,
+    /// `[cone, clock]` per segment.
+    pub controls: Vec<[f64; 2]>,
+    /// β.
+    pub beta: f64,
+    /// Leg start time t_s.
+    pub t_start: f64,
+    /// Leg duration T.
+    pub duration: f64,
+    /// Softmax logits (n values; the NLP pins the last to 0).
+    pub logits: Vec<f64>,
+}
+
+impl GridLeg {
+    /// Flat parameter vector `[x0, x1, (cone, clock)_i, β, t_s, T, w]`.
+    fn params(&self) -> Vec<f64> {
+        let mut p: Vec<f64> = self.x0.iter().chain(self.x1.iter()).copied().collect();
+        p.extend(self.controls.iter().flatten());
+        p.push(self.beta);
+        p.push(self.t_start);
+        p.push(self.duration);
+        p.extend(&self.logits);
+        p
+    }
+
+    /// Mismatch as a function of the flat parameter vector (generic).
+    fn mismatch_of<D: Scalar>(&self, p: &[D], tol: &Tolerances) -> Result<SVector<D, 6>> {
+        let n = self.shape.n_seg;
+        let x0 = SVector::<D, 6>::from_column_slice(&p[0..6]);
+        let x1 = SVector::<D, 6>::from_column_slice(&p[6..12]);
+        let controls: Vec<[D; 2]> = (0..n).map(|i| [p[12 + 2 * i], p[13 + 2 * i]]).collect();
+        let k = 12 + 2 * n;
+        let times = grid::node_times(p[k + 1], p[k + 2], &p[k + 3..k + 3 + n]);
+        mismatch(&self.shape, &LegInput { x0, x1, times: &times, controls: &controls, beta: p[k] }, tol)
+    }
+
+    /// Analytic mismatch Jacobian, column-major over the flat parameters, with its blocks.
+    pub fn analytic(&self, tol: &Tolerances) -> Result<(LegJacobian, Vec<(&'static str, std::ops::Range<usize>, Vec<f64>)>)> {
+        let n = self.shape.n_seg;
+        let times = grid::node_times(self.t_start, self.duration, &self.logits);
+        let inp = LegInput { x0: self.x0, x1: self.x1, times: &times, controls: &self.controls, beta: self.beta };
+        let mut jac = LegJacobian::default();
+        jac.evaluate(&self.shape, &inp, tol)?;
+        let sigma = grid::softmax(&self.logits);
+        // ∂mc/∂t_s = Σ_i ∂mc/∂t_i vanishes identically (autonomous dynamics, fixed x0 and x1;
+        // in a chain t_s acts through the ephemerides), so it is not a block of its own.
+        let (_, d_t, d_w) = grid::chain_to_grid(self.duration, &sigma, &jac.d_times);
+        let k = 12 + 2 * n;
+        let ctrl: Vec<f64> = jac.d_controls.iter().flat_map(|m| m.as_slice().to_vec()).collect();
+        let blocks = vec![
+            ("∂mc/∂x0", 0..6, jac.d_x0.as_slice().to_vec()),
+            ("∂mc/∂x1", 6..12, jac.d_x1.as_slice().to_vec()),
+            ("∂mc/∂(cone,clock)", 12..k, ctrl),
+            ("∂mc/∂β", k..k + 1, jac.d_beta.as_slice().to_vec()),
+            ("∂mc/∂T", k + 2..k + 3, d_t.as_slice().to_vec()),
+            ("∂mc/∂w", k + 3..k + 3 + n, d_w.iter().flat_map(|v| v.as_slice().to_vec()).collect()),
+        ];
+        Ok((jac, blocks))
+    }
+
+    /// Check every Jacobian block of the leg (analytic at `tol`, AD at `tol`, FD with
+    /// relative step `h` at `tol_fd`).
+    pub fn check(&self, tol: &Tolerances, tol_fd: &Tolerances, h: f64) -> Result<Vec<BlockCheck>> {
+        let (_, blocks) = self.analytic(tol)?;
+        let p = self.params();
+        let ad = jacobian_ad(&p, |q: &[Dual64]| self.mismatch_of(q, tol))?;
+        let fd = jacobian_fd(&p, h, |q: &[f64]| self.mismatch_of(q, tol_fd))?;
+        Ok(check_blocks(&blocks, &ad, &fd, 6))
+    }
+
+    /// Check of the node-grid block alone: `∂mc/∂t_i` (analytic) vs AD/FD on the node times.
+    pub fn check_node_times(&self, tol: &Tolerances, h: f64) -> Result<BlockCheck> {
+        let n = self.shape.n_seg;
+        let (jac, _) = self.analytic(tol)?;
+        let times = grid::node_times(self.t_start, self.duration, &self.logits);
+        let g = |t: &[Dual64]| {
+            let lift = |v: &Vector6<f64>| v.map(Dual64::from);
+            let c: Vec<[Dual64; 2]> = self.controls.iter().map(|c| [c[0].into(), c[1].into()]).collect();
+            mismatch(&self.shape, &LegInput { x0: lift(&self.x0), x1: lift(&self.x1), times: t, controls: &c, beta: self.beta.into() }, tol)
+        };
+        let gf = |t: &[f64]| mismatch(&self.shape, &LegInput { x0: self.x0, x1: self.x1, times: t, controls: &self.controls, beta: self.beta }, tol);
+        let ad = jacobian_ad(&times, g)?;
+        let fd = jacobian_fd(&times, h, gf)?;
+        let analytic: Vec<f64> = jac.d_times.iter().flat_map(|v| v.as_slice().to_vec()).collect();
+        Ok(check_blocks(&[("∂mc/∂t_i", 0..n + 1, analytic)], &ad, &fd, 6).remove(0))
+    }
+}
+
+impl GridLeg {
+    /// The benchmark leg of the core issue: μ = 1, β = 0.05, x0 = [1, 0, 0, 0, 1, 0],
+    /// x1 = [−1.3, 0.6, 0.02, −0.3, −0.75, 0.01], 10 segments with cone 0.6 and clock 1.2 rad,
+    /// uniform grid over [0, 5] TU, cut 0.5.
+    pub fn benchmark() -> Self {
+        let n = 10;
+        GridLeg {
+            shape: LegShape { n_seg: n, cut: 0.5 },
+            x0: Vector6::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0),
+            x1: Vector6::new(-1.3, 0.6, 0.02, -0.3, -0.75, 0.01),
+            controls: vec![[0.6, 1.2]; n],
+            beta: 0.05,
+            t_start: 0.0,
+            duration: 5.0,
+            logits: vec![0.0; n],
+        }
+    }
+
+    /// A random, physically sensible leg (seeded): start on a mildly eccentric, inclined
+    /// orbit near 1 AU, random controls, β ∈ [0, 0.1], duration 1–6 TU, random logits,
+    /// random cut, and an end state obtained by propagating the start with other controls
+    /// (so the mismatch is O(0.1), not O(1)).
+    pub fn random(seed: u64, n_seg: usize) -> Result<Self> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let r = rng.random_range(0.7..1.5);
+        let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+        let vc = (1.0 / r as f64).sqrt() * rng.random_range(0.9..1.1);
+        let inc: f64 = rng.random_range(-0.2..0.2);
+        let x0 = Vector6::new(
+            r * th.cos(),
+            r * th.sin(),
+            0.0,
+            -vc * th.sin() * inc.cos(),
+            vc * th.cos() * inc.cos(),
+            vc * inc.sin() + rng.random_range(-0.05..0.05),
+        );
+        let controls: Vec<[f64; 2]> =
+            (0..n_seg).map(|_| [rng.random_range(0.0..1.5), rng.random_range(-3.1..3.1)]).collect();
+        let beta = rng.random_range(0.0..0.1);
+        let duration = rng.random_range(1.0..6.0);
+        let logits: Vec<f64> = (0..n_seg).map(|_| rng.random_range(-0.7..0.7)).collect();
+        let cut = [0.0, 0.3, 0.5, 0.7, 1.0][rng.random_range(0..5)];
+        let t_start = rng.random_range(-3.0..3.0);
+        let other: Vec<[f64; 2]> = controls.iter().map(|c| [c[0] * 0.8, c[1] + 0.3]).collect();
+        let times = grid::node_times(t_start, duration, &logits);
+        let inp = LegInput { x0, x1: x0, times: &times, controls: &other, beta };
+        let full = LegShape { n_seg, cut: 1.0 };
+        // with cut = 1 and x1 = x0: mc = x0 − x_fwd(t_n)
+        let x1 = x0 - mismatch(&full, &inp, &Tolerances::new(1e-12))?;
+        Ok(GridLeg { shape: LegShape::new(n_seg, cut)?, x0, x1, controls, beta, t_start, duration, logits })
+    }
+}

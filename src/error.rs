@@ -1,0 +1,43 @@
+//! Error type of the crate. Every variant names what went wrong and, for bad input, the
+//! field and the allowed range.
+
+use thiserror::Error;
+
+/// Errors reported by sailcycler.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// The orbital frame `û_r, û_t, û_h` is undefined (r = 0, or r × v = 0).
+    #[error("singular sail frame: {0}")]
+    SingularFrame(&'static str),
+    /// An input value is out of its allowed range.
+    #[error("invalid input `{field}` = {value}: allowed {allowed}")]
+    InvalidInput {
+        field: String,
+        value: String,
+        allowed: String,
+    },
+    /// The adaptive integrator could not meet the requested tolerance.
+    #[error("integrator failure: {0}")]
+    Integrator(String),
+    /// An unknown name (system, planet, sail, …).
+    #[error("unknown {kind} `{name}`: known are {known}")]
+    Unknown {
+        kind: &'static str,
+        name: String,
+        known: String,
+    },
+}
+
+/// Result alias of the crate.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// Build an [`Error::InvalidInput`].
+    pub fn invalid(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
+        Error::InvalidInput {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}

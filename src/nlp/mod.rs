@@ -1,0 +1,9 @@
+//! Nonlinear programming (specification §6).
+//!
+//! The cycler NLP (minimise β subject to the leg-matching, flyby, time and bound
+//! constraints) is solved with IPOPT. [`ipopt`] is a thin, safe wrapper over Ipopt's C
+//! interface: problems implement [`ipopt::NlpProblem`] (sparse constraint Jacobian with
+//! its exact sparsity pattern, optional exact Hessian, limited-memory quasi-Newton
+//! otherwise) and are solved with [`ipopt::solve`].
+
+pub mod ipopt;

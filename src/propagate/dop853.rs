@@ -1,0 +1,242 @@
+//! Adaptive Dormand–Prince 8(5,3) integrator (DOP853) for autonomous ODEs `y' = f(y)`.
+//!
+//! One step of size `h` from `y`:
+//! ```text
+//! k_i = f(y + h Σ_{j<i} a_ij k_j),   i = 0 … 11
+//! y⁺  = y + h Σ b_i k_i                                    (8th order)
+//! err5 = h Σ E5_i k_i / sc,  err3 = h Σ E3_i k_i / sc,     sc = atol + rtol·max(|y|, |y⁺|)
+//! ‖err‖ = ‖err5‖² / sqrt(N (‖err5‖² + 0.01 ‖err3‖²))        (Hairer's combined estimate)
+//! h_new = h · min(10, max(0.2, 0.9 ‖err‖^(−1/8)))
+//! ```
+//! The step is accepted when `‖err‖ ≤ 1`. `k_0` of a step is `f(y⁺)` of the previous one
+//! (FSAL), so an accepted step costs 12 evaluations of `f`.
+//!
+//! **Dual numbers.** The span `t1 − t0` may be a dual number. Step control uses real parts
+//! only, and each step is `h = (t1 − t0)·θ` with a real fraction θ, so forward-mode AD
+//! through [`integrate`] differentiates the discrete map exactly, including its dependence
+//! on the end times.
+
+use super::tableau::{A, B, E3, E5, STAGES};
+use crate::error::{Error, Result};
+use crate::scalar::Scalar;
+use nalgebra::SMatrix;
+
+/// Tolerances and limits of the integrator.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Tolerances {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Maximum number of steps (accepted + rejected) per call.
+    pub max_steps: usize,
+}
+
+impl Tolerances {
+    /// Equal relative and absolute tolerance `tol`, at most 100 000 steps.
+    pub const fn new(tol: f64) -> Self {
+        Self { rtol: tol, atol: tol, max_steps: 100_000 }
+    }
+    /// Check the tolerances are usable.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [("rtol", self.rtol), ("atol", self.atol)] {
+            if !(v > 0.0 && v < 1.0) {
+                return Err(Error::invalid(format!("tolerances.{name}"), v, "0 < tol < 1"));
+            }
+        }
+        if self.max_steps == 0 {
+            return Err(Error::invalid("tolerances.max_steps", 0, "≥ 1"));
+        }
+        Ok(())
+    }
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self::new(1e-10)
+    }
+}
+
+/// Counters of one integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct IntegrationStats {
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Evaluations of the right-hand side.
+    pub evaluations: usize,
+}
+
+/// A fixed-size ODE state: the arithmetic the integrator needs.
+pub trait OdeState<D: Scalar>: Copy {
+    /// The zero state.
+    fn zero() -> Self;
+    /// `self + h Σ_j coeffs[j]·ks[j]` over the first `coeffs.len()` entries of `ks`.
+    fn combine(&self, h: D, coeffs: &[f64], ks: &[Self]) -> Self;
+    /// Number of scalar components.
+    fn len(&self) -> usize;
+    /// Real part of component `i`.
+    fn re_at(&self, i: usize) -> f64;
+}
+
+impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K> {
+    #[inline]
+    fn zero() -> Self {
+        SMatrix::from_element(D::from(0.0))
+    }
+    #[inline]
+    fn combine(&self, h: D, coeffs: &[f64], ks: &[Self]) -> Self {
+        let mut out = *self;
+        for e in 0..R * K {
+            let mut acc = D::from(0.0);
+            for (cj, kj) in coeffs.iter().zip(ks) {
+                if *cj != 0.0 {
+                    acc += kj[e] * *cj;
+                }
+            }
+            out[e] += h * acc;
+        }
+        out
+    }
+    #[inline]
+    fn len(&self) -> usize {
+        R * K
+    }
+    #[inline]
+    fn re_at(&self, i: usize) -> f64 {
+        self[i].re()
+    }
+}
+
+/// RMS norm over components of `Σ w_j k_j` scaled by `sc_i = atol + rtol·max(|y_i|, |y⁺_i|)`.
+fn scaled_norm2<D: Scalar, S: OdeState<D>>(w: &[f64; STAGES], ks: &[S; STAGES], y: &S, y1: &S, tol: &Tolerances) -> f64 {
+    let mut sum = 0.0;
+    for e in 0..y.len() {
+        let mut acc = 0.0;
+        for (wj, kj) in w.iter().zip(ks.iter()) {
+            if *wj != 0.0 {
+                acc += wj * kj.re_at(e);
+            }
+        }
+        let sc = tol.atol + tol.rtol * y.re_at(e).abs().max(y1.re_at(e).abs());
+        sum += (acc / sc).powi(2);
+    }
+    sum
+}
+
+/// Integrate `y' = f(y)` from `t0` to `t1` (either direction) starting at `y0`.
+///
+/// `h_hint` is an optional initial step magnitude (real time units); without it Hairer's
+/// starting-step heuristic is used. Returns the final state and the counters.
+pub fn integrate<D, S, F>(mut f: F, y0: S, t0: D, t1: D, tol: &Tolerances, h_hint: Option<f64>) -> Result<(S, IntegrationStats)>
+where
+    D: Scalar,
+    S: OdeState<D>,
+    F: FnMut(&S) -> Result<S>,
+{
+    let span = t1 - t0;
+    let span_re = span.re();
+    let mut stats = IntegrationStats::default();
+    if span_re == 0.0 {
+        // still carry the derivative of the (zero-length) span: y(t1) = y0 + f(y0)·(t1 − t0)
+        let k0 = f(&y0)?;
+        stats.evaluations = 1;
+        return Ok((y0.combine(span, &[1.0], &[k0]), stats));
+    }
+    if !span_re.is_finite() {
+        return Err(Error::invalid("integration span", span_re, "a finite time"));
+    }
+    let len = span_re.abs();
+    let n = y0.len() as f64;
+    let mut ks: [S; STAGES] = [S::zero(); STAGES];
+    ks[0] = f(&y0)?;
+    stats.evaluations += 1;
+    // initial step as a fraction of the span
+    let mut hf = match h_hint {
+        Some(h) if h > 0.0 => (h / len).min(1.0),
+        _ => initial_fraction(&mut f, &y0, &ks[0], span, len, tol, &mut stats)?,
+    };
+    let mut s = 0.0; // fraction of the span done
+    let mut y = y0;
+    let mut last_rejected = false;
+    while s < 1.0 {
+        if stats.accepted + stats.rejected >= tol.max_steps {
+            return Err(Error::Integrator(format!(
+                "more than {} steps between t = {:.6} and t = {:.6} (rtol {:e}, atol {:e})",
+                tol.max_steps,
+                t0.re(),
+                t1.re(),
+                tol.rtol,
+                tol.atol
+            )));
+        }
+        let mut theta = hf.min(1.0 - s);
+        if 1.0 - s - theta < 1e-12 {
+            theta = 1.0 - s;
+        }
+        let h = span * theta;
+        for i in 1..STAGES {
+            let yi = y.combine(h, &A[i][..i], &ks[..i]);
+            ks[i] = f(&yi)?;
+        }
+        stats.evaluations += STAGES - 1;
+        let y1 = y.combine(h, &B, &ks);
+        let e5 = scaled_norm2(&E5, &ks, &y, &y1, tol);
+        let e3 = scaled_norm2(&E3, &ks, &y, &y1, tol);
+        let hlen = theta * len;
+        let denom = e5 + 0.01 * e3;
+        let err = if denom > 0.0 { hlen * e5 / (denom * n).sqrt() } else { 0.0 };
+        if !err.is_finite() {
+            // a stage left the domain (e.g. too close to the star): shrink hard
+            hf = theta * 0.1;
+            stats.rejected += 1;
+            last_rejected = true;
+            if hf * len < 1e-14 * (1.0 + len) {
+                return Err(Error::Integrator("step size underflow (non-finite derivatives)".into()));
+            }
+            continue;
+        }
+        let mut factor = if err == 0.0 { 10.0 } else { (0.9 * err.powf(-1.0 / 8.0)).clamp(0.2, 10.0) };
+        if err <= 1.0 {
+            if last_rejected {
+                factor = factor.min(1.0);
+            }
+            s += theta;
+            y = y1;
+            ks[0] = f(&y)?;
+            stats.evaluations += 1;
+            stats.accepted += 1;
+            last_rejected = false;
+        } else {
+            stats.rejected += 1;
+            last_rejected = true;
+            if theta * len < 1e-14 * (1.0 + len) {
+                return Err(Error::Integrator("step size underflow".into()));
+            }
+        }
+        hf = theta * factor;
+    }
+    Ok((y, stats))
+}
+
+/// Hairer's starting step (Solving ODEs I, §II.4), returned as a fraction of the span.
+fn initial_fraction<D, S, F>(f: &mut F, y0: &S, f0: &S, span: D, len: f64, tol: &Tolerances, stats: &mut IntegrationStats) -> Result<f64>
+where
+    D: Scalar,
+    S: OdeState<D>,
+    F: FnMut(&S) -> Result<S>,
+{
+    let n = y0.len();
+    let sc = |i: usize| tol.atol + tol.rtol * y0.re_at(i).abs();
+    let d0 = ((0..n).map(|i| (y0.re_at(i) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let d1 = ((0..n).map(|i| (f0.re_at(i) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }.min(len);
+    let theta0 = h0 / len;
+    let y1 = y0.combine(span * theta0, &[1.0], std::slice::from_ref(f0));
+    let f1 = f(&y1)?;
+    stats.evaluations += 1;
+    let d2 = ((0..n).map(|i| ((f1.re_at(i) - f0.re_at(i)) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt() / h0;
+    let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(1.0 / 8.0) };
+    Ok((100.0 * h0).min(h1).min(len) / len)
+}

@@ -1,0 +1,84 @@
+//! Propagation of one ZOH sail segment (constant cone, clock, β), with or without
+//! its variational equations.
+//!
+//! The augmented state is the 6×10 matrix `Y = [x | Φ | Ψ]` with `Φ = ∂x(t)/∂x(t_a)` and
+//! `Ψ = ∂x(t)/∂(a, c, β)`:
+//! ```text
+//! x' = f(x, u),   Φ' = (∂f/∂x) Φ,   Ψ' = (∂f/∂x) Ψ + ∂f/∂u,   Φ(t_a) = I, Ψ(t_a) = 0
+//! ```
+//! With `∂f/∂x = [[0, I], [G, H]]` (G = ∂v'/∂r, H = ∂v'/∂v) the product is done blockwise:
+//! the top half of `(∂f/∂x) M` is the bottom half of `M`, the bottom half is
+//! `G M_top + H M_bottom`.
+
+use super::dop853::{integrate, IntegrationStats, Tolerances};
+use crate::dynamics::{rhs, rhs_jacobians, SailControl};
+use crate::error::Result;
+use crate::scalar::Scalar;
+use nalgebra::{Matrix6, Matrix6x3, SMatrix, SVector, Vector6};
+
+/// Result of a segment propagation with sensitivities.
+#[derive(Debug, Clone, Copy)]
+pub struct SegmentStm {
+    /// Final state `x(t_b)`.
+    pub x: Vector6<f64>,
+    /// State transition matrix `∂x(t_b)/∂x(t_a)`.
+    pub phi: Matrix6<f64>,
+    /// Control sensitivities `∂x(t_b)/∂(a, c, β)`.
+    pub psi: Matrix6x3<f64>,
+    /// Integrator counters.
+    pub stats: IntegrationStats,
+}
+
+/// Propagate `x` from `t_a` to `t_b` (either direction) under constant controls `u`.
+/// Generic over [`Scalar`]: with dual numbers this differentiates the discrete map.
+pub fn propagate_segment<D: Scalar>(x: &SVector<D, 6>, u: &SailControl<D>, t_a: D, t_b: D, tol: &Tolerances) -> Result<SVector<D, 6>> {
+    let (y, _) = integrate(|y: &SVector<D, 6>| rhs(y, u), *x, t_a, t_b, tol, None)?;
+    Ok(y)
+}
+
+/// Propagate the state, its STM and its control sensitivities over one segment (`f64`).
+pub fn propagate_segment_stm(x: &Vector6<f64>, u: &SailControl<f64>, t_a: f64, t_b: f64, tol: &Tolerances) -> Result<SegmentStm> {
+    let mut y0 = SMatrix::<f64, 6, 10>::zeros();
+    y0.set_column(0, x);
+    for i in 0..6 {
+        y0[(i, 1 + i)] = 1.0;
+    }
+    let (y, stats) = integrate(|y: &SMatrix<f64, 6, 10>| variational_rhs(y, u), y0, t_a, t_b, tol, None)?;
+    Ok(SegmentStm {
+        x: y.column(0).into_owned(),
+        phi: y.fixed_view::<6, 6>(0, 1).into_owned(),
+        psi: y.fixed_view::<6, 3>(0, 7).into_owned(),
+        stats,
+    })
+}
+
+/// `Y' = [f | (∂f/∂x) Φ | (∂f/∂x) Ψ + ∂f/∂u]`.
+fn variational_rhs(y: &SMatrix<f64, 6, 10>, u: &SailControl<f64>) -> Result<SMatrix<f64, 6, 10>> {
+    let x: Vector6<f64> = y.column(0).into_owned();
+    let j = rhs_jacobians(&x, u)?;
+    let top = y.fixed_view::<3, 9>(0, 1);
+    let bottom = y.fixed_view::<3, 9>(3, 1);
+    let mut out = SMatrix::<f64, 6, 10>::zeros();
+    out.set_column(0, &j.f);
+    out.fixed_view_mut::<3, 9>(0, 1).copy_from(&bottom);
+    let mut acc = j.dacc_dr * top + j.dacc_dv * bottom;
+    let mut ctrl = acc.fixed_view_mut::<3, 3>(0, 6);
+    ctrl += j.dacc_du;
+    out.fixed_view_mut::<3, 9>(3, 1).copy_from(&acc);
+    Ok(out)
+}
+
+/// States at `n + 1` equally spaced times from `t_a` to `t_b` (inclusive), for plotting.
+pub fn sample_segment(x: &Vector6<f64>, u: &SailControl<f64>, t_a: f64, t_b: f64, n: usize, tol: &Tolerances) -> Result<Vec<(f64, Vector6<f64>)>> {
+    let n = n.max(1);
+    let mut out = Vec::with_capacity(n + 1);
+    let mut xi = *x;
+    out.push((t_a, xi));
+    for k in 1..=n {
+        let ta = t_a + (t_b - t_a) * (k - 1) as f64 / n as f64;
+        let tb = t_a + (t_b - t_a) * k as f64 / n as f64;
+        xi = propagate_segment(&xi, u, ta, tb, tol)?;
+        out.push((tb, xi));
+    }
+    Ok(out)
+}
