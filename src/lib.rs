@@ -19,6 +19,7 @@ pub mod error;
 pub mod leg;
 pub mod nlp;
 pub mod propagate;
+pub mod report;
 pub mod scalar;
 pub mod system;
 pub mod units;

@@ -103,7 +103,7 @@ fn singular_frame_is_an_error_not_nan() {
     let origin = Vector6::new(0.0, 0.0, 0.0, 0.0, 1.0, 0.0);
     assert!(matches!(rhs(&origin, &u), Err(Error::SingularFrame(_))));
     // propagation reports it too
-    let r = propagate_segment_stm(&radial, &u, 0.0, 1.0, &Tolerances::new(1e-10));
+    let r = propagate_segment_stm(&radial, &u, 0.0, 1.0, &Tolerances::new(1e-10), None);
     assert!(r.is_err());
 }
 
@@ -136,8 +136,8 @@ fn forward_then_backward_returns_to_start() {
         let back = propagate_segment(&fwd, &u, t, 0.0, &tol).unwrap();
         assert!((back - x).norm() <= 1e-10, "{:e}", (back - x).norm());
         // and the STM of the round trip is the identity
-        let s1 = propagate_segment_stm(&x, &u, 0.0, t, &tol).unwrap();
-        let s2 = propagate_segment_stm(&s1.x, &u, t, 0.0, &tol).unwrap();
+        let s1 = propagate_segment_stm(&x, &u, 0.0, t, &tol, None).unwrap();
+        let s2 = propagate_segment_stm(&s1.x, &u, t, 0.0, &tol, None).unwrap();
         assert!((s2.phi * s1.phi - nalgebra::Matrix6::identity()).norm() < 1e-9);
     }
 }

@@ -31,6 +31,25 @@ pub struct SailControl<D> {
     pub beta: D,
 }
 
+/// A [`SailControl`] with its trigonometric functions evaluated once per segment
+/// (the propagators call the right-hand side hundreds of times with the same controls).
+#[derive(Debug, Clone, Copy)]
+pub struct Steering<D> {
+    /// The controls.
+    pub control: SailControl<D>,
+    /// `(sin a, cos a)`.
+    pub cone_sc: (D, D),
+    /// `(sin c, cos c)`.
+    pub clock_sc: (D, D),
+}
+
+impl<D: Scalar> Steering<D> {
+    /// Precompute the trigonometric functions of `u`.
+    pub fn new(u: &SailControl<D>) -> Self {
+        Self { control: *u, cone_sc: u.cone.sin_cos(), clock_sc: u.clock.sin_cos() }
+    }
+}
+
 /// The local orbital frame `(û_r, û_t, û_h)`.
 #[derive(Debug, Clone, Copy)]
 pub struct OrbitalFrame<D: Scalar> {
@@ -71,19 +90,30 @@ pub fn sail_normal<D: Scalar>(frame: &OrbitalFrame<D>, cone: D, clock: D) -> Vec
 
 /// Sail acceleration `β cos²(a)/|r|² · n̂` at `x`.
 pub fn sail_acceleration<D: Scalar>(x: &SVector<D, 6>, u: &SailControl<D>) -> Result<Vector3<D>> {
-    let frame = orbital_frame(x)?;
+    steered_sail_acceleration(x, &Steering::new(u))
+}
+
+fn steered_sail_acceleration<D: Scalar>(x: &SVector<D, 6>, s: &Steering<D>) -> Result<Vector3<D>> {
+    let fr = orbital_frame(x)?;
     let r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    let ca = u.cone.cos();
-    Ok(sail_normal(&frame, u.cone, u.clock) * (u.beta * ca * ca / r2))
+    let (sa, ca) = s.cone_sc;
+    let (sc, cc) = s.clock_sc;
+    let n = fr.ur * ca + fr.ut * (sa * sc) + fr.uh * (sa * cc);
+    Ok(n * (s.control.beta * ca * ca / r2))
 }
 
 /// Right-hand side `f(x; a, c, β)` of the sail equations of motion (μ* = 1).
 pub fn rhs<D: Scalar>(x: &SVector<D, 6>, u: &SailControl<D>) -> Result<SVector<D, 6>> {
+    steered_rhs(x, &Steering::new(u))
+}
+
+/// [`rhs`] with precomputed steering trigonometry.
+pub fn steered_rhs<D: Scalar>(x: &SVector<D, 6>, s: &Steering<D>) -> Result<SVector<D, 6>> {
     let r = Vector3::new(x[0], x[1], x[2]);
     let r2 = r.dot(&r);
     let rn = r2.sqrt();
     let grav = r * (-(r2 * rn).recip());
-    let acc = grav + sail_acceleration(x, u)?;
+    let acc = grav + steered_sail_acceleration(x, s)?;
     Ok(SVector::<D, 6>::new(x[3], x[4], x[5], acc[0], acc[1], acc[2]))
 }
 
@@ -130,6 +160,12 @@ impl RhsJacobians {
 /// ∂a_s/∂c = β cos²a/ρ² (sin a cos c û_t − sin a sin c û_h),   ∂a_s/∂β = cos²a/ρ² n̂
 /// ```
 pub fn rhs_jacobians(x: &Vector6<f64>, u: &SailControl<f64>) -> Result<RhsJacobians> {
+    steered_rhs_jacobians(x, &Steering::new(u))
+}
+
+/// [`rhs_jacobians`] with precomputed steering trigonometry.
+pub fn steered_rhs_jacobians(x: &Vector6<f64>, s: &Steering<f64>) -> Result<RhsJacobians> {
+    let u = &s.control;
     let r = Vector3::new(x[0], x[1], x[2]);
     let v = Vector3::new(x[3], x[4], x[5]);
     let fr = orbital_frame(x)?;
@@ -137,8 +173,8 @@ pub fn rhs_jacobians(x: &Vector6<f64>, u: &SailControl<f64>) -> Result<RhsJacobi
     let rho = r2.sqrt();
     let h = r.cross(&v);
     let hn = h.norm();
-    let (sa, ca) = u.cone.sin_cos();
-    let (sc, cc) = u.clock.sin_cos();
+    let (sa, ca) = s.cone_sc;
+    let (sc, cc) = s.clock_sc;
     let n = fr.ur * ca + fr.ut * (sa * sc) + fr.uh * (sa * cc);
     let k = u.beta * ca * ca;
     let inv_r2 = 1.0 / r2;

@@ -146,8 +146,10 @@ impl LegJacobian {
 
         // forward half
         self.nodes[0] = inp.x0;
+        let mut hint = None;
         for i in 0..nf {
-            let s = propagate_segment_stm(&self.nodes[i], &inp.control(i), t[i], t[i + 1], tol)?;
+            let s = propagate_segment_stm(&self.nodes[i], &inp.control(i), t[i], t[i + 1], tol, hint)?;
+            hint = Some(s.stats.h_next);
             self.phi[i] = s.phi;
             self.psi[i] = s.psi;
             self.nodes[i + 1] = s.x;
@@ -156,8 +158,10 @@ impl LegJacobian {
         self.x_fwd = self.nodes[nf];
         // backward half (nodes nf..=n hold the backward arc's states)
         self.nodes[n] = inp.x1;
+        let mut hint = None;
         for i in (nf..n).rev() {
-            let s = propagate_segment_stm(&self.nodes[i + 1], &inp.control(i), t[i + 1], t[i], tol)?;
+            let s = propagate_segment_stm(&self.nodes[i + 1], &inp.control(i), t[i + 1], t[i], tol, hint)?;
+            hint = Some(s.stats.h_next);
             self.phi[i] = s.phi;
             self.psi[i] = s.psi;
             self.nodes[i] = s.x;

@@ -58,7 +58,7 @@ impl Default for Tolerances {
 }
 
 /// Counters of one integration.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct IntegrationStats {
     /// Accepted steps.
     pub accepted: usize,
@@ -66,6 +66,10 @@ pub struct IntegrationStats {
     pub rejected: usize,
     /// Evaluations of the right-hand side.
     pub evaluations: usize,
+    /// Step magnitude the controller proposes after the last step (real time units; the
+    /// desired step before the last step was shortened to land on `t1`). A good `h_hint`
+    /// for a following integration of a similar arc.
+    pub h_next: f64,
 }
 
 /// A fixed-size ODE state: the arithmetic the integrator needs.
@@ -87,15 +91,15 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
     }
     #[inline]
     fn combine(&self, h: D, coeffs: &[f64], ks: &[Self]) -> Self {
+        // stage-major loop order: one vectorisable axpy per nonzero coefficient
         let mut out = *self;
-        for e in 0..R * K {
-            let mut acc = D::from(0.0);
-            for (cj, kj) in coeffs.iter().zip(ks) {
-                if *cj != 0.0 {
-                    acc += kj[e] * *cj;
+        for (cj, kj) in coeffs.iter().zip(ks) {
+            if *cj != 0.0 {
+                let hc = h * *cj;
+                for (o, k) in out.as_mut_slice().iter_mut().zip(kj.as_slice()) {
+                    *o += *k * hc;
                 }
             }
-            out[e] += h * acc;
         }
         out
     }
@@ -105,22 +109,18 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
     }
     #[inline]
     fn re_at(&self, i: usize) -> f64 {
-        self[i].re()
+        self.as_slice()[i].re()
     }
 }
 
-/// RMS norm over components of `Σ w_j k_j` scaled by `sc_i = atol + rtol·max(|y_i|, |y⁺_i|)`.
-fn scaled_norm2<D: Scalar, S: OdeState<D>>(w: &[f64; STAGES], ks: &[S; STAGES], y: &S, y1: &S, tol: &Tolerances) -> f64 {
+/// `Σ_e (w_e / sc_e)²` of `w = Σ_j c_j k_j`, scaled by `sc_e = atol + rtol·max(|y_e|, |y⁺_e|)`.
+fn scaled_norm2<D: Scalar, S: OdeState<D>>(c: &[f64; STAGES], ks: &[S; STAGES], y: &S, y1: &S, tol: &Tolerances) -> f64 {
+    let w = S::zero().combine(D::from(1.0), c, ks);
     let mut sum = 0.0;
     for e in 0..y.len() {
-        let mut acc = 0.0;
-        for (wj, kj) in w.iter().zip(ks.iter()) {
-            if *wj != 0.0 {
-                acc += wj * kj.re_at(e);
-            }
-        }
         let sc = tol.atol + tol.rtol * y.re_at(e).abs().max(y1.re_at(e).abs());
-        sum += (acc / sc).powi(2);
+        let q = w.re_at(e) / sc;
+        sum += q * q;
     }
     sum
 }
@@ -175,6 +175,8 @@ where
         if 1.0 - s - theta < 1e-12 {
             theta = 1.0 - s;
         }
+        let truncated = theta < hf;
+        let desired = hf;
         let h = span * theta;
         for i in 1..STAGES {
             let yi = y.combine(h, &A[i][..i], &ks[..i]);
@@ -216,6 +218,7 @@ where
             }
         }
         hf = theta * factor;
+        stats.h_next = if truncated && err <= 1.0 { desired.max(hf) } else { hf } * len;
     }
     Ok((y, stats))
 }

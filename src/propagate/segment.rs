@@ -11,7 +11,7 @@
 //! `G M_top + H M_bottom`.
 
 use super::dop853::{integrate, IntegrationStats, Tolerances};
-use crate::dynamics::{rhs, rhs_jacobians, SailControl};
+use crate::dynamics::{steered_rhs, steered_rhs_jacobians, SailControl, Steering};
 use crate::error::Result;
 use crate::scalar::Scalar;
 use nalgebra::{Matrix6, Matrix6x3, SMatrix, SVector, Vector6};
@@ -32,18 +32,28 @@ pub struct SegmentStm {
 /// Propagate `x` from `t_a` to `t_b` (either direction) under constant controls `u`.
 /// Generic over [`Scalar`]: with dual numbers this differentiates the discrete map.
 pub fn propagate_segment<D: Scalar>(x: &SVector<D, 6>, u: &SailControl<D>, t_a: D, t_b: D, tol: &Tolerances) -> Result<SVector<D, 6>> {
-    let (y, _) = integrate(|y: &SVector<D, 6>| rhs(y, u), *x, t_a, t_b, tol, None)?;
+    let s = Steering::new(u);
+    let (y, _) = integrate(|y: &SVector<D, 6>| steered_rhs(y, &s), *x, t_a, t_b, tol, None)?;
     Ok(y)
 }
 
 /// Propagate the state, its STM and its control sensitivities over one segment (`f64`).
-pub fn propagate_segment_stm(x: &Vector6<f64>, u: &SailControl<f64>, t_a: f64, t_b: f64, tol: &Tolerances) -> Result<SegmentStm> {
+/// `h_hint` is an optional first step (e.g. `stats.h_next` of the previous segment).
+pub fn propagate_segment_stm(
+    x: &Vector6<f64>,
+    u: &SailControl<f64>,
+    t_a: f64,
+    t_b: f64,
+    tol: &Tolerances,
+    h_hint: Option<f64>,
+) -> Result<SegmentStm> {
     let mut y0 = SMatrix::<f64, 6, 10>::zeros();
     y0.set_column(0, x);
     for i in 0..6 {
         y0[(i, 1 + i)] = 1.0;
     }
-    let (y, stats) = integrate(|y: &SMatrix<f64, 6, 10>| variational_rhs(y, u), y0, t_a, t_b, tol, None)?;
+    let s = Steering::new(u);
+    let (y, stats) = integrate(|y: &SMatrix<f64, 6, 10>| variational_rhs(y, &s), y0, t_a, t_b, tol, h_hint)?;
     Ok(SegmentStm {
         x: y.column(0).into_owned(),
         phi: y.fixed_view::<6, 6>(0, 1).into_owned(),
@@ -53,9 +63,9 @@ pub fn propagate_segment_stm(x: &Vector6<f64>, u: &SailControl<f64>, t_a: f64, t
 }
 
 /// `Y' = [f | (∂f/∂x) Φ | (∂f/∂x) Ψ + ∂f/∂u]`.
-fn variational_rhs(y: &SMatrix<f64, 6, 10>, u: &SailControl<f64>) -> Result<SMatrix<f64, 6, 10>> {
+fn variational_rhs(y: &SMatrix<f64, 6, 10>, s: &Steering<f64>) -> Result<SMatrix<f64, 6, 10>> {
     let x: Vector6<f64> = y.column(0).into_owned();
-    let j = rhs_jacobians(&x, u)?;
+    let j = steered_rhs_jacobians(&x, s)?;
     let top = y.fixed_view::<3, 9>(0, 1);
     let bottom = y.fixed_view::<3, 9>(3, 1);
     let mut out = SMatrix::<f64, 6, 10>::zeros();

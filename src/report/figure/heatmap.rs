@@ -1,0 +1,374 @@
+//! A value over a two-parameter grid, coloured by viridis, with a colour bar.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::colormap::{viridis, wants_dark_text};
+use super::render::{render_both, Draw, DrawResult};
+use super::style::{draw_frame, style_mesh, tick_labeler, titled, Layout, Theme};
+use super::FigureError;
+
+/// One axis of a [`HeatmapFigure`]: the grid values and how the axis is labelled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeatmapAxis {
+    /// Quantity, e.g. "v∞ upper Earth".
+    pub name: String,
+    /// Unit, e.g. "km/s"; the axis reads "name [unit]", or just "name" if empty.
+    pub unit: String,
+    /// Grid values at the cell centres, strictly increasing; need not be evenly spaced
+    /// (cell edges lie halfway between neighbours).
+    pub values: Vec<f64>,
+}
+
+impl HeatmapAxis {
+    fn description(&self) -> String {
+        if self.unit.is_empty() {
+            self.name.clone()
+        } else {
+            format!("{} [{}]", self.name, self.unit)
+        }
+    }
+
+    /// Cell edges: midpoints between neighbours, mirrored at both ends.
+    fn edges(&self) -> Vec<f64> {
+        let v = &self.values;
+        if v.len() == 1 {
+            let half = 0.5 * v[0].abs().max(1.0);
+            return vec![v[0] - half, v[0] + half];
+        }
+        let n = v.len();
+        std::iter::once(v[0] - 0.5 * (v[1] - v[0]))
+            .chain(v.windows(2).map(|w| 0.5 * (w[0] + w[1])))
+            .chain(std::iter::once(v[n - 1] + 0.5 * (v[n - 1] - v[n - 2])))
+            .collect()
+    }
+
+    fn validate(&self, which: &str) -> Result<(), FigureError> {
+        if self.values.is_empty() {
+            return Err(FigureError::Empty {
+                what: format!("heatmap {which} axis \"{}\" has no values", self.name),
+            });
+        }
+        if self.values.iter().any(|v| !v.is_finite()) {
+            return Err(FigureError::NonFinite {
+                what: format!("heatmap {which} axis \"{}\"", self.name),
+            });
+        }
+        if self.values.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(FigureError::Invalid {
+                reason: format!(
+                    "heatmap {which} axis \"{}\" values are not strictly increasing",
+                    self.name
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// How cell values are printed inside the cells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellFormat {
+    /// Fixed point with this many decimals, e.g. `Fixed(3)` → "0.042".
+    Fixed(usize),
+    /// Scientific with this many decimals in the mantissa, e.g. `Scientific(1)` → "4.2e-2".
+    Scientific(usize),
+}
+
+impl CellFormat {
+    fn format(self, v: f64) -> String {
+        match self {
+            Self::Fixed(d) => format!("{v:.d$}"),
+            Self::Scientific(d) => format!("{v:.d$e}"),
+        }
+    }
+}
+
+/// Input of [`heatmap`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeatmapFigure {
+    /// Title above the plot; empty for none.
+    pub title: String,
+    /// Canvas size in pixels (width, height).
+    pub size: (u32, u32),
+    /// Horizontal axis (columns).
+    pub x: HeatmapAxis,
+    /// Vertical axis (rows).
+    pub y: HeatmapAxis,
+    /// Cell values, row-major: `values[j][i]` is at `(x.values[i], y.values[j])`.
+    /// `None` marks a failed or infeasible cell, drawn grey with a cross.
+    pub values: Vec<Vec<Option<f64>>>,
+    /// Colour bar label, e.g. "β".
+    pub colorbar_label: String,
+    /// Value range mapped onto the colormap; `None` for the range of the finite cells.
+    pub value_range: Option<(f64, f64)>,
+    /// Print each cell's value inside it, in this format; `None` for no annotation.
+    pub annotate: Option<CellFormat>,
+    /// Legend text for the grey crossed cells, e.g. "no solution"; shown under the
+    /// colour bar when some cell is `None`.
+    pub missing_label: String,
+}
+
+/// Writes `<stem>.png` and `<stem>.svg`: a heatmap with colour bar.
+///
+/// # Errors
+/// [`FigureError::Empty`] for an axis without values, [`FigureError::DimensionMismatch`]
+/// when `values` is not `y.values.len()` rows of `x.values.len()`,
+/// [`FigureError::NonFinite`] for a NaN or infinite axis, cell or range value,
+/// [`FigureError::Invalid`] for axis values not strictly increasing, an empty value
+/// range or a too-small canvas, and I/O or rendering errors naming the file.
+pub fn heatmap(stem: impl AsRef<Path>, figure: &HeatmapFigure) -> Result<(), FigureError> {
+    figure.validate()?;
+    render_both(stem.as_ref(), figure.size, figure)
+}
+
+/// Fill of a crossed (missing) cell and colour of its cross.
+const MISSING_FILL: RGBColor = RGBColor(0xd9, 0xd9, 0xd9);
+const MISSING_CROSS: RGBColor = RGBColor(0x70, 0x70, 0x70);
+
+impl HeatmapFigure {
+    fn validate(&self) -> Result<(), FigureError> {
+        self.x.validate("x")?;
+        self.y.validate("y")?;
+        if self.values.len() != self.y.values.len() {
+            return Err(FigureError::DimensionMismatch {
+                what: "heatmap rows (values.len() vs y.values.len())".into(),
+                expected: self.y.values.len(),
+                found: self.values.len(),
+            });
+        }
+        for (j, row) in self.values.iter().enumerate() {
+            if row.len() != self.x.values.len() {
+                return Err(FigureError::DimensionMismatch {
+                    what: format!("heatmap row {j} (values[{j}].len() vs x.values.len())"),
+                    expected: self.x.values.len(),
+                    found: row.len(),
+                });
+            }
+            if let Some(i) = row.iter().position(|v| v.is_some_and(|v| !v.is_finite())) {
+                return Err(FigureError::NonFinite {
+                    what: format!("heatmap cell values[{j}][{i}] (use None for a failed cell)"),
+                });
+            }
+        }
+        if let Some((lo, hi)) = self.value_range {
+            if !lo.is_finite() || !hi.is_finite() {
+                return Err(FigureError::NonFinite {
+                    what: "heatmap value_range".into(),
+                });
+            }
+            if hi <= lo {
+                return Err(FigureError::Invalid {
+                    reason: format!("heatmap value_range ({lo}, {hi}) is empty"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn has_missing(&self) -> bool {
+        self.values.iter().flatten().any(Option::is_none)
+    }
+
+    /// The value range of the colour scale, never empty.
+    fn color_range(&self) -> (f64, f64) {
+        if let Some(range) = self.value_range {
+            return range;
+        }
+        let (lo, hi) = self
+            .values
+            .iter()
+            .flatten()
+            .flatten()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        if !lo.is_finite() {
+            (0.0, 1.0)
+        } else if hi > lo {
+            (lo, hi)
+        } else {
+            let half = 0.5 * lo.abs().max(1e-12);
+            (lo - half, hi + half)
+        }
+    }
+
+    fn draw_cells<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
+        theme: &Theme,
+    ) -> DrawResult<DB> {
+        let layout = Layout::new(theme);
+        let (xe, ye) = (self.x.edges(), self.y.edges());
+        let mut chart = ChartBuilder::on(area)
+            .margin(layout.margin)
+            .x_label_area_size(layout.x_label_area)
+            .y_label_area_size(layout.y_label_area)
+            .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])?;
+        let (x_desc, y_desc) = (self.x.description(), self.y.description());
+        let x_ticks = tick_labeler((xe[0], xe[xe.len() - 1]));
+        let y_ticks = tick_labeler((ye[0], ye[ye.len() - 1]));
+        style_mesh(
+            &mut chart.configure_mesh(),
+            theme,
+            (&x_desc, &y_desc),
+            &x_ticks,
+            &y_ticks,
+        )
+        .disable_mesh()
+        .draw()?;
+
+        let (lo, hi) = self.color_range();
+        let cross = MISSING_CROSS.stroke_width(theme.px(1.5));
+        for (j, row) in self.values.iter().enumerate() {
+            for (i, value) in row.iter().enumerate() {
+                let (x0, x1, y0, y1) = (xe[i], xe[i + 1], ye[j], ye[j + 1]);
+                let fill = value.map_or(MISSING_FILL, |v| viridis((v - lo) / (hi - lo)));
+                chart.draw_series([Rectangle::new([(x0, y0), (x1, y1)], fill.filled())])?;
+                chart.draw_series([Rectangle::new(
+                    [(x0, y0), (x1, y1)],
+                    WHITE.stroke_width(theme.px(1.0)),
+                )])?;
+                let (a, b) = (
+                    chart.backend_coord(&(x0, y0)),
+                    chart.backend_coord(&(x1, y1)),
+                );
+                let cell = ((b.0 - a.0).abs(), (a.1 - b.1).abs());
+                let center = ((a.0 + b.0) / 2, (a.1 + b.1) / 2);
+                match (value, self.annotate) {
+                    (None, _) => {
+                        let s = (f64::from(cell.0.min(cell.1)) * 0.18) as i32;
+                        let (cx, cy) = center;
+                        root.draw(&PathElement::new(
+                            [(cx - s, cy - s), (cx + s, cy + s)],
+                            cross,
+                        ))?;
+                        root.draw(&PathElement::new(
+                            [(cx - s, cy + s), (cx + s, cy - s)],
+                            cross,
+                        ))?;
+                    }
+                    (Some(v), Some(format)) => {
+                        let ink = if wants_dark_text(fill) { BLACK } else { WHITE };
+                        let text = format.format(*v);
+                        let font = fitted_font(root, &text, cell, theme)?;
+                        let font = font.color(&ink).pos(Pos::new(HPos::Center, VPos::Center));
+                        root.draw_text(&text, &font, center)?;
+                    }
+                    (Some(_), None) => {}
+                }
+            }
+        }
+        draw_frame(root, chart.plotting_area().get_pixel_range(), theme)
+    }
+
+    /// The colour bar in `area`, and under it the key of the crossed cells if any.
+    fn draw_colorbar<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
+        theme: &Theme,
+    ) -> DrawResult<DB> {
+        let layout = Layout::new(theme);
+        let key_height = if self.has_missing() {
+            theme.px(40.0)
+        } else {
+            0
+        };
+        let (lo, hi) = self.color_range();
+        let mut bar = ChartBuilder::on(area)
+            .margin_top(layout.margin)
+            .margin_bottom(layout.margin + layout.x_label_area + key_height)
+            .margin_left(theme.px(6.0))
+            .margin_right(layout.margin)
+            .right_y_label_area_size(layout.y_label_area)
+            .build_cartesian_2d(0.0..1.0, lo..hi)?;
+        const STEPS: usize = 128;
+        let step = (hi - lo) / STEPS as f64;
+        bar.draw_series((0..STEPS).map(|k| {
+            let v = lo + step * k as f64;
+            Rectangle::new(
+                [(0.0, v), (1.0, v + step)],
+                viridis((k as f64 + 0.5) / STEPS as f64).filled(),
+            )
+        }))?;
+        bar.draw_series([Rectangle::new(
+            [(0.0, lo), (1.0, hi)],
+            BLACK.stroke_width(theme.px(1.0)),
+        )])?;
+        let ticks = tick_labeler((lo, hi));
+        style_mesh(
+            &mut bar.configure_mesh(),
+            theme,
+            ("", &self.colorbar_label),
+            &ticks,
+            &ticks,
+        )
+        .disable_mesh()
+        .disable_x_axis()
+        .draw()?;
+
+        if key_height > 0 {
+            let (x_range, y_range) = bar.plotting_area().get_pixel_range();
+            let s = theme.px(9.0) as i32;
+            let (cx, cy) = (
+                x_range.start + s,
+                y_range.end + layout.x_label_area as i32 + s,
+            );
+            root.draw(&Rectangle::new(
+                [(cx - s, cy - s), (cx + s, cy + s)],
+                MISSING_FILL.filled(),
+            ))?;
+            let cross = MISSING_CROSS.stroke_width(theme.px(1.5));
+            let c = s * 6 / 10;
+            root.draw(&PathElement::new(
+                [(cx - c, cy - c), (cx + c, cy + c)],
+                cross,
+            ))?;
+            root.draw(&PathElement::new(
+                [(cx - c, cy + c), (cx + c, cy - c)],
+                cross,
+            ))?;
+            let font = theme.legend_font().pos(Pos::new(HPos::Left, VPos::Center));
+            root.draw_text(
+                &self.missing_label,
+                &font,
+                (cx + s + theme.px(6.0) as i32, cy),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// The annotation font, shrunk if needed so that `text` fits in a cell of `cell` pixels.
+fn fitted_font<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    text: &str,
+    cell: (i32, i32),
+    theme: &Theme,
+) -> Result<TextStyle<'static>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let font = theme.small_font();
+    let (w, h) = root.estimate_text_size(text, &font)?;
+    let fit = (0.85 * f64::from(cell.0) / f64::from(w.max(1)))
+        .min(0.7 * f64::from(cell.1) / f64::from(h.max(1)));
+    if fit >= 1.0 {
+        return Ok(font);
+    }
+    let size = (font.font.get_size() * fit).max(1.0);
+    Ok(TextStyle::from(("sans-serif", size).into_font()))
+}
+
+impl Draw for HeatmapFigure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let theme = Theme::new(root.dim_in_pixel());
+        let body = titled(root, &self.title, &theme)?;
+        let (w, _) = body.dim_in_pixel();
+        let (cells, bar) = body.split_horizontally(w.saturating_sub(theme.px(150.0)));
+        self.draw_cells(root, &cells, &theme)?;
+        self.draw_colorbar(root, &bar, &theme)
+    }
+}

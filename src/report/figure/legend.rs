@@ -1,0 +1,169 @@
+//! A legend box drawn beside (not over) the plotting area.
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::render::DrawResult;
+use super::style::{draw_marker, series_color, Shape, Theme, MAX_LEG_ENTRIES};
+
+/// The sample drawn left of a legend label.
+#[derive(Debug, Clone)]
+pub(super) enum Swatch {
+    /// A line sample, dashed as `(dash, gap)` pixels at scale 1, with an optional marker.
+    Line {
+        color: RGBColor,
+        width: u32,
+        dash: Option<(f64, f64)>,
+        marker: Option<Shape>,
+    },
+    /// One short segment per palette colour, for a collapsed list of `n` legs.
+    Palette(usize),
+    /// A lone marker.
+    Point { shape: Shape, color: RGBColor },
+}
+
+/// One legend row.
+#[derive(Debug, Clone)]
+pub(super) struct Entry {
+    pub label: String,
+    pub swatch: Swatch,
+}
+
+/// Legend rows for `n` legs coloured by index: one per leg, or a single row when
+/// there are more legs than palette colours.
+pub(super) fn leg_entries(n: usize, width: u32) -> Vec<Entry> {
+    if n > MAX_LEG_ENTRIES {
+        return vec![Entry {
+            label: format!("legs 1–{n}"),
+            swatch: Swatch::Palette(n),
+        }];
+    }
+    (0..n)
+        .map(|i| Entry {
+            label: format!("leg {}", i + 1),
+            swatch: Swatch::Line {
+                color: series_color(i),
+                width,
+                dash: None,
+                marker: None,
+            },
+        })
+        .collect()
+}
+
+/// Pixel geometry of a legend.
+struct Metrics {
+    pad: i32,
+    sample: i32,
+    gap: i32,
+    row: i32,
+}
+
+impl Metrics {
+    fn new(theme: &Theme) -> Self {
+        Self {
+            pad: theme.px(8.0) as i32,
+            sample: theme.px(30.0) as i32,
+            gap: theme.px(7.0) as i32,
+            row: theme.px(22.0) as i32,
+        }
+    }
+}
+
+/// Width in pixels the legend for `entries` needs (0 when there are none).
+pub(super) fn width<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    entries: &[Entry],
+    theme: &Theme,
+) -> Result<u32, DrawingAreaErrorKind<DB::ErrorType>> {
+    if entries.is_empty() {
+        return Ok(0);
+    }
+    let font = theme.legend_font();
+    let mut text = 0;
+    for entry in entries {
+        text = text.max(root.estimate_text_size(&entry.label, &font)?.0);
+    }
+    let m = Metrics::new(theme);
+    Ok(text + (2 * m.pad + m.sample + m.gap) as u32)
+}
+
+/// Draws the legend with its top-left corner at the absolute pixel `origin`.
+pub(super) fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    origin: (i32, i32),
+    entries: &[Entry],
+    theme: &Theme,
+) -> DrawResult<DB> {
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let m = Metrics::new(theme);
+    let w = width(root, entries, theme)? as i32;
+    let h = 2 * m.pad + m.row * entries.len() as i32;
+    let (x0, y0) = origin;
+    root.draw(&Rectangle::new(
+        [(x0, y0), (x0 + w, y0 + h)],
+        ShapeStyle::from(&RGBColor(0xb0, 0xb0, 0xb0)).stroke_width(theme.px(1.0)),
+    ))?;
+    let font = theme.legend_font().pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, entry) in entries.iter().enumerate() {
+        let y = y0 + m.pad + m.row * i as i32 + m.row / 2;
+        let x = x0 + m.pad;
+        draw_swatch(root, &entry.swatch, (x, y), m.sample, theme)?;
+        root.draw_text(&entry.label, &font, (x + m.sample + m.gap, y))?;
+    }
+    Ok(())
+}
+
+fn draw_swatch<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    swatch: &Swatch,
+    (x, y): (i32, i32),
+    length: i32,
+    theme: &Theme,
+) -> DrawResult<DB> {
+    let marker_radius = theme.px(4.5);
+    match swatch {
+        Swatch::Line {
+            color,
+            width,
+            dash,
+            marker,
+        } => {
+            let style = color.stroke_width(*width);
+            let ends = [(x, y), (x + length, y)];
+            match dash {
+                Some((on, off)) => root.draw(&DashedPathElement::new(
+                    ends,
+                    theme.px(*on),
+                    theme.px(*off),
+                    style,
+                ))?,
+                None => root.draw(&PathElement::new(ends, style))?,
+            }
+            match marker {
+                Some(shape) => {
+                    draw_marker(root, *shape, (x + length / 2, y), marker_radius, *color)
+                }
+                None => Ok(()),
+            }
+        }
+        Swatch::Palette(n) => {
+            let segments = (*n).min(MAX_LEG_ENTRIES) as i32;
+            for k in 0..segments {
+                let (a, b) = (x + length * k / segments, x + length * (k + 1) / segments);
+                root.draw(&PathElement::new(
+                    [(a, y), (b, y)],
+                    series_color(k as usize).stroke_width(theme.px(3.0)),
+                ))?;
+            }
+            Ok(())
+        }
+        Swatch::Point { shape, color } => {
+            draw_marker(root, *shape, (x + length / 2, y), marker_radius, *color)
+        }
+    }
+}
