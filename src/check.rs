@@ -279,3 +279,56 @@ impl GridLeg {
         Ok(GridLeg { shape: LegShape::new(n_seg, cut)?, x0, x1, controls, beta, t_start, duration, logits })
     }
 }
+
+/// Check the whole-NLP constraint Jacobian of a chain at `x` (analytic sparse Jacobian,
+/// scattered to dense, vs AD and FD of the generic constraint function), one block per
+/// variable group.
+pub fn check_chain(chain: &crate::chain::Chain, x: &[f64], h: f64) -> Result<Vec<BlockCheck>> {
+    let l = chain.layout();
+    let m = chain.rows().len();
+    let n = l.len();
+    let structure = chain.jacobian_structure();
+    let mut vals = vec![0.0; structure.len()];
+    let mut work = Vec::new();
+    chain.jacobian_values(x, &mut vals, &mut work)?;
+    let mut dense = vec![0.0; m * n]; // column-major
+    for (&(r, c), v) in structure.iter().zip(&vals) {
+        dense[c * m + r] += v;
+    }
+    let tol = chain.tol;
+    let mut ad = Vec::with_capacity(m * n);
+    for k in 0..n {
+        let xd: Vec<Dual64> = x.iter().enumerate().map(|(i, &v)| Dual64::new(v, if i == k { 1.0 } else { 0.0 })).collect();
+        ad.extend(chain.constraints(&xd, &tol)?.iter().map(|d| d.eps));
+    }
+    let mut fd = Vec::with_capacity(m * n);
+    let mut q = x.to_vec();
+    for k in 0..n {
+        let hk = h * x[k].abs().max(1.0);
+        q[k] = x[k] + hk;
+        let gp = chain.constraints(&q, &tol)?;
+        q[k] = x[k] - hk;
+        let gm = chain.constraints(&q, &tol)?;
+        q[k] = x[k];
+        fd.extend(gp.iter().zip(&gm).map(|(a, b)| (a - b) / (2.0 * hk)));
+    }
+    let mut groups: Vec<(&str, Vec<usize>)> = vec![("NLP ∂g/∂β", vec![l.beta()]), ("NLP ∂g/∂t0", vec![l.t0()])];
+    let legs = 0..chain.n_legs();
+    let segs = 0..chain.shape.n_seg;
+    groups.push(("NLP ∂g/∂(cone,clock)", legs.clone().flat_map(|k| segs.clone().flat_map(move |i| [l.cone(k, i), l.clock(k, i)])).collect()));
+    groups.push(("NLP ∂g/∂T_k", legs.clone().map(|k| l.duration(k)).collect()));
+    groups.push(("NLP ∂g/∂w", legs.clone().flat_map(|k| (0..chain.shape.n_seg - 1).map(move |i| l.logit(k, i))).collect()));
+    let ends: Vec<usize> = legs.clone().flat_map(|k| [l.v_out(k), l.v_in(k + 1)]).collect();
+    groups.push(("NLP ∂g/∂v∞", ends.clone()));
+    groups.push(("NLP ∂g/∂d̂", ends.iter().flat_map(|&s| [s + 1, s + 2, s + 3]).collect()));
+    Ok(groups
+        .into_iter()
+        .map(|(name, cols)| {
+            let pick = |j: &[f64]| cols.iter().flat_map(|&c| j[c * m..(c + 1) * m].to_vec()).collect::<Vec<f64>>();
+            let a = pick(&dense);
+            let (abs_ad, rel_ad) = block_error(&a, &pick(&ad));
+            let (abs_fd, rel_fd) = block_error(&a, &pick(&fd));
+            BlockCheck { name: name.to_string(), abs_ad, rel_ad, abs_fd, rel_fd }
+        })
+        .collect())
+}

@@ -26,6 +26,12 @@ pub enum Error {
         name: String,
         known: String,
     },
+    /// The universal Kepler equation could not be solved (degenerate or non-finite arc).
+    #[error("Kepler propagation failure: {0}")]
+    Kepler(String),
+    /// The Lambert problem is undefined or its iteration failed.
+    #[error("Lambert failure: {0}")]
+    Lambert(String),
 }
 
 /// Result alias of the crate.

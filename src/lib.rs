@@ -13,9 +13,13 @@
 //! `num_dual::DualNum` with `f64` primitive, so that every hand-derived Jacobian
 //! is checked against forward-mode automatic differentiation.
 
+pub mod chain;
 pub mod check;
+pub mod config;
 pub mod dynamics;
 pub mod error;
+pub mod kepler;
+pub mod lambert;
 pub mod leg;
 pub mod nlp;
 pub mod propagate;

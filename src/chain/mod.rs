@@ -1,0 +1,380 @@
+//! The multi-leg flyby chain (spec §5–§6): planet sequence, boundary states from the
+//! ephemerides, the constraint vector and its sparse analytic Jacobian.
+//!
+//! Node epochs `t_k = t0 + Σ_{q<k} T_q`; boundary states of leg k
+//! ```text
+//! x0^(k) = [r_{P_k}(t_k), v_{P_k}(t_k) + v⁺_k d̂⁺_k],   x1^(k) = [r_{P_{k+1}}(t_{k+1}), v_{P_{k+1}}(t_{k+1}) + v⁻_{k+1} d̂⁻_{k+1}]
+//! ```
+//! Chain rule for the mismatch of leg k (g_i = ∂mc/∂t_{k,i} from the leg, ẋ_P = [v_P, a_P]):
+//! ```text
+//! ∂mc/∂t0 = ∂mc/∂T_q (q < k) = Σ_i g_i + (∂mc/∂x0) ẋ_{P_k}(t_k) + (∂mc/∂x1) ẋ_{P_{k+1}}(t_{k+1})
+//! ∂mc/∂T_k = Σ_i S_i g_i + (∂mc/∂x1) ẋ_{P_{k+1}}(t_{k+1}),     ∂mc/∂w_j = T σ_j (Σ_{i>j} g_i − Σ_i S_i g_i)
+//! ∂mc/∂v⁺ = (∂mc/∂x0)[:, v] d̂⁺,   ∂mc/∂d̂⁺ = v⁺ (∂mc/∂x0)[:, v]   (and likewise for x1)
+//! ```
+
+pub mod flyby;
+pub mod layout;
+
+use crate::error::{Error, Result};
+use crate::leg::{grid, mismatch, LegInput, LegJacobian, LegShape};
+use crate::propagate::Tolerances;
+use crate::scalar::Scalar;
+use crate::system::{Planet, StarSystem};
+use flyby::{FlybyBody, FlybyVars};
+use layout::{Layout, Rows};
+use nalgebra::{SVector, Vector3, Vector6};
+
+/// Bounds of the excess speed at one node, non-dimensional (VU).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedBounds {
+    /// Lower bound ≥ 0.
+    pub lower: f64,
+    /// Upper bound (may be +∞).
+    pub upper: f64,
+}
+
+/// A fully resolved, non-dimensional chain problem.
+#[derive(Debug, Clone)]
+pub struct Chain {
+    /// The star system.
+    pub system: StarSystem,
+    /// Planet sequence P_0 … P_N.
+    pub planets: Vec<Planet>,
+    /// Leg shape (n_seg, cut), the same for every leg.
+    pub shape: LegShape,
+    /// Maximum total flight time T_max [TU].
+    pub t_max: f64,
+    /// Excess-speed bounds per node (index j = 0 … N).
+    pub speed_bounds: Vec<SpeedBounds>,
+    /// Flyby data per node (`r_p,min/μ`).
+    pub bodies: Vec<FlybyBody>,
+    /// Window of the start epoch t0 [TU].
+    pub t0_window: (f64, f64),
+    /// Lower bound of each leg duration [TU].
+    pub min_leg_duration: f64,
+    /// Upper bound of β.
+    pub beta_max: f64,
+    /// Integrator tolerances of the NLP evaluations.
+    pub tol: Tolerances,
+}
+
+/// The decoded variables of one leg.
+#[derive(Debug, Clone)]
+pub struct LegVars<D> {
+    /// Start boundary state.
+    pub x0: SVector<D, 6>,
+    /// End boundary state.
+    pub x1: SVector<D, 6>,
+    /// Grid node times.
+    pub times: Vec<D>,
+    /// `[cone, clock]` per segment.
+    pub controls: Vec<[D; 2]>,
+    /// Full logits (last pinned to 0).
+    pub logits: Vec<D>,
+    /// Start epoch t_k.
+    pub t_start: D,
+    /// Duration T_k.
+    pub duration: D,
+}
+
+impl Chain {
+    /// Number of legs N.
+    pub fn n_legs(&self) -> usize {
+        self.planets.len() - 1
+    }
+    /// Decision-vector layout.
+    pub fn layout(&self) -> Layout {
+        Layout { n_legs: self.n_legs(), n_seg: self.shape.n_seg }
+    }
+    /// Constraint-row layout.
+    pub fn rows(&self) -> Rows {
+        Rows { n_legs: self.n_legs() }
+    }
+
+    /// Check the dimensions of the chain definition.
+    pub fn validate(&self) -> Result<()> {
+        if self.planets.len() < 2 {
+            return Err(Error::invalid("sequence", self.planets.len(), "at least two encounters"));
+        }
+        if self.speed_bounds.len() != self.planets.len() || self.bodies.len() != self.planets.len() {
+            return Err(Error::invalid("chain", "per-node data", "one entry per encounter"));
+        }
+        if !(self.t_max > 0.0 && self.t_max.is_finite()) {
+            return Err(Error::invalid("t_max", self.t_max, "a finite time > 0"));
+        }
+        if self.t0_window.0 > self.t0_window.1 {
+            return Err(Error::invalid("t0_window", format!("{:?}", self.t0_window), "lower ≤ upper"));
+        }
+        self.tol.validate()
+    }
+
+    /// Node epochs `t_k = t0 + Σ_{q<k} T_q`, k = 0 … N.
+    pub fn node_epochs<D: Scalar>(&self, x: &[D]) -> Vec<D> {
+        let l = self.layout();
+        let mut t = Vec::with_capacity(self.n_legs() + 1);
+        let mut acc = x[l.t0()];
+        t.push(acc);
+        for k in 0..self.n_legs() {
+            acc += x[l.duration(k)];
+            t.push(acc);
+        }
+        t
+    }
+
+    /// Flyby variables at node `j` (for intermediate nodes).
+    pub fn flyby_vars<D: Scalar>(&self, x: &[D], j: usize) -> FlybyVars<D> {
+        let l = self.layout();
+        let (i, o) = (l.v_in(j), l.v_out(j));
+        FlybyVars {
+            v_in: x[i],
+            d_in: Vector3::new(x[i + 1], x[i + 2], x[i + 3]),
+            v_out: x[o],
+            d_out: Vector3::new(x[o + 1], x[o + 2], x[o + 3]),
+        }
+    }
+
+    /// Decode the variables of leg `k`.
+    pub fn leg_vars<D: Scalar>(&self, x: &[D], k: usize) -> LegVars<D> {
+        let l = self.layout();
+        let n = self.shape.n_seg;
+        let epochs = self.node_epochs(x);
+        let (ta, tb) = (epochs[k], epochs[k + 1]);
+        let pa = self.planets[k].state_at(ta);
+        let pb = self.planets[k + 1].state_at(tb);
+        let (o, i) = (l.v_out(k), l.v_in(k + 1));
+        let vout = Vector3::new(x[o + 1], x[o + 2], x[o + 3]) * x[o];
+        let vin = Vector3::new(x[i + 1], x[i + 2], x[i + 3]) * x[i];
+        let x0 = SVector::<D, 6>::from_iterator(pa.r.iter().copied().chain((pa.v + vout).iter().copied()));
+        let x1 = SVector::<D, 6>::from_iterator(pb.r.iter().copied().chain((pb.v + vin).iter().copied()));
+        let mut logits: Vec<D> = (0..n - 1).map(|q| x[l.logit(k, q)]).collect();
+        logits.push(D::from(0.0));
+        let duration = x[l.duration(k)];
+        let times = grid::node_times(ta, duration, &logits);
+        let controls = (0..n).map(|q| [x[l.cone(k, q)], x[l.clock(k, q)]]).collect();
+        LegVars { x0, x1, times, controls, logits, t_start: ta, duration }
+    }
+
+    /// The constraint vector `g(x)` (rows as in [`Rows`]), generic over [`Scalar`].
+    pub fn constraints<D: Scalar>(&self, x: &[D], tol: &Tolerances) -> Result<Vec<D>> {
+        let rows = self.rows();
+        let l = self.layout();
+        let n_legs = self.n_legs();
+        let mut g = vec![D::from(0.0); rows.len()];
+        for k in 0..n_legs {
+            let lv = self.leg_vars(x, k);
+            let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[l.beta()] };
+            let mc = mismatch(&self.shape, &inp, tol)?;
+            for d in 0..6 {
+                g[rows.mismatch(k) + d] = mc[d];
+            }
+        }
+        for j in 1..n_legs {
+            let f = self.flyby_vars(x, j);
+            g[rows.flyby_equality(j)] = flyby::energy_equality(&f);
+            g[rows.flyby_inequality(j)] = flyby::turning_inequality(&self.bodies[j], &f);
+        }
+        for j in 0..n_legs {
+            let o = l.v_out(j);
+            g[rows.norm_out(j)] = flyby::direction_norm(&Vector3::new(x[o + 1], x[o + 2], x[o + 3]));
+            let i = l.v_in(j + 1);
+            g[rows.norm_in(j + 1)] = flyby::direction_norm(&Vector3::new(x[i + 1], x[i + 2], x[i + 3]));
+        }
+        g[rows.total_time()] = (0..n_legs).map(|k| x[l.duration(k)]).sum();
+        Ok(g)
+    }
+
+    /// Columns on which the mismatch of leg `k` depends, in the order of the values written
+    /// by [`Chain::jacobian_values`].
+    fn leg_columns(&self, k: usize) -> Vec<usize> {
+        let l = self.layout();
+        let n = self.shape.n_seg;
+        let mut c = vec![l.beta(), l.t0()];
+        c.extend((0..k).map(|q| l.duration(q)));
+        for i in 0..n {
+            c.push(l.cone(k, i));
+            c.push(l.clock(k, i));
+        }
+        c.push(l.duration(k));
+        c.extend((0..n - 1).map(|i| l.logit(k, i)));
+        c.extend((0..8).map(|d| l.v_out(k) + d));
+        c
+    }
+
+    /// Sparsity pattern of the constraint Jacobian, `(row, col)`.
+    pub fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        let rows = self.rows();
+        let l = self.layout();
+        let mut s = Vec::new();
+        for k in 0..self.n_legs() {
+            for col in self.leg_columns(k) {
+                for d in 0..6 {
+                    s.push((rows.mismatch(k) + d, col));
+                }
+            }
+        }
+        for j in 1..self.n_legs() {
+            for row in [rows.flyby_equality(j), rows.flyby_inequality(j)] {
+                s.extend((0..4).map(|d| (row, l.v_in(j) + d)));
+                s.extend((0..4).map(|d| (row, l.v_out(j) + d)));
+            }
+        }
+        for j in 0..self.n_legs() {
+            s.extend((1..4).map(|d| (rows.norm_out(j), l.v_out(j) + d)));
+            s.extend((1..4).map(|d| (rows.norm_in(j + 1), l.v_in(j + 1) + d)));
+        }
+        s.extend((0..self.n_legs()).map(|k| (rows.total_time(), l.duration(k))));
+        s
+    }
+
+    /// Analytic Jacobian values in the order of [`Chain::jacobian_structure`]; also returns
+    /// the constraint vector. `work` holds one reusable [`LegJacobian`] per leg.
+    pub fn jacobian_values(&self, x: &[f64], vals: &mut [f64], work: &mut Vec<LegJacobian>) -> Result<Vec<f64>> {
+        let n_legs = self.n_legs();
+        let n = self.shape.n_seg;
+        let l = self.layout();
+        let rows = self.rows();
+        work.resize(n_legs, LegJacobian::default());
+        let mut g = vec![0.0; rows.len()];
+        let mut p = 0usize;
+        let mut put = |v: &Vector6<f64>, p: &mut usize| {
+            vals[*p..*p + 6].copy_from_slice(v.as_slice());
+            *p += 6;
+        };
+        for (k, jac) in work.iter_mut().enumerate() {
+            let lv = self.leg_vars(x, k);
+            let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[l.beta()] };
+            jac.evaluate(&self.shape, &inp, &self.tol)?;
+            for d in 0..6 {
+                g[rows.mismatch(k) + d] = jac.mc[d];
+            }
+            let sigma = grid::softmax(&lv.logits);
+            let (d_start, d_grid_t, d_w) = grid::chain_to_grid(lv.duration, &sigma, &jac.d_times);
+            let pa = self.planets[k].state_at(lv.t_start);
+            let pb = self.planets[k + 1].state_at(lv.t_start + lv.duration);
+            let xdot_a = Vector6::new(pa.v[0], pa.v[1], pa.v[2], pa.a[0], pa.a[1], pa.a[2]);
+            let xdot_b = Vector6::new(pb.v[0], pb.v[1], pb.v[2], pb.a[0], pb.a[1], pb.a[2]);
+            let through_b = jac.d_x1 * xdot_b;
+            let shift = d_start + jac.d_x0 * xdot_a + through_b;
+            put(&jac.d_beta, &mut p);
+            put(&shift, &mut p); // t0
+            for _ in 0..k {
+                put(&shift, &mut p); // earlier durations shift the whole leg
+            }
+            for i in 0..n {
+                put(&jac.d_controls[i].column(0).into_owned(), &mut p);
+                put(&jac.d_controls[i].column(1).into_owned(), &mut p);
+            }
+            put(&(d_grid_t + through_b), &mut p);
+            for dw in d_w.iter().take(n - 1) {
+                put(dw, &mut p);
+            }
+            let dv0 = jac.d_x0.fixed_columns::<3>(3).into_owned();
+            let dv1 = jac.d_x1.fixed_columns::<3>(3).into_owned();
+            let (o, i) = (l.v_out(k), l.v_in(k + 1));
+            for (dv, s) in [(dv0, o), (dv1, i)] {
+                let mag = x[s];
+                let dir = Vector3::new(x[s + 1], x[s + 2], x[s + 3]);
+                put(&(dv * dir), &mut p);
+                for c in 0..3 {
+                    put(&(dv.column(c) * mag), &mut p);
+                }
+            }
+        }
+        for j in 1..n_legs {
+            let f = self.flyby_vars(x, j);
+            g[rows.flyby_equality(j)] = flyby::energy_equality(&f);
+            g[rows.flyby_inequality(j)] = flyby::turning_inequality(&self.bodies[j], &f);
+            for grad in [flyby::energy_equality_gradient(&f), flyby::turning_inequality_gradient(&self.bodies[j], &f)] {
+                vals[p..p + 8].copy_from_slice(&grad);
+                p += 8;
+            }
+        }
+        for j in 0..n_legs {
+            for s in [l.v_out(j), l.v_in(j + 1)] {
+                for d in 1..4 {
+                    vals[p] = 2.0 * x[s + d];
+                    p += 1;
+                }
+            }
+            let o = l.v_out(j);
+            g[rows.norm_out(j)] = flyby::direction_norm(&Vector3::new(x[o + 1], x[o + 2], x[o + 3]));
+            let i = l.v_in(j + 1);
+            g[rows.norm_in(j + 1)] = flyby::direction_norm(&Vector3::new(x[i + 1], x[i + 2], x[i + 3]));
+        }
+        for k in 0..n_legs {
+            vals[p] = 1.0;
+            p += 1;
+            g[rows.total_time()] += x[l.duration(k)];
+        }
+        debug_assert_eq!(p, vals.len());
+        Ok(g)
+    }
+
+    /// Variable bounds `(lower, upper)`.
+    pub fn variable_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let l = self.layout();
+        let n = self.shape.n_seg;
+        let mut lo = vec![f64::NEG_INFINITY; l.len()];
+        let mut hi = vec![f64::INFINITY; l.len()];
+        lo[l.beta()] = 0.0;
+        hi[l.beta()] = self.beta_max;
+        lo[l.t0()] = self.t0_window.0;
+        hi[l.t0()] = self.t0_window.1;
+        for k in 0..self.n_legs() {
+            for i in 0..n {
+                lo[l.cone(k, i)] = 0.0;
+                hi[l.cone(k, i)] = std::f64::consts::FRAC_PI_2;
+            }
+            lo[l.duration(k)] = self.min_leg_duration;
+            hi[l.duration(k)] = self.t_max;
+            for i in 0..n - 1 {
+                lo[l.logit(k, i)] = -LOGIT_BOUND;
+                hi[l.logit(k, i)] = LOGIT_BOUND;
+            }
+            for (s, b) in [(l.v_out(k), self.speed_bounds[k]), (l.v_in(k + 1), self.speed_bounds[k + 1])] {
+                lo[s] = b.lower;
+                hi[s] = b.upper;
+                for d in 1..4 {
+                    lo[s + d] = -DIRECTION_BOUND;
+                    hi[s + d] = DIRECTION_BOUND;
+                }
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Constraint bounds `(lower, upper)`.
+    pub fn constraint_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let rows = self.rows();
+        let mut lo = vec![0.0; rows.len()];
+        let mut hi = vec![0.0; rows.len()];
+        for j in 1..self.n_legs() {
+            lo[rows.flyby_inequality(j)] = f64::NEG_INFINITY;
+        }
+        lo[rows.total_time()] = f64::NEG_INFINITY;
+        hi[rows.total_time()] = self.t_max;
+        (lo, hi)
+    }
+
+    /// Largest violation of the constraint and variable bounds at `x`, given `g(x)`.
+    pub fn max_violation(&self, x: &[f64], g: &[f64]) -> f64 {
+        let (gl, gu) = self.constraint_bounds();
+        let (xl, xu) = self.variable_bounds();
+        let over = |v: f64, lo: f64, hi: f64| (lo - v).max(v - hi).max(0.0);
+        let gv = g.iter().zip(gl.iter().zip(&gu)).map(|(&v, (&lo, &hi))| over(v, lo, hi)).fold(0.0, f64::max);
+        let xv = x.iter().zip(xl.iter().zip(&xu)).map(|(&v, (&lo, &hi))| over(v, lo, hi)).fold(0.0, f64::max);
+        gv.max(xv)
+    }
+}
+
+/// Bound on the free softmax logits: segment durations may differ by up to e^(2·4) ≈ 3000×.
+pub const LOGIT_BOUND: f64 = 4.0;
+/// Box on the components of the direction vectors (they are unit vectors at feasibility).
+pub const DIRECTION_BOUND: f64 = 1.1;
+
+/// Mismatch of leg `k` as a generic function, for verification and reports.
+pub fn leg_mismatch<D: Scalar>(chain: &Chain, x: &[D], k: usize, tol: &Tolerances) -> Result<SVector<D, 6>> {
+    let lv = chain.leg_vars(x, k);
+    let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[chain.layout().beta()] };
+    mismatch(&chain.shape, &inp, tol)
+}

@@ -1,0 +1,280 @@
+//! The problem file of `sailcycler solve` (TOML), its validation and its resolution into a
+//! non-dimensional [`Chain`].
+//!
+//! ```toml
+//! system   = "simple"                   # simple | solar | altaira
+//! sequence = ["Earth", "Mars", "Earth"] # encounters P_0 … P_N (N ≥ 1 legs)
+//! n_seg    = 10                         # ZOH segments per leg (≥ 1)
+//! cut      = 0.5                        # α_cut ∈ [0, 1]
+//! t_max    = { synodic_periods = 2 }    # or { days = 730 } or { orbital_periods = 1 }
+//! t0_window_days = [0.0, 780.0]         # optional; default [0, one synodic/orbital period]
+//! r_p_min  = { rule = "radius_factor", factor = 1.1 }   # or { rule = "altitude", altitude_km = 200 }
+//!
+//! [vinf.Earth]                          # per-planet excess-speed bounds [km/s]
+//! lower_km_s = 0.0
+//! upper_km_s = 0.0                      # omit for no upper bound
+//!
+//! [guess]                               # initial guess and multi-start
+//! seed = 1
+//! trials = 4                            # seeded trials; the best validated one wins
+//! beta = 0.05
+//!
+//! [solver]                              # IPOPT options
+//! tol = 1e-8
+//! max_iter = 1500
+//! print_level = 0
+//!
+//! [integrator]
+//! tol = 1e-10                           # NLP evaluations
+//! validation_tol = 1e-13                # independent re-propagation
+//! feasibility_tol = 1e-7                # max violation for "feasible"
+//! ```
+
+use crate::chain::flyby::{FlybyBody, PeriapsisRule};
+use crate::chain::{Chain, SpeedBounds};
+use crate::error::{Error, Result};
+use crate::leg::LegShape;
+use crate::propagate::Tolerances;
+use crate::system::StarSystem;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Maximum total flight time, exactly one of the three fields.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// In days.
+    pub days: Option<f64>,
+    /// In synodic periods of the first two distinct planets of the sequence.
+    pub synodic_periods: Option<f64>,
+    /// In orbital periods of the first planet of the sequence.
+    pub orbital_periods: Option<f64>,
+}
+
+/// Excess-speed bounds of one planet [km/s].
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VinfBounds {
+    /// Lower bound [km/s] (default 0).
+    #[serde(default)]
+    pub lower_km_s: f64,
+    /// Upper bound [km/s] (default: none).
+    pub upper_km_s: Option<f64>,
+}
+
+/// Initial guess and multi-start settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GuessConfig {
+    /// Seed of the random parts of the guess.
+    pub seed: u64,
+    /// Number of seeded trials.
+    pub trials: usize,
+    /// Nominal β of the guess.
+    pub beta: f64,
+    /// Cone angle of the guess [rad].
+    pub cone: f64,
+}
+
+impl Default for GuessConfig {
+    fn default() -> Self {
+        Self { seed: 1, trials: 4, beta: 0.05, cone: 0.6 }
+    }
+}
+
+/// IPOPT settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverConfig {
+    /// Convergence tolerance.
+    pub tol: f64,
+    /// Constraint violation tolerance.
+    pub constr_viol_tol: f64,
+    /// Maximum iterations.
+    pub max_iter: u32,
+    /// IPOPT print level (0 = silent).
+    pub print_level: i32,
+    /// Maximum CPU time per solve [s].
+    pub max_cpu_time: f64,
+    /// `nlp_scaling_method` (gradient-based | none).
+    pub scaling: String,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        Self { tol: 1e-8, constr_viol_tol: 1e-9, max_iter: 1500, print_level: 0, max_cpu_time: 600.0, scaling: "gradient-based".into() }
+    }
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IntegratorConfig {
+    /// Tolerance of the NLP evaluations.
+    pub tol: f64,
+    /// Tolerance of the independent validation re-propagation.
+    pub validation_tol: f64,
+    /// Largest constraint violation accepted as feasible (non-dimensional).
+    pub feasibility_tol: f64,
+}
+
+impl Default for IntegratorConfig {
+    fn default() -> Self {
+        Self { tol: 1e-10, validation_tol: 1e-13, feasibility_tol: 1e-7 }
+    }
+}
+
+/// A problem file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemConfig {
+    /// Star system name.
+    pub system: String,
+    /// Planet sequence.
+    pub sequence: Vec<String>,
+    /// Segments per leg.
+    pub n_seg: usize,
+    /// Cut parameter α_cut.
+    #[serde(default = "default_cut")]
+    pub cut: f64,
+    /// Maximum total flight time.
+    pub t_max: TimeSpec,
+    /// Window of t0 [days]; default [0, the period that defines T_max's reference].
+    pub t0_window_days: Option<[f64; 2]>,
+    /// Minimum periapsis rule (all planets).
+    #[serde(default)]
+    pub r_p_min: PeriapsisRule,
+    /// Excess-speed bounds per planet name.
+    #[serde(default)]
+    pub vinf: BTreeMap<String, VinfBounds>,
+    /// Minimum leg duration as a fraction of T_max.
+    #[serde(default = "default_min_leg")]
+    pub min_leg_fraction: f64,
+    /// Upper bound of β.
+    #[serde(default = "default_beta_max")]
+    pub beta_max: f64,
+    /// Initial guess.
+    #[serde(default)]
+    pub guess: GuessConfig,
+    /// Solver.
+    #[serde(default)]
+    pub solver: SolverConfig,
+    /// Integrator.
+    #[serde(default)]
+    pub integrator: IntegratorConfig,
+}
+
+fn default_cut() -> f64 {
+    0.5
+}
+fn default_min_leg() -> f64 {
+    0.01
+}
+fn default_beta_max() -> f64 {
+    1.0
+}
+
+impl ProblemConfig {
+    /// Parse a TOML document; syntax and type errors name the line and the field.
+    pub fn from_toml(text: &str) -> Result<Self> {
+        toml::from_str(text).map_err(|e| Error::invalid("problem file", e.message().to_string() + &span_hint(text, e.span()), "a valid problem TOML (see `sailcycler solve --help`)"))
+    }
+
+    /// Resolve into a non-dimensional chain, validating every field.
+    pub fn to_chain(&self) -> Result<Chain> {
+        let system = StarSystem::by_name(&self.system)?;
+        let u = system.units();
+        if self.sequence.len() < 2 {
+            return Err(Error::invalid("sequence", format!("{:?}", self.sequence), "at least two encounters, e.g. [\"Earth\", \"Mars\"]"));
+        }
+        let planets = self.sequence.iter().map(|n| system.planet(n).cloned()).collect::<Result<Vec<_>>>()?;
+        let shape = LegShape::new(self.n_seg, self.cut)?;
+        for name in self.vinf.keys() {
+            if !planets.iter().any(|p| p.name.eq_ignore_ascii_case(name)) {
+                return Err(Error::invalid(format!("vinf.{name}"), name, format!("a planet of the sequence ({})", self.sequence.join(", "))));
+            }
+        }
+        // reference period of the time specification
+        let first = &planets[0];
+        let distinct = planets.iter().find(|p| p.name != first.name);
+        let reference_period = match distinct {
+            Some(b) => system.synodic_period(first.name, b.name)?,
+            None => first.period(),
+        };
+        let t = &self.t_max;
+        let set = [t.days.is_some(), t.synodic_periods.is_some(), t.orbital_periods.is_some()].iter().filter(|&&b| b).count();
+        if set != 1 {
+            return Err(Error::invalid("t_max", format!("{t:?}"), "exactly one of days, synodic_periods, orbital_periods"));
+        }
+        let t_max = if let Some(d) = t.days {
+            u.days_to_nd(d)
+        } else if let Some(s) = t.synodic_periods {
+            let b = distinct.ok_or_else(|| Error::invalid("t_max.synodic_periods", s, "a sequence with two different planets"))?;
+            s * system.synodic_period(first.name, b.name)?
+        } else {
+            t.orbital_periods.unwrap_or_default() * first.period()
+        };
+        if !(t_max > 0.0 && t_max.is_finite()) {
+            return Err(Error::invalid("t_max", format!("{t:?}"), "a positive, finite time"));
+        }
+        let mut speed_bounds = Vec::new();
+        let mut bodies = Vec::new();
+        for p in &planets {
+            let b = self.vinf.iter().find(|(k, _)| k.eq_ignore_ascii_case(p.name)).map(|(_, v)| v.clone()).unwrap_or_default();
+            let upper = b.upper_km_s.unwrap_or(f64::INFINITY);
+            if !(b.lower_km_s >= 0.0) || !(upper >= b.lower_km_s) {
+                return Err(Error::invalid(
+                    format!("vinf.{}", p.name),
+                    format!("lower {} km/s, upper {:?} km/s", b.lower_km_s, b.upper_km_s),
+                    "0 ≤ lower_km_s ≤ upper_km_s",
+                ));
+            }
+            speed_bounds.push(SpeedBounds { lower: u.kms_to_nd(b.lower_km_s), upper: if upper.is_finite() { u.kms_to_nd(upper) } else { f64::INFINITY } });
+            let rp = self.r_p_min.min_radius_km(p.radius_km)?;
+            bodies.push(FlybyBody { rp_over_mu: u.km_to_nd(rp) / u.mu_to_nd(p.mu_km3_s2) });
+        }
+        let t0_window = match self.t0_window_days {
+            Some([a, b]) if a <= b && a.is_finite() && b.is_finite() => (u.days_to_nd(a), u.days_to_nd(b)),
+            Some(w) => return Err(Error::invalid("t0_window_days", format!("{w:?}"), "[lower, upper] with lower ≤ upper, in days")),
+            None => (0.0, reference_period),
+        };
+        if !(self.min_leg_fraction > 0.0 && self.min_leg_fraction * planets.len() as f64 <= 1.0) {
+            return Err(Error::invalid("min_leg_fraction", self.min_leg_fraction, "0 < fraction ≤ 1/(number of legs)"));
+        }
+        if !(self.beta_max > 0.0) {
+            return Err(Error::invalid("beta_max", self.beta_max, "> 0"));
+        }
+        let tol = Tolerances::new(self.integrator.tol);
+        tol.validate().map_err(|_| Error::invalid("integrator.tol", self.integrator.tol, "0 < tol < 1"))?;
+        Tolerances::new(self.integrator.validation_tol)
+            .validate()
+            .map_err(|_| Error::invalid("integrator.validation_tol", self.integrator.validation_tol, "0 < tol < 1"))?;
+        if self.guess.trials == 0 {
+            return Err(Error::invalid("guess.trials", 0, "≥ 1"));
+        }
+        let chain = Chain {
+            system,
+            planets,
+            shape,
+            t_max,
+            speed_bounds,
+            bodies,
+            t0_window,
+            min_leg_duration: self.min_leg_fraction * t_max,
+            beta_max: self.beta_max,
+            tol,
+        };
+        chain.validate()?;
+        Ok(chain)
+    }
+}
+
+fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    match span {
+        Some(s) => {
+            let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+            format!(" (line {line})")
+        }
+        None => String::new(),
+    }
+}
