@@ -46,9 +46,10 @@ What it does (pykep is only *called* here; none of its code is copied):
 Crash workaround. The pykep 3.0.1 wheel bundles its own copy of libheyoka (in
 ``pykep.libs``, built against boost 1.91) next to the one of heyoka 7.10.1 (in
 ``heyoka.libs``, boost 1.88). ``pk.ta.get_zoh_ss`` returns an integrator built by
-pykep's copy but wrapped by heyoka's Python type, and destroying such an object (when
+pykep's copy but wrapped by heyoka's Python type. Destroying such an object (when
 it goes out of scope, or at interpreter shutdown) segfaults/aborts, often but not
-always; compiling pykep's expressions with ``heyoka.cfunc`` segfaults too. So this
+always. That is what we see; the two-library mismatch is our best guess at the
+cause, not a proven one. Compiling pykep's expressions with ``heyoka.cfunc`` segfaults too. So this
 script never lets an integrator be destroyed (module-level cache) and leaves through
 ``os._exit(0)`` after flushing its output. The legs' own computations run entirely
 inside pykep's C++ and were checked against an independent integration (see below).
@@ -176,6 +177,10 @@ def block_error(approx, ref):
     ref = np.asarray(ref, float)
     d = np.abs(approx - ref)
     scale = np.max(np.abs(ref))
+    if scale < 1e-12:  # reference is zero to rounding (e.g. dmc_dt0: autonomous dynamics)
+        return {"max_abs": float(np.max(d)), "max_rel_normwise": None,
+                "max_rel_elementwise": None, "note": "reference block is ~0 (max|ref| = "
+                f"{scale:.1e}); relative errors undefined"}
     mask = np.abs(ref) >= 1e-6 * scale
     rel_elem = float(np.max(d[mask] / np.abs(ref[mask]))) if mask.any() else 0.0
     return {"max_abs": float(np.max(d)),

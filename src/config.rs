@@ -20,12 +20,12 @@
 //! beta = 0.05
 //!
 //! [solver]                              # IPOPT options
-//! tol = 1e-8
+//! tol = 1e-6
 //! max_iter = 1500
 //! print_level = 0
 //!
 //! [integrator]
-//! tol = 1e-10                           # NLP evaluations
+//! tol = 1e-12                           # NLP evaluations
 //! validation_tol = 1e-13                # independent re-propagation
 //! feasibility_tol = 1e-7                # max violation for "feasible"
 //! ```
@@ -86,8 +86,13 @@ impl Default for GuessConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverConfig {
-    /// Convergence tolerance.
+    /// Convergence tolerance (IPOPT's scaled KKT error).
     pub tol: f64,
+    /// IPOPT's `acceptable_tol`: a solve stops as "acceptable" after `acceptable_iter`
+    /// consecutive iterates below it (with the constraint violation below `constr_viol_tol`).
+    pub acceptable_tol: f64,
+    /// IPOPT's `acceptable_iter`.
+    pub acceptable_iter: u32,
     /// Constraint violation tolerance.
     pub constr_viol_tol: f64,
     /// Maximum iterations.
@@ -98,11 +103,17 @@ pub struct SolverConfig {
     pub max_cpu_time: f64,
     /// `nlp_scaling_method` (gradient-based | none).
     pub scaling: String,
+    /// `limited_memory_max_history` of the quasi-Newton Hessian.
+    pub lbfgs_history: u32,
+    /// `mu_strategy` (monotone | adaptive).
+    pub mu_strategy: String,
+    /// Weight ρ of the smoothness regulariser added to β (see `nlp::problem`); 0 disables it.
+    pub regularization: f64,
 }
 
 impl Default for SolverConfig {
     fn default() -> Self {
-        Self { tol: 1e-8, constr_viol_tol: 1e-9, max_iter: 1500, print_level: 0, max_cpu_time: 600.0, scaling: "gradient-based".into() }
+        Self { tol: 1e-6, acceptable_tol: 1e-4, acceptable_iter: 10, constr_viol_tol: 1e-9, max_iter: 1500, print_level: 0, max_cpu_time: 600.0, scaling: "gradient-based".into(), lbfgs_history: 30, mu_strategy: "adaptive".into(), regularization: 1e-6 }
     }
 }
 
@@ -120,7 +131,7 @@ pub struct IntegratorConfig {
 
 impl Default for IntegratorConfig {
     fn default() -> Self {
-        Self { tol: 1e-10, validation_tol: 1e-13, feasibility_tol: 1e-7 }
+        Self { tol: 1e-12, validation_tol: 1e-13, feasibility_tol: 1e-7 }
     }
 }
 

@@ -19,6 +19,16 @@ pub enum Error {
     /// The adaptive integrator could not meet the requested tolerance.
     #[error("integrator failure: {0}")]
     Integrator(String),
+    /// IPOPT could not be set up (a solve that does not converge is not an error: it is a
+    /// result with IPOPT's status).
+    #[error("IPOPT setup: {0}")]
+    Ipopt(#[from] crate::nlp::ipopt::IpoptError),
+    /// Reading or writing a file.
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     /// An unknown name (system, planet, sail, …).
     #[error("unknown {kind} `{name}`: known are {known}")]
     Unknown {

@@ -31,15 +31,27 @@ const ROUND_OFF: f64 = 4.0 * f64::EPSILON;
 const CANCELLATION_LIMIT: f64 = 100.0;
 /// Largest number of recursive halvings of one arc.
 const MAX_SPLIT_DEPTH: u32 = 30;
-/// Unbracketed Laguerre steps after convergence of the real part: each makes one more order
-/// of dual-number derivatives exact (2: gradients and Hessians).
-const POLISHING_STEPS: usize = 2;
 /// Order `n` of the Laguerre–Conway iteration.
 const LAGUERRE_ORDER: f64 = 5.0;
 /// Below this `|z|` the Stumpff functions are evaluated by their power series.
 const STUMPFF_SERIES_LIMIT: f64 = 1.0;
-/// Number of power-series terms; the first neglected term is below `1/26! ≈ 2.5e-27`.
-const STUMPFF_SERIES_TERMS: usize = 12;
+/// Number of power-series terms; for `|z| < 1` the first neglected term is below
+/// `1/22! ≈ 8.9e-22`.
+const STUMPFF_SERIES_TERMS: usize = 10;
+/// Term ratios of the Stumpff series: `1/((2k+1)(2k+2))` for `C`, `1/((2k+2)(2k+3))` for `S`.
+const STUMPFF_RATIOS: [(f64, f64); STUMPFF_SERIES_TERMS] = {
+    let mut ratios = [(0.0, 0.0); STUMPFF_SERIES_TERMS];
+    let mut k = 1;
+    while k < STUMPFF_SERIES_TERMS {
+        let kf = k as f64;
+        ratios[k] = (
+            1.0 / ((2.0 * kf + 1.0) * (2.0 * kf + 2.0)),
+            1.0 / ((2.0 * kf + 2.0) * (2.0 * kf + 3.0)),
+        );
+        k += 1;
+    }
+    ratios
+};
 /// `|α r₀|` below which the orbit is treated as near-parabolic for the initial guess.
 const NEAR_PARABOLIC: f64 = 1e-3;
 
@@ -55,10 +67,9 @@ pub fn stumpff<D: Scalar>(z: D) -> (D, D) {
         let mut term_s = D::from(1.0 / 6.0);
         let mut c = term_c;
         let mut s = term_s;
-        for k in 1..STUMPFF_SERIES_TERMS {
-            let k = k as f64;
-            term_c = term_c * (-z) / ((2.0 * k + 1.0) * (2.0 * k + 2.0));
-            term_s = term_s * (-z) / ((2.0 * k + 2.0) * (2.0 * k + 3.0));
+        for &(ratio_c, ratio_s) in &STUMPFF_RATIOS[1..] {
+            term_c = term_c * (-z) * ratio_c;
+            term_s = term_s * (-z) * ratio_s;
             c += term_c;
             s += term_s;
         }
@@ -98,7 +109,8 @@ pub fn state_rate<D: Scalar>(x: &SVector<D, 6>, mu: f64) -> SVector<D, 6> {
 /// recursively, to keep the round-off of `χ` small.
 ///
 /// For dual numbers the iteration runs on the full dual value until the real part has
-/// converged, plus two more steps so that first and second derivative parts have converged.
+/// converged, plus one more step per derivative order (`D::NDERIV`) so that the derivative
+/// parts have converged too.
 pub fn propagate<D: Scalar>(x0: &SVector<D, 6>, dt: D, mu: f64) -> Result<SVector<D, 6>> {
     check_inputs(x0, dt, mu)?;
     propagate_arc(x0, dt, mu, 0)
@@ -247,8 +259,9 @@ fn initial_guess(r0: f64, sigma0: f64, alpha: f64, dt: f64, sqrt_mu: f64) -> f64
 /// `F` increases monotonically (`F' = r > 0`) and `F(0) = −√μΔt`, so the root lies on the
 /// side of 0 given by the sign of `Δt`; every iterate narrows a bracket, and a step that
 /// leaves it is replaced by bisection. Converged when the step is below [`TOLERANCE`] or
-/// `|F|` is at round-off level of its terms; then [`POLISHING_STEPS`] unbracketed steps
-/// follow, which make the derivative parts of dual numbers exact.
+/// `|F|` is at round-off level of its terms; then `D::NDERIV` unbracketed steps follow
+/// (none for `f64`, one for first-order duals, two for hyper-duals): each makes one more
+/// order of the derivative parts exact.
 /// Returns `χ` and the cancellation `(|σ₀χ²C| + |(1 − αr₀)χ³S|) / (|r₀χ| + √μ|Δt|)`.
 fn solve_universal_kepler<D: Scalar>(
     r0: D,
@@ -292,19 +305,22 @@ fn solve_universal_kepler<D: Scalar>(
         }
         let discriminant = (df * df * ((n - 1.0) * (n - 1.0)) - f * ddf * (n * (n - 1.0))).abs();
         let step = f * n / (df + discriminant.sqrt());
-        match polishing {
-            Some(0) => {
-                let large = terms[0].re().abs() + terms[1].re().abs();
-                let small = terms[2].re().abs() + terms[3].re().abs();
-                let cancellation = if large == 0.0 { 0.0 } else { large / small };
-                return Ok((chi - step, cancellation));
+        let cancellation = || {
+            let large = terms[0].re().abs() + terms[1].re().abs();
+            let small = terms[2].re().abs() + terms[3].re().abs();
+            if large == 0.0 {
+                0.0
+            } else {
+                large / small
             }
-            Some(left) => {
-                chi -= step;
-                polishing = Some(left - 1);
-                continue;
+        };
+        if let Some(left) = polishing {
+            chi -= step;
+            if left == 0 {
+                return Ok((chi, cancellation()));
             }
-            None => {}
+            polishing = Some(left - 1);
+            continue;
         }
         if f.re() < 0.0 {
             lo = Some(chi);
@@ -320,7 +336,10 @@ fn solve_universal_kepler<D: Scalar>(
         let moved = (next - chi).re().abs();
         chi = next;
         if moved <= TOLERANCE * chi.re().abs().max(1.0) || f.re().abs() <= round_off {
-            polishing = Some(POLISHING_STEPS - 1);
+            if D::NDERIV == 0 {
+                return Ok((chi, cancellation()));
+            }
+            polishing = Some(D::NDERIV - 1);
         }
     }
     Err(Error::Kepler(format!(

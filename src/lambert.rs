@@ -20,6 +20,8 @@ use crate::{Error, Result};
 const MAX_ITERATIONS: usize = 60;
 /// Absolute step on `x` (relative for `|x| > 1`) below which `x` has converged.
 const X_TOLERANCE: f64 = 1e-13;
+/// `|T(x) − T*|` relative to `T*` that is indistinguishable from round-off: converged.
+const ROUND_OFF: f64 = 2.0 * f64::EPSILON;
 /// `|sin θ|` of the transfer angle below which `r₁`, `r₂` count as collinear.
 const COLLINEAR_TOLERANCE: f64 = 1e-10;
 /// Within `|x − 1|` of this the time of flight uses Battin's series instead of the
@@ -316,9 +318,10 @@ fn minimum_time(lambda: f64, revs: u32) -> Result<(f64, f64)> {
     )))
 }
 
-/// Root of `T(x) = T*` in the bracket `(lo, hi)` by third-order Householder steps
+/// Root of `T(x) = T*` in the bracket `[lo, hi]` by third-order Householder steps
 /// `x ← x − δ(T'² − δT''/2) / (T'(T'² − δT'') + δ²T'''/6)`, `δ = T(x) − T*`, safeguarded by
-/// bisection whenever a step leaves the bracket. `decreasing` tells whether `T` decreases
+/// bisection whenever a step leaves the bracket; converged when the step is below
+/// [`X_TOLERANCE`] or `|T(x) − T*|` is at round-off level. `decreasing` tells whether `T` decreases
 /// in `x` on the bracket (the `M = 0` curve and the left branches) or increases (right).
 fn householder(
     guess: f64,
@@ -329,7 +332,10 @@ fn householder(
     lambda: f64,
     revs: u32,
 ) -> Result<f64> {
-    let inside = |x: f64, lo: f64, hi: f64| x > lo && x < hi;
+    // Iterates may land on an end of the bracket once it is an earlier iterate, never on
+    // the ends of the domain (x = ±1, where T is infinite).
+    let (domain_lo, domain_hi) = (lo, hi);
+    let inside = |x: f64, lo: f64, hi: f64| x >= lo && x <= hi && x > domain_lo && x < domain_hi;
     let mut x = if inside(guess, lo, hi) {
         guess
     } else {
@@ -338,7 +344,7 @@ fn householder(
     for _ in 0..MAX_ITERATIONS {
         let t = time_of_flight(x, lambda, revs);
         let delta = t - target;
-        if delta == 0.0 {
+        if delta.abs() <= ROUND_OFF * target {
             return Ok(x);
         }
         if (delta > 0.0) == decreasing {

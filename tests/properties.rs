@@ -140,7 +140,8 @@ proptest! {
         let s = el.state_at(t);
         let d = el.state_at(Dual64::new(t, 1.0));
         for k in 0..3 {
-            prop_assert_eq!(d.r[k].re, s.r[k]);
+            // the dual and the real evaluation may round differently in the last bits
+            prop_assert!((d.r[k].re - s.r[k]).abs() <= 1e-14 * s.r.norm());
             prop_assert!((d.r[k].eps - s.v[k]).abs() <= 1e-12 * s.v.norm(), "dr/dt {} vs v {} ({:?}, t = {})", d.r[k].eps, s.v[k], el, t);
             prop_assert!((d.v[k].eps - s.a[k]).abs() <= 1e-12 * s.a.norm(), "dv/dt {} vs a {} ({:?}, t = {})", d.v[k].eps, s.a[k], el, t);
         }
@@ -148,9 +149,16 @@ proptest! {
 
     #[test]
     fn sail_acceleration_never_points_sunward(x in state(), u in control()) {
+        // a·û_r = β cos³a/|r|² ≥ 0 exactly; in floating point the û_t and û_h parts of n̂
+        // contribute rounding of order ε|a| (visible only edge-on, at a = π/2 where the
+        // exact value is ~1e-50), so the bound allows 4ε|a| below zero.
         let a = sail_acceleration(&x, &u).unwrap();
         let ur = Vector3::new(x[0], x[1], x[2]).normalize();
-        prop_assert!(a.dot(&ur) >= 0.0, "radial component {:e} of {:?} at {:?}, {:?}", a.dot(&ur), a, x, u);
+        let radial = a.dot(&ur);
+        prop_assert!(radial >= -4.0 * f64::EPSILON * a.norm(), "radial component {:e} of {:?} at {:?}, {:?}", radial, a, x, u);
+        let r2 = x.fixed_rows::<3>(0).norm_squared();
+        let exact = u.beta * u.cone.cos().powi(3) / r2;
+        prop_assert!((radial - exact).abs() <= 4.0 * f64::EPSILON * (a.norm() + exact), "{:e} vs β cos³a/r² = {:e}", radial, exact);
     }
 
     #[test]

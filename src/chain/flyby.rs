@@ -3,10 +3,13 @@
 //! Excess velocities are magnitude × direction, `v∞^± = v^± d̂^±` (|d̂| = 1 is a separate
 //! constraint, [`direction_norm`]). At an intermediate node:
 //! ```text
-//! equality:    |v∞⁻|² − |v∞⁺|² = 0
+//! equality:    |v∞⁻|² − |v∞⁺|² = 0   ⇔   v⁻ − v⁺ = 0   (given |d̂^±| = 1, v^± ≥ 0)
 //! e_min = 1 + (r_p,min/μ) |v∞⁻|²,    cos δ_max = 1 − 2/e_min²
 //! inequality:  cos δ_max − (d̂⁻·d̂⁺)/(|d̂⁻| |d̂⁺|) ≤ 0
 //! ```
+//! The equality is imposed in the linear form `v⁻ − v⁺`: it is zero exactly when the
+//! magnitudes match, and its gradient `(1, −1)` never vanishes, whereas the gradient of the
+//! squared form vanishes at v∞ = 0 and breaks the constraint qualification there.
 //! No arccos/arcsin; the inequality is written with the directions only, so it stays
 //! well defined as v∞ → 0 (then e_min → 1, cos δ_max → −1: any turn is allowed).
 //! Units: μ and r_p,min non-dimensional (μ_k/μ*, AU), speeds in VU.
@@ -69,9 +72,9 @@ pub struct FlybyBody {
     pub rp_over_mu: f64,
 }
 
-/// `|v∞⁻|² − |v∞⁺|²`.
+/// The energy equality in its linear form `v⁻ − v⁺` (see the module doc).
 pub fn energy_equality<D: Scalar>(f: &FlybyVars<D>) -> D {
-    f.v_in * f.v_in * f.d_in.dot(&f.d_in) - f.v_out * f.v_out * f.d_out.dot(&f.d_out)
+    f.v_in - f.v_out
 }
 
 /// `cos δ_max(|v∞⁻|) − cos(turn)`, ≤ 0 when the turn is achievable.
@@ -91,14 +94,9 @@ pub fn direction_norm<D: Scalar>(d: &Vector3<D>) -> D {
 /// Gradient of a flyby function w.r.t. `(v⁻, d̂⁻(3), v⁺, d̂⁺(3))`, in that order.
 pub type FlybyGradient = [f64; 8];
 
-/// Analytic gradient of [`energy_equality`]:
-/// `∂/∂v⁻ = 2 v⁻|d̂⁻|²`, `∂/∂d̂⁻ = 2 (v⁻)² d̂⁻`, and the negatives for `+`.
-pub fn energy_equality_gradient(f: &FlybyVars<f64>) -> FlybyGradient {
-    let a = 2.0 * f.v_in * f.d_in.norm_squared();
-    let b = 2.0 * f.v_in * f.v_in * f.d_in;
-    let c = -2.0 * f.v_out * f.d_out.norm_squared();
-    let d = -2.0 * f.v_out * f.v_out * f.d_out;
-    [a, b[0], b[1], b[2], c, d[0], d[1], d[2]]
+/// Analytic gradient of [`energy_equality`]: `∂/∂v⁻ = 1`, `∂/∂v⁺ = −1`.
+pub fn energy_equality_gradient(_f: &FlybyVars<f64>) -> FlybyGradient {
+    [1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]
 }
 
 /// Analytic gradient of [`turning_inequality`], with `s = (v⁻)²|d̂⁻|²`,

@@ -78,22 +78,31 @@ impl Layout {
 /// Rows of the constraint vector.
 ///
 /// ```text
-/// [ mc of leg 0 … N−1 (6 each) | flyby eq, ineq at nodes 1 … N−1 | |d̂|² − 1 (2N) | Σ T_k ]
+/// [ mc of leg 0 … N−1 (6 each) | flyby eq, ineq at each flyby node | |d̂|² − 1 (2N) | Σ T_k ]
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Flyby nodes are the intermediate nodes whose excess speed is not fixed at zero; at an
+/// instantaneous stop-over (v∞ ≡ 0) the flyby rows would be identically zero with a zero
+/// gradient, which breaks IPOPT's constraint qualification, so they are left out.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Rows {
     /// Number of legs N.
     pub n_legs: usize,
+    /// Intermediate nodes (1 ≤ j ≤ N − 1) that carry flyby constraints, increasing.
+    pub flyby_nodes: Vec<usize>,
 }
 
 impl Rows {
+    fn n_flyby(&self) -> usize {
+        self.flyby_nodes.len()
+    }
     /// First mismatch row of leg `k`.
     pub fn mismatch(&self, k: usize) -> usize {
         6 * k
     }
-    /// Flyby energy equality at intermediate node `j` (1 ≤ j ≤ N − 1).
+    /// Flyby energy equality at flyby node `j` (panics if `j` is not a flyby node).
     pub fn flyby_equality(&self, j: usize) -> usize {
-        6 * self.n_legs + 2 * (j - 1)
+        let pos = self.flyby_nodes.iter().position(|&f| f == j).expect("a flyby node");
+        6 * self.n_legs + 2 * pos
     }
     /// Flyby turning inequality at intermediate node `j`.
     pub fn flyby_inequality(&self, j: usize) -> usize {
@@ -101,7 +110,7 @@ impl Rows {
     }
     /// Direction norm of `d̂⁺_j` (j < N).
     pub fn norm_out(&self, j: usize) -> usize {
-        6 * self.n_legs + 2 * (self.n_legs - 1) + 2 * j
+        6 * self.n_legs + 2 * self.n_flyby() + 2 * j
     }
     /// Direction norm of `d̂⁻_j` (j ≥ 1).
     pub fn norm_in(&self, j: usize) -> usize {
@@ -109,7 +118,7 @@ impl Rows {
     }
     /// The flight-time row `Σ T_k ≤ T_max`.
     pub fn total_time(&self) -> usize {
-        6 * self.n_legs + 2 * (self.n_legs - 1) + 2 * self.n_legs
+        6 * self.n_legs + 2 * self.n_flyby() + 2 * self.n_legs
     }
     /// Number of constraints.
     pub fn len(&self) -> usize {
@@ -149,7 +158,7 @@ mod tests {
                 }
             }
             assert!(used.iter().all(|&u| u == 1), "{used:?}");
-            let r = Rows { n_legs };
+            let r = Rows { n_legs, flyby_nodes: (1..n_legs).collect() };
             let mut rows = vec![0; r.len()];
             for k in 0..n_legs {
                 for d in 0..6 {

@@ -88,7 +88,13 @@ impl Chain {
     }
     /// Constraint-row layout.
     pub fn rows(&self) -> Rows {
-        Rows { n_legs: self.n_legs() }
+        Rows { n_legs: self.n_legs(), flyby_nodes: self.flyby_nodes() }
+    }
+
+    /// Intermediate nodes with flyby constraints: all but instantaneous stop-overs
+    /// (excess speed fixed at zero by its bounds).
+    pub fn flyby_nodes(&self) -> Vec<usize> {
+        (1..self.n_legs()).filter(|&j| self.speed_bounds[j].upper > 0.0).collect()
     }
 
     /// Check the dimensions of the chain definition.
@@ -168,7 +174,7 @@ impl Chain {
                 g[rows.mismatch(k) + d] = mc[d];
             }
         }
-        for j in 1..n_legs {
+        for &j in &rows.flyby_nodes {
             let f = self.flyby_vars(x, j);
             g[rows.flyby_equality(j)] = flyby::energy_equality(&f);
             g[rows.flyby_inequality(j)] = flyby::turning_inequality(&self.bodies[j], &f);
@@ -212,7 +218,7 @@ impl Chain {
                 }
             }
         }
-        for j in 1..self.n_legs() {
+        for &j in &rows.flyby_nodes {
             for row in [rows.flyby_equality(j), rows.flyby_inequality(j)] {
                 s.extend((0..4).map(|d| (row, l.v_in(j) + d)));
                 s.extend((0..4).map(|d| (row, l.v_out(j) + d)));
@@ -280,7 +286,7 @@ impl Chain {
                 }
             }
         }
-        for j in 1..n_legs {
+        for &j in &rows.flyby_nodes {
             let f = self.flyby_vars(x, j);
             g[rows.flyby_equality(j)] = flyby::energy_equality(&f);
             g[rows.flyby_inequality(j)] = flyby::turning_inequality(&self.bodies[j], &f);
@@ -348,7 +354,7 @@ impl Chain {
         let rows = self.rows();
         let mut lo = vec![0.0; rows.len()];
         let mut hi = vec![0.0; rows.len()];
-        for j in 1..self.n_legs() {
+        for &j in &rows.flyby_nodes {
             lo[rows.flyby_inequality(j)] = f64::NEG_INFINITY;
         }
         lo[rows.total_time()] = f64::NEG_INFINITY;

@@ -7,3 +7,7 @@
 //! otherwise) and are solved with [`ipopt::solve`].
 
 pub mod ipopt;
+pub mod guess;
+pub mod problem;
+pub mod solve;
+pub mod validate;

@@ -1,0 +1,57 @@
+//! Independent validation of a solution (spec §6): a fresh, tight-tolerance re-propagation
+//! of every leg, **purely forward** from its departure state through all its segments
+//! (a different shooting structure from the solver's forward–backward one), compared with
+//! the arrival boundary state; plus every other constraint and bound.
+
+use crate::chain::Chain;
+use crate::error::Result;
+use crate::leg::{mismatch, LegInput, LegShape};
+use crate::propagate::Tolerances;
+use serde::Serialize;
+
+/// Outcome of the validation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Validation {
+    /// Integrator tolerance used.
+    pub integrator_tol: f64,
+    /// Largest violation of any constraint or bound (non-dimensional).
+    pub max_violation: f64,
+    /// The threshold for feasibility (non-dimensional).
+    pub feasibility_tol: f64,
+    /// `max_violation ≤ feasibility_tol`.
+    pub feasible: bool,
+    /// Per leg: |r_fwd(t_end) − r_arrival| [km].
+    pub position_error_km: Vec<f64>,
+    /// Per leg: |v_fwd(t_end) − v_arrival| [m/s].
+    pub velocity_error_m_s: Vec<f64>,
+}
+
+/// Validate `x` with a fresh propagation at `tol`.
+pub fn validate(chain: &Chain, x: &[f64], tol: f64, feasibility_tol: f64) -> Result<Validation> {
+    let tolerances = Tolerances::new(tol);
+    let u = chain.system.units();
+    let rows = chain.rows();
+    let mut g = chain.constraints(x, &tolerances)?;
+    let forward = LegShape { n_seg: chain.shape.n_seg, cut: 1.0 };
+    let mut position_error_km = Vec::new();
+    let mut velocity_error_m_s = Vec::new();
+    for k in 0..chain.n_legs() {
+        let lv = chain.leg_vars(x, k);
+        let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[chain.layout().beta()] };
+        let mc = mismatch(&forward, &inp, &tolerances)?;
+        for d in 0..6 {
+            g[rows.mismatch(k) + d] = mc[d];
+        }
+        position_error_km.push(mc.fixed_rows::<3>(0).norm() * u.length_km());
+        velocity_error_m_s.push(mc.fixed_rows::<3>(3).norm() * u.velocity_km_s() * 1e3);
+    }
+    let max_violation = chain.max_violation(x, &g);
+    Ok(Validation {
+        integrator_tol: tol,
+        max_violation,
+        feasibility_tol,
+        feasible: max_violation <= feasibility_tol,
+        position_error_km,
+        velocity_error_m_s,
+    })
+}
