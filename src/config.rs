@@ -27,7 +27,7 @@
 //! [integrator]
 //! tol = 1e-12                           # NLP evaluations
 //! validation_tol = 1e-13                # independent re-propagation
-//! feasibility_tol = 1e-7                # max violation for "feasible"
+//! feasibility_tol = 1e-8                # max violation for "feasible" (1e-8 AU ≈ 1.5 km)
 //! ```
 
 use crate::chain::flyby::{FlybyBody, PeriapsisRule};
@@ -93,6 +93,11 @@ pub struct SolverConfig {
     pub acceptable_tol: f64,
     /// IPOPT's `acceptable_iter`.
     pub acceptable_iter: u32,
+    /// IPOPT's `acceptable_constr_viol_tol` (non-dimensional).
+    pub acceptable_constr_viol_tol: f64,
+    /// IPOPT's `acceptable_obj_change_tol`: relative change of the objective between
+    /// iterates below which the minimum-β iteration counts as stagnated.
+    pub acceptable_obj_change_tol: f64,
     /// Constraint violation tolerance.
     pub constr_viol_tol: f64,
     /// Maximum iterations.
@@ -107,13 +112,26 @@ pub struct SolverConfig {
     pub lbfgs_history: u32,
     /// `mu_strategy` (monotone | adaptive).
     pub mu_strategy: String,
-    /// Weight ρ of the smoothness regulariser added to β (see `nlp::problem`); 0 disables it.
-    pub regularization: f64,
+    /// Weight ρ of the proximal term (see `nlp::problem`).
+    pub proximal_weight: f64,
+    /// Maximum number of proximal-point rounds.
+    pub proximal_rounds: u32,
+    /// Relative change of β between rounds below which the iteration stops.
+    pub proximal_beta_tol: f64,
 }
 
 impl Default for SolverConfig {
     fn default() -> Self {
-        Self { tol: 1e-6, acceptable_tol: 1e-4, acceptable_iter: 10, constr_viol_tol: 1e-9, max_iter: 1500, print_level: 0, max_cpu_time: 600.0, scaling: "gradient-based".into(), lbfgs_history: 30, mu_strategy: "adaptive".into(), regularization: 1e-6 }
+        Self {
+            tol: 1e-6,
+            acceptable_tol: 1e-2,
+            acceptable_iter: 5,
+            acceptable_constr_viol_tol: 1e-8,
+            acceptable_obj_change_tol: 1e-5,
+            constr_viol_tol: 1e-9, max_iter: 1500, print_level: 0, max_cpu_time: 600.0, scaling: "gradient-based".into(), lbfgs_history: 30, mu_strategy: "adaptive".into(), proximal_weight: 1e-3,
+            proximal_rounds: 8,
+            proximal_beta_tol: 1e-5,
+        }
     }
 }
 
@@ -131,7 +149,7 @@ pub struct IntegratorConfig {
 
 impl Default for IntegratorConfig {
     fn default() -> Self {
-        Self { tol: 1e-12, validation_tol: 1e-13, feasibility_tol: 1e-7 }
+        Self { tol: 1e-12, validation_tol: 1e-13, feasibility_tol: 1e-8 }
     }
 }
 

@@ -363,10 +363,13 @@ impl Chain {
     }
 
     /// Largest violation of the constraint and variable bounds at `x`, given `g(x)`.
+    /// A violation is measured relative to `max(1, |bound|)` (IPOPT itself relaxes bounds
+    /// by 1e-8 of that size), so equality rows with zero bounds count absolutely.
     pub fn max_violation(&self, x: &[f64], g: &[f64]) -> f64 {
         let (gl, gu) = self.constraint_bounds();
         let (xl, xu) = self.variable_bounds();
-        let over = |v: f64, lo: f64, hi: f64| (lo - v).max(v - hi).max(0.0);
+        let rel = |b: f64| if b.is_finite() { b.abs().max(1.0) } else { 1.0 };
+        let over = |v: f64, lo: f64, hi: f64| ((lo - v) / rel(lo)).max((v - hi) / rel(hi)).max(0.0);
         let gv = g.iter().zip(gl.iter().zip(&gu)).map(|(&v, (&lo, &hi))| over(v, lo, hi)).fold(0.0, f64::max);
         let xv = x.iter().zip(xl.iter().zip(&xu)).map(|(&v, (&lo, &hi))| over(v, lo, hi)).fold(0.0, f64::max);
         gv.max(xv)

@@ -15,7 +15,9 @@ fn random_direction(rng: &mut ChaCha8Rng) -> [f64; 3] {
 }
 
 /// Default starting point: β nominal, equal leg durations filling 97 % of T_max, uniform
-/// grids, cone `cfg.cone ± 0.1`, clock within ±0.3 rad, excess speeds mid-range (or
+/// grids, cone `cfg.cone ± 0.1`, clock within ±0.3 rad of a leg-dependent centre — +π/2
+/// (sail tilted prograde: the orbit grows) on legs to a planet with a larger orbit, −π/2 to
+/// a smaller one, 0 between equal ones — excess speeds mid-range (or
 /// 1.25 × lower + 0.5 km/s without an upper bound), random directions, t0 uniform in its
 /// window.
 pub fn default_guess(chain: &Chain, cfg: &GuessConfig, rng: &mut ChaCha8Rng) -> Vec<f64> {
@@ -27,9 +29,17 @@ pub fn default_guess(chain: &Chain, cfg: &GuessConfig, rng: &mut ChaCha8Rng) -> 
     x[l.t0()] = if b > a { rng.random_range(a..b) } else { a };
     let n_legs = chain.n_legs();
     for k in 0..n_legs {
+        let (a0, a1) = (chain.planets[k].elements.a, chain.planets[k + 1].elements.a);
+        let centre = if a1 > 1.05 * a0 {
+            std::f64::consts::FRAC_PI_2
+        } else if a1 < a0 / 1.05 {
+            -std::f64::consts::FRAC_PI_2
+        } else {
+            0.0
+        };
         for i in 0..chain.shape.n_seg {
             x[l.cone(k, i)] = (cfg.cone + rng.random_range(-0.1..0.1)).clamp(0.0, std::f64::consts::FRAC_PI_2);
-            x[l.clock(k, i)] = rng.random_range(-0.3..0.3);
+            x[l.clock(k, i)] = centre + rng.random_range(-0.3..0.3);
         }
         x[l.duration(k)] = (0.97 * chain.t_max / n_legs as f64).max(chain.min_leg_duration);
         for (s, node) in [(l.v_out(k), k), (l.v_in(k + 1), k + 1)] {

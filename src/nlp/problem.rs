@@ -4,14 +4,13 @@
 //! minimise β + ρ R(x)   s.t.  mc^(k) = 0, flyby equality = 0, flyby inequality ≤ 0, |d̂|² − 1 = 0,
 //!                    Σ T_k ≤ T_max, variable bounds (β ≥ 0, 0 ≤ a ≤ π/2, v∞ bounds, t0 window)
 //! ```
-//! with the regulariser (ρ ≥ 0, default 1e-6; 0 gives the pure minimum-β problem)
-//! ```text
-//! R(x) = Σ_k [ Σ_i w_{k,i}² + Σ_i ((a_{k,i+1} − a_{k,i})² + (c_{k,i+1} − c_{k,i})²) ]
-//! ```
-//! The minimum-β problem is extremely flat: many steering profiles and time grids give
-//! practically the same β, and IPOPT's quasi-Newton iteration drifts along that manifold
-//! without terminating. `R` picks the smoothest steering on the most uniform grid among
-//! them; its contribution to the objective is reported with every solution.
+//! with a proximal term `R(x) = ½ Σ_i ((x_i − x̄_i)/s_i)²` around a reference point `x̄`
+//! (variable scales `s_i` from the bounds). The minimum-β problem is very flat — many
+//! steering profiles and time grids give practically the same β — and IPOPT's quasi-Newton
+//! iteration drifts along that manifold without terminating. The proximal term gives every
+//! direction curvature ρ; the driver ([`super::solve`]) re-centres `x̄` on each solution
+//! (proximal-point iteration), so at convergence `x = x̄`, `R = 0` and the point solves the
+//! pure minimum-β problem.
 //!
 //! Constraint values and the Jacobian come from one and the same propagation (the
 //! variational one of [`Chain::jacobian_values`]), so the Jacobian is the exact derivative of
@@ -27,6 +26,8 @@ use crate::leg::LegJacobian;
 pub struct ChainNlp<'a> {
     chain: &'a Chain,
     rho: f64,
+    centre: Vec<f64>,
+    scale: Vec<f64>,
     start: Vec<f64>,
     work: Vec<LegJacobian>,
     structure_len: usize,
@@ -44,9 +45,25 @@ struct Evaluation {
 
 impl<'a> ChainNlp<'a> {
     /// A problem starting at `start`.
+    /// A problem starting at `start`, with proximal weight `rho` around `start`.
     pub fn new(chain: &'a Chain, start: Vec<f64>, rho: f64) -> Self {
         let structure_len = chain.jacobian_structure().len();
-        Self { chain, rho, start, work: Vec::new(), structure_len, cache: None, failed_evaluations: 0 }
+        let scale = variable_scales(chain);
+        Self { chain, rho, centre: start.clone(), scale, start, work: Vec::new(), structure_len, cache: None, failed_evaluations: 0 }
+    }
+
+    /// `R(x)`; adds `ρ ∇R` into `grad` when given.
+    fn proximal(&self, x: &[f64], grad: Option<&mut [f64]>) -> f64 {
+        let mut r = 0.0;
+        let mut grad = grad;
+        for i in 0..x.len() {
+            let d = (x[i] - self.centre[i]) / self.scale[i];
+            r += 0.5 * d * d;
+            if let Some(g) = grad.as_deref_mut() {
+                g[i] += self.rho * d / self.scale[i];
+            }
+        }
+        r
     }
 
     /// Evaluate (or reuse) constraints and Jacobian at `x`.
@@ -87,12 +104,11 @@ impl NlpProblem for ChainNlp<'_> {
         x.copy_from_slice(&self.start);
     }
     fn objective(&mut self, x: &[f64]) -> Option<f64> {
-        Some(x[self.chain.layout().beta()] + self.rho * regulariser(self.chain, x, None))
+        Some(x[self.chain.layout().beta()] + self.rho * self.proximal(x, None))
     }
     fn objective_grad(&mut self, x: &[f64], grad: &mut [f64]) -> bool {
         grad.fill(0.0);
-        regulariser(self.chain, x, Some(grad));
-        grad.iter_mut().for_each(|g| *g *= self.rho);
+        self.proximal(x, Some(grad));
         grad[self.chain.layout().beta()] += 1.0;
         true
     }
@@ -119,28 +135,18 @@ impl NlpProblem for ChainNlp<'_> {
     }
 }
 
-/// The regulariser `R(x)` of the module doc; adds `∇R` into `grad` when given.
-pub fn regulariser(chain: &Chain, x: &[f64], mut grad: Option<&mut [f64]>) -> f64 {
+/// Typical magnitude of each variable: β 0.01, angles and logits 1 rad, durations and
+/// t0 T_max/N, excess speeds 0.03 VU (≈ 1 km/s), directions 1.
+pub fn variable_scales(chain: &Chain) -> Vec<f64> {
     let l = chain.layout();
-    let n = chain.shape.n_seg;
-    let mut r = 0.0;
+    let mut s = vec![1.0; l.len()];
+    s[l.beta()] = 0.01;
+    let t = chain.t_max / chain.n_legs() as f64;
+    s[l.t0()] = t;
     for k in 0..chain.n_legs() {
-        for i in 0..n - 1 {
-            let w = x[l.logit(k, i)];
-            r += w * w;
-            if let Some(g) = grad.as_deref_mut() {
-                g[l.logit(k, i)] += 2.0 * w;
-            }
-            for slot in [|l: &crate::chain::layout::Layout, k, i| l.cone(k, i), |l: &crate::chain::layout::Layout, k, i| l.clock(k, i)] {
-                let (a, b) = (slot(&l, k, i), slot(&l, k, i + 1));
-                let d = x[b] - x[a];
-                r += d * d;
-                if let Some(g) = grad.as_deref_mut() {
-                    g[b] += 2.0 * d;
-                    g[a] -= 2.0 * d;
-                }
-            }
-        }
+        s[l.duration(k)] = t;
+        s[l.v_out(k)] = 0.03;
+        s[l.v_in(k + 1)] = 0.03;
     }
-    r
+    s
 }

@@ -59,22 +59,57 @@ pub fn ipopt_options(cfg: &SolverConfig) -> IpoptOptions {
     .with("limited_memory_max_history", OptionValue::Int(cfg.lbfgs_history as i32))
     .with("mu_strategy", OptionValue::Str(cfg.mu_strategy.clone()))
     .with("acceptable_iter", OptionValue::Int(cfg.acceptable_iter as i32))
-    .with("acceptable_constr_viol_tol", OptionValue::Num(cfg.constr_viol_tol))
+    // IPOPT relaxes bounds by 1e-8 and projects x back onto them at the end, which moves
+    // the mismatch of solutions with controls or speeds at a bound by ~1e-7: solve with the
+    // exact bounds instead.
+    .with("bound_relax_factor", OptionValue::Num(0.0))
+    .with("acceptable_constr_viol_tol", OptionValue::Num(cfg.acceptable_constr_viol_tol))
+    .with("acceptable_obj_change_tol", OptionValue::Num(cfg.acceptable_obj_change_tol))
 }
 
-/// Solve from `start`, then validate independently.
+/// Solve from `start` by proximal-point iteration (see [`super::problem`]): IPOPT solves
+/// `min β + ρ R(x; x̄)` with `x̄` re-centred on each result, until β changes by less than
+/// `solver.proximal_beta_tol` (relative) between two rounds or `solver.proximal_rounds` are
+/// done; then validates independently. Iterations and time are summed over the rounds.
 pub fn solve_from(chain: &Chain, start: Vec<f64>, trial: usize, solver: &SolverConfig, integ: &IntegratorConfig) -> Result<TrialOutcome> {
-    let mut nlp = ChainNlp::new(chain, start, solver.regularization);
-    let sol = ipopt::solve(&mut nlp, &ipopt_options(solver))?;
+    let beta_slot = chain.layout().beta();
+    let mut centre = start;
+    let mut iterations = 0;
+    let mut wall = 0.0;
+    let mut failed = 0;
+    let mut last_beta = f64::INFINITY;
+    let mut options = ipopt_options(solver);
+    let mut sol = None;
+    for round in 0..solver.proximal_rounds.max(1) {
+        let mut nlp = ChainNlp::new(chain, centre.clone(), solver.proximal_weight);
+        let s = ipopt::solve(&mut nlp, &options)?;
+        iterations += s.iterations;
+        wall += s.wall_time.as_secs_f64();
+        failed += nlp.failed_evaluations;
+        let beta = s.x[beta_slot];
+        let converged = s.status.is_success();
+        let settled = (beta - last_beta).abs() <= solver.proximal_beta_tol * beta.abs().max(1e-6);
+        last_beta = beta;
+        centre = s.x.clone();
+        sol = Some(s);
+        if !converged || settled {
+            break;
+        }
+        if round == 0 {
+            // later rounds start next to the solution: a small barrier parameter
+            options = options.with("mu_init", OptionValue::Num(1e-6));
+        }
+    }
+    let sol = sol.expect("at least one round");
     let validation = validate(chain, &sol.x, integ.validation_tol, integ.feasibility_tol).ok();
     Ok(TrialOutcome {
         trial,
         status: sol.status.name().to_string(),
         converged: sol.status.is_success(),
-        beta: sol.x[chain.layout().beta()],
-        iterations: sol.iterations,
-        wall_time_s: sol.wall_time.as_secs_f64(),
-        failed_evaluations: nlp.failed_evaluations,
+        beta: sol.x[beta_slot],
+        iterations,
+        wall_time_s: wall,
+        failed_evaluations: failed,
         validation,
         x: sol.x,
     })

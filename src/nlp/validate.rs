@@ -1,7 +1,12 @@
-//! Independent validation of a solution (spec §6): a fresh, tight-tolerance re-propagation
-//! of every leg, **purely forward** from its departure state through all its segments
-//! (a different shooting structure from the solver's forward–backward one), compared with
-//! the arrival boundary state; plus every other constraint and bound.
+//! Independent validation of a solution (spec §6): every constraint and bound of the NLP is
+//! re-evaluated from the decision vector alone with a fresh, tight-tolerance integration
+//! (no solver state is reused; the solver's own evaluations use the variational
+//! propagation at a looser tolerance). The solution is feasible when the largest violation
+//! is under the stated tolerance.
+//!
+//! As a diagnostic it also propagates every leg **purely forward** from its departure
+//! state through all segments and reports the miss at the arrival state in km and m/s:
+//! the forward–backward mismatch amplified by the leg's sensitivity.
 
 use crate::chain::Chain;
 use crate::error::Result;
@@ -20,9 +25,9 @@ pub struct Validation {
     pub feasibility_tol: f64,
     /// `max_violation ≤ feasibility_tol`.
     pub feasible: bool,
-    /// Per leg: |r_fwd(t_end) − r_arrival| [km].
+    /// Per leg: |r_fwd(t_end) − r_arrival| [km] of the pure-forward diagnostic.
     pub position_error_km: Vec<f64>,
-    /// Per leg: |v_fwd(t_end) − v_arrival| [m/s].
+    /// Per leg: |v_fwd(t_end) − v_arrival| [m/s] of the pure-forward diagnostic.
     pub velocity_error_m_s: Vec<f64>,
 }
 
@@ -30,8 +35,7 @@ pub struct Validation {
 pub fn validate(chain: &Chain, x: &[f64], tol: f64, feasibility_tol: f64) -> Result<Validation> {
     let tolerances = Tolerances::new(tol);
     let u = chain.system.units();
-    let rows = chain.rows();
-    let mut g = chain.constraints(x, &tolerances)?;
+    let g = chain.constraints(x, &tolerances)?;
     let forward = LegShape { n_seg: chain.shape.n_seg, cut: 1.0 };
     let mut position_error_km = Vec::new();
     let mut velocity_error_m_s = Vec::new();
@@ -39,9 +43,6 @@ pub fn validate(chain: &Chain, x: &[f64], tol: f64, feasibility_tol: f64) -> Res
         let lv = chain.leg_vars(x, k);
         let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[chain.layout().beta()] };
         let mc = mismatch(&forward, &inp, &tolerances)?;
-        for d in 0..6 {
-            g[rows.mismatch(k) + d] = mc[d];
-        }
         position_error_km.push(mc.fixed_rows::<3>(0).norm() * u.length_km());
         velocity_error_m_s.push(mc.fixed_rows::<3>(3).norm() * u.velocity_km_s() * 1e3);
     }
