@@ -128,9 +128,9 @@ impl Default for SolverConfig {
             acceptable_iter: 5,
             acceptable_constr_viol_tol: 1e-8,
             acceptable_obj_change_tol: 1e-5,
-            constr_viol_tol: 1e-9, max_iter: 1500, print_level: 0, max_cpu_time: 600.0, scaling: "gradient-based".into(), lbfgs_history: 30, mu_strategy: "adaptive".into(), proximal_weight: 1e-3,
-            proximal_rounds: 8,
-            proximal_beta_tol: 1e-5,
+            constr_viol_tol: 1e-9, max_iter: 1500, print_level: 0, max_cpu_time: 600.0, scaling: "gradient-based".into(), lbfgs_history: 30, mu_strategy: "adaptive".into(), proximal_weight: 1e-2,
+            proximal_rounds: 30,
+            proximal_beta_tol: 1e-6,
         }
     }
 }

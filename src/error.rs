@@ -29,6 +29,9 @@ pub enum Error {
         path: String,
         source: std::io::Error,
     },
+    /// Drawing a figure.
+    #[error("figure: {0}")]
+    Figure(#[from] crate::report::figure::FigureError),
     /// An unknown name (system, planet, sail, …).
     #[error("unknown {kind} `{name}`: known are {known}")]
     Unknown {

@@ -1,7 +1,12 @@
 //! `sailcycler` command-line interface.
 
 use clap::{Parser, Subcommand};
+use sailcycler::config::ProblemConfig;
+use sailcycler::nlp::solve::multi_start_default;
+use sailcycler::report::{output, plots, solution::SolutionReport};
 use sailcycler::system::{sail, StarSystem, SYSTEM_NAMES};
+use sailcycler::Error;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Design solar-sail cycler orbits: the weakest sail (minimum lightness number β) that
@@ -15,6 +20,31 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Solve one minimum-β cycler problem described by a TOML file (schema: see the
+    /// `sailcycler::config` docs and `examples/*.toml`). Runs a seeded multi-start, validates
+    /// every trial by an independent tight-tolerance re-propagation, and writes
+    /// `solution.json` plus trajectory figures (`trajectory_xy.{png,svg}`,
+    /// `trajectory_r.{png,svg}`) to the output directory. Exits non-zero when no trial
+    /// yields a validated feasible solution.
+    Solve {
+        /// The problem file (TOML).
+        problem: PathBuf,
+        /// Output directory [default: results/<problem file stem>].
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+        /// Number of multi-start trials (overrides `guess.trials`).
+        #[arg(long)]
+        trials: Option<usize>,
+        /// Seed of the first trial (overrides `guess.seed`; trial i uses seed + i).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// IPOPT print level 0–12 (overrides `solver.print_level`; output goes to stdout).
+        #[arg(long)]
+        print_level: Option<i32>,
+        /// Print nothing but errors.
+        #[arg(short, long)]
+        quiet: bool,
+    },
     /// Print the built-in star systems, their planets (period, synodic periods) and the
     /// sail catalogue with each sail's β.
     Info {
@@ -72,10 +102,68 @@ fn info(system: Option<String>) -> sailcycler::Result<()> {
     Ok(())
 }
 
+fn read_problem(path: &Path) -> sailcycler::Result<ProblemConfig> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.display().to_string(), source })?;
+    ProblemConfig::from_toml(&text)
+}
+
+fn solve(problem: PathBuf, out: Option<PathBuf>, trials: Option<usize>, seed: Option<u64>, print_level: Option<i32>, quiet: bool) -> sailcycler::Result<()> {
+    let mut cfg = read_problem(&problem)?;
+    if let Some(t) = trials {
+        cfg.guess.trials = t;
+    }
+    if let Some(s) = seed {
+        cfg.guess.seed = s;
+    }
+    if let Some(p) = print_level {
+        cfg.solver.print_level = p;
+    }
+    let chain = cfg.to_chain()?;
+    let stem = problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
+    let out = out.unwrap_or_else(|| PathBuf::from("results").join(&stem));
+    if !quiet {
+        eprintln!(
+            "solving {} ({} legs × {} segments, {} trials on {} threads)…",
+            problem.display(),
+            chain.n_legs(),
+            chain.shape.n_seg,
+            cfg.guess.trials,
+            rayon::current_num_threads()
+        );
+    }
+    let ms = multi_start_default(&chain, &cfg)?;
+    if !quiet {
+        for t in &ms.trials {
+            let v = t.validation.as_ref().map_or("validation failed".to_string(), |v| format!("max violation {:.1e}", v.max_violation));
+            eprintln!("  trial {:>2}: {:<28} beta = {:.6}  {:>5} iterations  {:>6.1} s  {}", t.trial, t.status, t.beta, t.iterations, t.wall_time_s, v);
+        }
+    }
+    let Some(best) = ms.best else {
+        let statuses: Vec<String> = ms.trials.iter().map(|t| t.status.clone()).collect();
+        return Err(Error::invalid("solve", statuses.join(", "), "at least one trial converged by IPOPT and feasible in the independent validation"));
+    };
+    let report = SolutionReport::new(&chain, &cfg, &ms, best);
+    output::write_json(&out.join("solution.json"), &report)?;
+    let title = format!("{}: {}  (β = {:.5})", chain.system.name, report.sequence.join("–"), report.beta);
+    plots::write_solution_figures(&chain, &ms.trials[best].x, &out, "trajectory", &title)?;
+    if !quiet {
+        eprintln!(
+            "best: trial {best}, beta = {:.6} (A/m = {:.2} m^2/kg, a_c = {:.4} mm/s^2); wrote {}",
+            report.beta,
+            report.area_to_mass_m2_kg,
+            report.characteristic_acceleration_mm_s2,
+            out.join("solution.json").display()
+        );
+    }
+    println!("{:.8}", report.beta);
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info { system } => info(system),
+        Command::Solve { problem, out, trials, seed, print_level, quiet } => solve(problem, out, trials, seed, print_level, quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -381,9 +381,18 @@ pub const LOGIT_BOUND: f64 = 4.0;
 /// Box on the components of the direction vectors (they are unit vectors at feasibility).
 pub const DIRECTION_BOUND: f64 = 1.1;
 
-/// Mismatch of leg `k` as a generic function, for verification and reports.
-pub fn leg_mismatch<D: Scalar>(chain: &Chain, x: &[D], k: usize, tol: &Tolerances) -> Result<SVector<D, 6>> {
-    let lv = chain.leg_vars(x, k);
-    let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[chain.layout().beta()] };
-    mismatch(&chain.shape, &inp, tol)
+impl Chain {
+    /// Densely sampled trajectory, one `(t, x)` list per leg in increasing time (forward
+    /// arc, then backward arc; they meet at the match point when the leg is feasible).
+    pub fn sample_trajectory(&self, x: &[f64], per_segment: usize, tol: &Tolerances) -> Result<Vec<Vec<(f64, Vector6<f64>)>>> {
+        (0..self.n_legs())
+            .map(|k| {
+                let lv = self.leg_vars(x, k);
+                let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[self.layout().beta()] };
+                let (mut fwd, bck) = crate::leg::sample(&self.shape, &inp, per_segment, tol)?;
+                fwd.extend(bck);
+                Ok(fwd)
+            })
+            .collect()
+    }
 }

@@ -1,0 +1,59 @@
+//! Figures of one solved chain: x–y trajectory (planet orbits, sail path coloured by leg,
+//! encounter markers) and r(t).
+
+use super::figure::{self, Marker, NamedCurve, NamedValue, RadiusFigure, TrajectoryFigure};
+use crate::chain::Chain;
+use crate::error::Result;
+use crate::propagate::Tolerances;
+use std::path::Path;
+
+/// Write `<dir>/<name>_xy.{png,svg}` and `<dir>/<name>_r.{png,svg}` for decision vector `x`.
+pub fn write_solution_figures(chain: &Chain, x: &[f64], dir: &Path, name: &str, title: &str) -> Result<()> {
+    let tol = Tolerances::new(1e-12);
+    let legs = chain.sample_trajectory(x, 12, &tol)?;
+    let u = chain.system.units();
+    let mut orbits: Vec<NamedCurve> = Vec::new();
+    let mut radii: Vec<NamedValue> = Vec::new();
+    for p in &chain.planets {
+        if orbits.iter().any(|o| o.name == p.name) {
+            continue;
+        }
+        let period = p.period();
+        let points = (0..=240).map(|i| {
+            let s = p.state_at(period * i as f64 / 240.0);
+            [s.r[0], s.r[1]]
+        });
+        orbits.push(NamedCurve { name: p.name.to_string(), points: points.collect() });
+        radii.push(NamedValue { name: p.name.to_string(), value: p.elements.a });
+    }
+    let epochs = chain.node_epochs(x);
+    let label = |j: usize| format!("{}{}", &chain.planets[j].name[..1], j);
+    let encounters: Vec<Marker> = (0..epochs.len())
+        .map(|j| {
+            let s = chain.planets[j].state_at(epochs[j]);
+            Marker { label: label(j), position: [s.r[0], s.r[1]] }
+        })
+        .collect();
+    let xy = TrajectoryFigure {
+        title: title.to_string(),
+        size: (900, 800),
+        star_name: "star".into(),
+        planet_orbits: orbits,
+        legs: legs.iter().map(|leg| leg.iter().map(|(_, s)| [s[0], s[1]]).collect()).collect(),
+        encounters,
+        impulses: vec![],
+    };
+    figure::trajectory_xy(dir.join(format!("{name}_xy")), &xy)?;
+    let rt = RadiusFigure {
+        title: title.to_string(),
+        size: (900, 500),
+        time_unit: "days".into(),
+        legs: legs.iter().map(|leg| leg.iter().map(|(t, s)| [u.nd_to_days(*t), s.fixed_rows::<3>(0).norm()]).collect()).collect(),
+        planet_radii: radii,
+        encounters: (0..epochs.len())
+            .map(|j| Marker { label: label(j), position: [u.nd_to_days(epochs[j]), chain.planets[j].state_at(epochs[j]).r.norm()] })
+            .collect(),
+    };
+    figure::radius_vs_time(dir.join(format!("{name}_r")), &rt)?;
+    Ok(())
+}

@@ -1,0 +1,212 @@
+//! `solution.json`: everything a user needs about one solved chain, with every unit named
+//! in the field names (km/s, days, deg, AU, m²/kg, mm/s²).
+
+use crate::chain::{flyby, Chain};
+use crate::config::ProblemConfig;
+use crate::nlp::solve::{MultiStart, TrialOutcome};
+use crate::nlp::validate::Validation;
+use crate::system::sail::{self, KNOWN_SAILS};
+use serde::Serialize;
+
+/// How a catalogue sail compares with the β found.
+#[derive(Debug, Clone, Serialize)]
+pub struct SailComparison {
+    /// Sail name.
+    pub name: String,
+    /// The sail's β in this system.
+    pub beta: f64,
+    /// `beta_sail / beta_needed` (≥ 1: strong enough).
+    pub ratio_to_needed: f64,
+    /// Whether the sail is strong enough.
+    pub sufficient: bool,
+}
+
+/// One encounter.
+#[derive(Debug, Clone, Serialize)]
+pub struct NodeReport {
+    /// Index j.
+    pub index: usize,
+    /// Planet name.
+    pub planet: String,
+    /// Epoch [days since the system epoch].
+    pub epoch_days: f64,
+    /// Calendar date (TDB), for systems with a calendar.
+    pub epoch_calendar: Option<String>,
+    /// Incoming v∞ vector [km/s] (None at the first node).
+    pub v_inf_in_km_s: Option<[f64; 3]>,
+    /// Outgoing v∞ vector [km/s] (None at the last node).
+    pub v_inf_out_km_s: Option<[f64; 3]>,
+    /// |v∞⁻| [km/s].
+    pub v_inf_in_magnitude_km_s: Option<f64>,
+    /// |v∞⁺| [km/s].
+    pub v_inf_out_magnitude_km_s: Option<f64>,
+    /// Turning angle between v∞⁻ and v∞⁺ [deg] (intermediate nodes).
+    pub turning_angle_deg: Option<f64>,
+    /// Largest turning angle allowed by r_p,min [deg] (intermediate nodes).
+    pub max_turning_angle_deg: Option<f64>,
+    /// Minimum periapsis radius [km].
+    pub r_p_min_km: f64,
+}
+
+/// One ZOH segment.
+#[derive(Debug, Clone, Serialize)]
+pub struct SegmentReport {
+    /// Start [days since epoch].
+    pub t_start_days: f64,
+    /// Duration [days].
+    pub duration_days: f64,
+    /// Cone angle [deg].
+    pub cone_deg: f64,
+    /// Clock angle [deg].
+    pub clock_deg: f64,
+}
+
+/// One leg.
+#[derive(Debug, Clone, Serialize)]
+pub struct LegReport {
+    /// Index k.
+    pub index: usize,
+    /// Departure planet.
+    pub from: String,
+    /// Arrival planet.
+    pub to: String,
+    /// Departure [days since epoch].
+    pub t_start_days: f64,
+    /// Duration [days].
+    pub duration_days: f64,
+    /// Segments.
+    pub segments: Vec<SegmentReport>,
+}
+
+/// The solver's account.
+#[derive(Debug, Clone, Serialize)]
+pub struct SolverReport {
+    /// IPOPT status of the best trial.
+    pub status: String,
+    /// IPOPT iterations of the best trial (summed over proximal rounds).
+    pub iterations: usize,
+    /// Wall time of the best trial [s].
+    pub wall_time_s: f64,
+    /// Every trial of the multi-start.
+    pub trials: Vec<TrialOutcome>,
+}
+
+/// `solution.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SolutionReport {
+    /// Star system.
+    pub system: String,
+    /// Planet sequence.
+    pub sequence: Vec<String>,
+    /// Minimum lightness number found.
+    pub beta: f64,
+    /// Area-to-mass ratio that β requires [m²/kg].
+    pub area_to_mass_m2_kg: f64,
+    /// Characteristic acceleration at 1 AU [mm/s²].
+    pub characteristic_acceleration_mm_s2: f64,
+    /// Catalogue sails of this system.
+    pub known_sails: Vec<SailComparison>,
+    /// Total flight time [days] and its maximum.
+    pub total_time_days: f64,
+    /// T_max [days].
+    pub t_max_days: f64,
+    /// Encounters.
+    pub nodes: Vec<NodeReport>,
+    /// Legs.
+    pub legs: Vec<LegReport>,
+    /// Independent validation (constraint violations).
+    pub validation: Option<Validation>,
+    /// Solver status, iterations, time.
+    pub solver: SolverReport,
+    /// The exact problem configuration used.
+    pub config: ProblemConfig,
+    /// The decision vector (non-dimensional; layout in `sailcycler::chain::layout`).
+    pub decision_vector: Vec<f64>,
+}
+
+fn angle_between(a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b))
+}
+
+impl SolutionReport {
+    /// Build the report of trial `best` of `ms`.
+    pub fn new(chain: &Chain, cfg: &ProblemConfig, ms: &MultiStart, best: usize) -> Self {
+        let t = &ms.trials[best];
+        let x = &t.x;
+        let l = chain.layout();
+        let u = chain.system.units();
+        let beta = x[l.beta()];
+        let epochs = chain.node_epochs(x);
+        let vkm = |s: usize| -> nalgebra::Vector3<f64> { nalgebra::Vector3::new(x[s + 1], x[s + 2], x[s + 3]) * (x[s] * u.velocity_km_s()) };
+        let n_legs = chain.n_legs();
+        let nodes = (0..=n_legs)
+            .map(|j| {
+                let vin = (j > 0).then(|| vkm(l.v_in(j)));
+                let vout = (j < n_legs).then(|| vkm(l.v_out(j)));
+                let planet = &chain.planets[j];
+                let body = chain.bodies[j];
+                let intermediate = j > 0 && j < n_legs;
+                NodeReport {
+                    index: j,
+                    planet: planet.name.to_string(),
+                    epoch_days: u.nd_to_days(epochs[j]),
+                    epoch_calendar: chain.system.calendar_date(epochs[j]),
+                    v_inf_in_km_s: vin.map(|v| [v[0], v[1], v[2]]),
+                    v_inf_out_km_s: vout.map(|v| [v[0], v[1], v[2]]),
+                    v_inf_in_magnitude_km_s: vin.map(|v| v.norm()),
+                    v_inf_out_magnitude_km_s: vout.map(|v| v.norm()),
+                    turning_angle_deg: match (intermediate, vin, vout) {
+                        (true, Some(a), Some(b)) if a.norm() > 0.0 && b.norm() > 0.0 => Some(angle_between(&a, &b).to_degrees()),
+                        _ => None,
+                    },
+                    max_turning_angle_deg: intermediate.then(|| flyby::max_turning_angle(&body, x[l.v_in(j)]).to_degrees()),
+                    r_p_min_km: body.rp_over_mu * u.mu_to_nd(planet.mu_km3_s2) * u.length_km(),
+                }
+            })
+            .collect();
+        let legs = (0..n_legs)
+            .map(|k| {
+                let lv = chain.leg_vars(x, k);
+                LegReport {
+                    index: k,
+                    from: chain.planets[k].name.to_string(),
+                    to: chain.planets[k + 1].name.to_string(),
+                    t_start_days: u.nd_to_days(lv.t_start),
+                    duration_days: u.nd_to_days(lv.duration),
+                    segments: (0..chain.shape.n_seg)
+                        .map(|i| SegmentReport {
+                            t_start_days: u.nd_to_days(lv.times[i]),
+                            duration_days: u.nd_to_days(lv.times[i + 1] - lv.times[i]),
+                            cone_deg: lv.controls[i][0].to_degrees(),
+                            clock_deg: lv.controls[i][1].to_degrees(),
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        let known_sails = KNOWN_SAILS
+            .iter()
+            .filter(|s| s.system == chain.system.name || (chain.system.name == "simple" && s.system == "solar"))
+            .map(|s| {
+                let b = sail::beta_from_area_to_mass(&chain.system, s.area_m2 / s.mass_kg);
+                SailComparison { name: s.name.to_string(), beta: b, ratio_to_needed: b / beta.max(1e-300), sufficient: b >= beta }
+            })
+            .collect();
+        SolutionReport {
+            system: chain.system.name.to_string(),
+            sequence: chain.planets.iter().map(|p| p.name.to_string()).collect(),
+            beta,
+            area_to_mass_m2_kg: sail::area_to_mass_from_beta(&chain.system, beta),
+            characteristic_acceleration_mm_s2: sail::characteristic_acceleration_mm_s2(&chain.system, beta),
+            known_sails,
+            total_time_days: u.nd_to_days((0..n_legs).map(|k| x[l.duration(k)]).sum()),
+            t_max_days: u.nd_to_days(chain.t_max),
+            nodes,
+            legs,
+            validation: t.validation.clone(),
+            solver: SolverReport { status: t.status.clone(), iterations: t.iterations, wall_time_s: t.wall_time_s, trials: ms.trials.clone() },
+            config: cfg.clone(),
+            decision_vector: x.clone(),
+        }
+    }
+}
