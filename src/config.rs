@@ -159,14 +159,16 @@ impl Default for IntegratorConfig {
 pub struct ProblemConfig {
     /// Star system name.
     pub system: String,
-    /// Planet sequence.
+    /// Planet sequence (a study template may leave it empty; the study fills it).
+    #[serde(default)]
     pub sequence: Vec<String>,
     /// Segments per leg.
     pub n_seg: usize,
     /// Cut parameter α_cut.
     #[serde(default = "default_cut")]
     pub cut: f64,
-    /// Maximum total flight time.
+    /// Maximum total flight time (a study template may leave it out).
+    #[serde(default)]
     pub t_max: TimeSpec,
     /// Window of t0 [days]; default [0, the period that defines T_max's reference].
     pub t0_window_days: Option<[f64; 2]>,

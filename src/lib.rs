@@ -30,3 +30,4 @@ pub mod units;
 
 pub use error::{Error, Result};
 pub use scalar::Scalar;
+pub mod study;

@@ -45,6 +45,44 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// Run (or resume) a cycler study (self-cycler grid, stop-over extension or v∞
+    /// continuation) described by a study TOML file (see `papers/sail-cyclers/configs/`).
+    /// Each finished cell is written atomically to OUT/cells/<key>.json; re-running the
+    /// same command after an interruption (Ctrl-C, kill -9) skips finished cells. Writes
+    /// OUT/grid.csv, OUT/summary.json and figures under OUT/figures/.
+    Study {
+        /// The study file (TOML).
+        config: PathBuf,
+        /// Output directory [default: results/<study file stem>].
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+        /// Run only slice I of N of the cells (1-based, round robin in dependency order),
+        /// e.g. `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`; join the slices with
+        /// `sailcycler merge`.
+        #[arg(long, default_value = "1/1")]
+        shard: sailcycler::study::Shard,
+        /// No progress bar.
+        #[arg(short, long)]
+        quiet: bool,
+        /// Skip the figures.
+        #[arg(long)]
+        no_figures: bool,
+    },
+    /// Merge the result directories of the shards of one study into OUT and write its
+    /// grid, summary and figures.
+    Merge {
+        /// The study file (TOML) the shards ran.
+        config: PathBuf,
+        /// Output directory.
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Shard result directories.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Skip the figures.
+        #[arg(long)]
+        no_figures: bool,
+    },
     /// Print the built-in star systems, their planets (period, synodic periods) and the
     /// sail catalogue with each sail's β.
     Info {
@@ -159,10 +197,65 @@ fn solve(problem: PathBuf, out: Option<PathBuf>, trials: Option<usize>, seed: Op
     Ok(())
 }
 
+fn read_study(path: &Path) -> sailcycler::Result<sailcycler::study::StudyConfig> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.display().to_string(), source })?;
+    sailcycler::study::StudyConfig::from_toml(&text)
+}
+
+fn study(config: PathBuf, out: Option<PathBuf>, shard: sailcycler::study::Shard, quiet: bool, no_figures: bool) -> sailcycler::Result<()> {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    use std::io::IsTerminal;
+    let cfg = read_study(&config)?;
+    let stem = config.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "study".into());
+    let out = out.unwrap_or_else(|| PathBuf::from("results").join(&stem));
+    let bar = ProgressBar::new(0);
+    if quiet || !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} cells, ETA {eta}  {msg}").expect("valid template").progress_chars("=> "));
+    let started = std::time::Instant::now();
+    let results = sailcycler::study::run_study(&cfg, &out, shard, |done, total, r| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        let beta = r.beta.map_or("infeasible".to_string(), |b| format!("beta = {b:.5}"));
+        bar.set_message(format!("{}: {beta}", r.key));
+        if !quiet && !std::io::stderr().is_terminal() {
+            eprintln!("[{done}/{total}] {} {beta} ({:.0} s)", r.key, r.wall_time_s);
+        }
+    })?;
+    bar.finish_and_clear();
+    let summary = sailcycler::study::outputs::write_outputs(&cfg, &out, !no_figures)?;
+    if !quiet {
+        eprintln!(
+            "{}: {} cells of shard {}/{} done in {:.0} s ({} feasible in the study, {} finished of {}); results in {}",
+            cfg.study.name,
+            results.len(),
+            shard.index,
+            shard.count,
+            started.elapsed().as_secs_f64(),
+            summary.feasible,
+            summary.finished,
+            summary.cells,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn merge(config: PathBuf, out: PathBuf, shards: Vec<PathBuf>, no_figures: bool) -> sailcycler::Result<()> {
+    let cfg = read_study(&config)?;
+    let dirs: Vec<&Path> = shards.iter().map(|p| p.as_path()).collect();
+    let s = sailcycler::study::outputs::merge(&cfg, &dirs, &out, !no_figures)?;
+    eprintln!("merged {} of {} cells into {}", s.finished, s.cells, out.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info { system } => info(system),
+        Command::Study { config, out, shard, quiet, no_figures } => study(config, out, shard, quiet, no_figures),
+        Command::Merge { config, out, shards, no_figures } => merge(config, out, shards, no_figures),
         Command::Solve { problem, out, trials, seed, print_level, quiet } => solve(problem, out, trials, seed, print_level, quiet),
     };
     match result {

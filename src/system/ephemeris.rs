@@ -144,7 +144,7 @@ mod tests {
 
     #[test]
     fn epoch_state_has_the_given_true_anomaly_and_radius() {
-        let s = EARTH.state_at(0.0);
+        let s = EARTH.state_at(0.0_f64);
         let r = s.r.norm();
         let p = EARTH.a * (1.0 - EARTH.e * EARTH.e);
         let expected: f64 = p / (1.0 + EARTH.e * EARTH.nu0.cos());

@@ -1,0 +1,443 @@
+//! Cycler studies (spec §8 S1–S3): self-cycler grids, stop-over extension and v∞
+//! continuation, run like a real tool — progress bar, one atomically written result file
+//! per finished cell, resume after an interruption, `--shard I/N` slices and a merge step.
+//!
+//! Study file (TOML):
+//! ```toml
+//! [study]
+//! kind = "continuation"          # self_cycler | extension | continuation
+//! name = "simple-earth-mars-7"
+//! trials = 32                    # N_multi per cell
+//! planets = ["Earth", "Mars"]    # extension / continuation: A, B
+//! n_pairs = 7                    # continuation
+//! vinf_upper_a_km_s = [0, 1, 2]  # continuation grid (axis i, planet A)
+//! vinf_upper_b_km_s = [0, 1, 2]  # continuation grid (axis j, planet B)
+//! # self_cycler: planet = "Earth", n_legs = [3, 4], vinf_lower_km_s = [0.5, 1.0]
+//! # extension:   n_pairs_max = 7
+//! [study.perturbation]           # optional, see nlp::guess::PerturbationSizes
+//! [problem]                      # template: system, n_seg, cut, r_p_min, guess, solver, integrator
+//! system = "simple"
+//! n_seg = 10
+//! ```
+//! Cell dependencies (warm starts): extension level n ← level n − 1; continuation cell
+//! (i, j) ← (i − 1, j) and (i, j − 1), whose solutions are also kept as candidates (they are
+//! feasible for the relaxed bounds), so a cell never reports a β worse than its neighbours'.
+//! Self-cycler cells are independent.
+
+pub mod multistart;
+pub mod outputs;
+
+use crate::chain::Chain;
+use crate::config::{ProblemConfig, TimeSpec, VinfBounds};
+use crate::error::{Error, Result};
+use crate::nlp::guess::{default_guess, PerturbationSizes};
+use crate::nlp::solve::TrialOutcome;
+use crate::nlp::validate::validate;
+use crate::report::output::{write_atomic, write_json};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Which study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StudyKind {
+    /// S1: one planet, `Nℓ × v∞_lower` grid.
+    SelfCycler,
+    /// S2: stop-over cyclers from 2 up to `n_pairs_max` synodic periods.
+    Extension,
+    /// S3: `(v∞_upper(A), v∞_upper(B))` grid from the stop-over cycler.
+    Continuation,
+}
+
+/// The `[study]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// Kind of study.
+    pub kind: StudyKind,
+    /// Name (used in titles and file names).
+    pub name: String,
+    /// Trials per cell (N_multi).
+    #[serde(default = "default_trials")]
+    pub trials: usize,
+    /// Self-cycler planet.
+    pub planet: Option<String>,
+    /// Self-cycler revisit counts Nℓ.
+    #[serde(default)]
+    pub n_legs: Vec<usize>,
+    /// Self-cycler lower v∞ bounds [km/s].
+    #[serde(default)]
+    pub vinf_lower_km_s: Vec<f64>,
+    /// Planets A, B (extension, continuation).
+    #[serde(default)]
+    pub planets: Vec<String>,
+    /// Extension: largest n_pairs.
+    pub n_pairs_max: Option<usize>,
+    /// Continuation: n_pairs.
+    pub n_pairs: Option<usize>,
+    /// Continuation: v∞ upper bounds at A [km/s].
+    #[serde(default)]
+    pub vinf_upper_a_km_s: Vec<f64>,
+    /// Continuation: v∞ upper bounds at B [km/s].
+    #[serde(default)]
+    pub vinf_upper_b_km_s: Vec<f64>,
+    /// Perturbation sizes of the multi-start.
+    #[serde(default)]
+    pub perturbation: PerturbationSizes,
+    /// Optional cell file (e.g. `…/cells/p7.json` of an extension study) whose solution
+    /// warm-starts the cells without dependencies — the stop-over cycler of a continuation.
+    pub initial_solution: Option<PathBuf>,
+}
+
+fn default_trials() -> usize {
+    32
+}
+
+/// A study file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyConfig {
+    /// The study.
+    pub study: StudySpec,
+    /// The problem template.
+    pub problem: ProblemConfig,
+}
+
+/// One cell of a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellSpec {
+    /// Stable key, e.g. `n3_v1.5`, `p4`, `a2_b3`.
+    pub key: String,
+    /// Grid index (i, j).
+    pub index: (usize, usize),
+    /// Axis values (x, y) in the study's units.
+    pub axes: (f64, f64),
+    /// The cell's problem.
+    pub problem: ProblemConfig,
+    /// Keys of the cells it is warm-started from.
+    pub deps: Vec<String>,
+}
+
+/// The result of one cell (`cells/<key>.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellResult {
+    /// Cell key.
+    pub key: String,
+    /// Grid index.
+    pub index: (usize, usize),
+    /// Axis values.
+    pub axes: (f64, f64),
+    /// Best validated β (None: no feasible trial nor neighbour candidate).
+    pub beta: Option<f64>,
+    /// Best β found by the cell's own trials.
+    pub solver_beta: Option<f64>,
+    /// Where the reported solution comes from: `trial <i>` or `neighbour <key>`.
+    pub source: String,
+    /// IPOPT status of the reported trial (or of trial 0 if none is feasible).
+    pub status: String,
+    /// Largest constraint violation of the reported solution (independent validation).
+    pub max_violation: Option<f64>,
+    /// Number of validated-feasible trials.
+    pub feasible_trials: usize,
+    /// Wall time of the cell [s].
+    pub wall_time_s: f64,
+    /// Every trial's outcome.
+    pub trials: Vec<TrialSummary>,
+    /// Decision vector of the reported solution (non-dimensional).
+    pub x: Option<Vec<f64>>,
+}
+
+/// A trial's outcome as stored in a cell file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrialSummary {
+    /// Trial index.
+    pub trial: usize,
+    /// IPOPT status.
+    pub status: String,
+    /// β at the end.
+    pub beta: f64,
+    /// Max violation in the independent validation (None if it failed).
+    pub max_violation: Option<f64>,
+    /// Validated feasible.
+    pub feasible: bool,
+    /// Iterations.
+    pub iterations: usize,
+    /// Wall time [s].
+    pub wall_time_s: f64,
+}
+
+impl From<&TrialOutcome> for TrialSummary {
+    fn from(t: &TrialOutcome) -> Self {
+        TrialSummary {
+            trial: t.trial,
+            status: t.status.clone(),
+            beta: t.beta,
+            max_violation: t.validation.as_ref().map(|v| v.max_violation),
+            feasible: t.is_feasible(),
+            iterations: t.iterations,
+            wall_time_s: t.wall_time_s,
+        }
+    }
+}
+
+fn pair_sequence(a: &str, b: &str, n: usize) -> Vec<String> {
+    let mut s = Vec::with_capacity(2 * n + 1);
+    for _ in 0..n {
+        s.push(a.to_string());
+        s.push(b.to_string());
+    }
+    s.push(a.to_string());
+    s
+}
+
+fn fmt_v(v: f64) -> String {
+    let s = format!("{v}");
+    s.replace('-', "m")
+}
+
+impl StudyConfig {
+    /// Parse a study file.
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let cfg: StudyConfig = toml::from_str(text).map_err(|e| Error::invalid("study file", e.message(), "a valid study TOML (see `sailcycler study --help`)"))?;
+        cfg.cells()?;
+        Ok(cfg)
+    }
+
+    fn two_planets(&self) -> Result<(&str, &str)> {
+        match self.study.planets.as_slice() {
+            [a, b] if a != b => Ok((a, b)),
+            p => Err(Error::invalid("study.planets", format!("{p:?}"), "two different planet names [A, B]")),
+        }
+    }
+
+    /// All cells in dependency order (every cell after the cells it depends on).
+    pub fn cells(&self) -> Result<Vec<CellSpec>> {
+        let s = &self.study;
+        if s.trials == 0 {
+            return Err(Error::invalid("study.trials", 0, "≥ 1"));
+        }
+        let base = |seq: Vec<String>, t_max: TimeSpec| {
+            let mut p = self.problem.clone();
+            p.sequence = seq;
+            p.t_max = t_max;
+            p.vinf.clear();
+            p
+        };
+        let mut cells = Vec::new();
+        match s.kind {
+            StudyKind::SelfCycler => {
+                let planet = s.planet.clone().ok_or_else(|| Error::invalid("study.planet", "missing", "a planet name"))?;
+                if s.n_legs.is_empty() || s.vinf_lower_km_s.is_empty() || s.n_legs.contains(&0) {
+                    return Err(Error::invalid("study.n_legs / study.vinf_lower_km_s", "empty or 0", "non-empty lists, n_legs ≥ 1"));
+                }
+                for (i, &n) in s.n_legs.iter().enumerate() {
+                    for (j, &v) in s.vinf_lower_km_s.iter().enumerate() {
+                        let mut p = base(vec![planet.clone(); n + 1], TimeSpec { orbital_periods: Some(1.0), ..TimeSpec::default() });
+                        p.vinf.insert(planet.clone(), VinfBounds { lower_km_s: v, upper_km_s: None });
+                        cells.push(CellSpec { key: format!("n{n}_v{}", fmt_v(v)), index: (i, j), axes: (n as f64, v), problem: p, deps: vec![] });
+                    }
+                }
+            }
+            StudyKind::Extension => {
+                let (a, b) = self.two_planets()?;
+                let n_max = s.n_pairs_max.filter(|&n| n >= 2).ok_or_else(|| Error::invalid("study.n_pairs_max", format!("{:?}", s.n_pairs_max), "an integer ≥ 2"))?;
+                for n in 2..=n_max {
+                    let mut p = base(pair_sequence(a, b, n), TimeSpec { synodic_periods: Some(n as f64), ..TimeSpec::default() });
+                    for planet in [a, b] {
+                        p.vinf.insert(planet.to_string(), VinfBounds { lower_km_s: 0.0, upper_km_s: Some(0.0) });
+                    }
+                    let deps = if n > 2 { vec![format!("p{}", n - 1)] } else { vec![] };
+                    cells.push(CellSpec { key: format!("p{n}"), index: (n - 2, 0), axes: (n as f64, 0.0), problem: p, deps });
+                }
+            }
+            StudyKind::Continuation => {
+                let (a, b) = self.two_planets()?;
+                let n = s.n_pairs.filter(|&n| n >= 1).ok_or_else(|| Error::invalid("study.n_pairs", format!("{:?}", s.n_pairs), "an integer ≥ 1"))?;
+                let (va, vb) = (&s.vinf_upper_a_km_s, &s.vinf_upper_b_km_s);
+                let increasing = |v: &[f64]| !v.is_empty() && v.windows(2).all(|w| w[0] < w[1]) && v[0] >= 0.0;
+                if !increasing(va) || !increasing(vb) {
+                    return Err(Error::invalid("study.vinf_upper_a_km_s / vinf_upper_b_km_s", "", "non-empty, strictly increasing lists of bounds ≥ 0 km/s"));
+                }
+                let mut order: Vec<(usize, usize)> = (0..va.len()).flat_map(|i| (0..vb.len()).map(move |j| (i, j))).collect();
+                order.sort_by_key(|&(i, j)| (i + j, i));
+                for (i, j) in order {
+                    let mut p = base(pair_sequence(a, b, n), TimeSpec { synodic_periods: Some(n as f64), ..TimeSpec::default() });
+                    p.vinf.insert(a.to_string(), VinfBounds { lower_km_s: 0.0, upper_km_s: Some(va[i]) });
+                    p.vinf.insert(b.to_string(), VinfBounds { lower_km_s: 0.0, upper_km_s: Some(vb[j]) });
+                    let mut deps = vec![];
+                    if i > 0 {
+                        deps.push(format!("a{}_b{j}", i - 1));
+                    }
+                    if j > 0 {
+                        deps.push(format!("a{i}_b{}", j - 1));
+                    }
+                    cells.push(CellSpec { key: format!("a{i}_b{j}"), index: (i, j), axes: (va[i], vb[j]), problem: p, deps });
+                }
+            }
+        }
+        for c in &cells {
+            c.problem.to_chain().map_err(|e| Error::invalid(format!("cell {}", c.key), e, "a valid problem"))?;
+        }
+        Ok(cells)
+    }
+}
+
+/// A slice `I/N` (1-based) of a study's cells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This slice, 1 ≤ index ≤ count.
+    pub index: usize,
+    /// Number of slices.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        let bad = || Error::invalid("--shard", s, "I/N with 1 ≤ I ≤ N, e.g. 2/8");
+        let (a, b) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (usize, usize) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl Shard {
+    /// The whole study.
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+    /// Whether the `n`-th cell (in dependency order) belongs to this shard (round robin).
+    pub fn owns(&self, n: usize) -> bool {
+        n % self.count == self.index - 1
+    }
+}
+
+/// Path of a cell's result file.
+pub fn cell_path(out: &Path, key: &str) -> PathBuf {
+    out.join("cells").join(format!("{key}.json"))
+}
+
+/// Read a finished cell, if its file exists and parses.
+pub fn read_cell(out: &Path, key: &str) -> Option<CellResult> {
+    let text = std::fs::read_to_string(cell_path(out, key)).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// Map the best solution of a dependency into a cell's layout: identical structure is
+/// copied and clamped into the new bounds; a longer chain (extension) keeps every shared
+/// leg and boundary and takes the new legs from the seeded default guess.
+pub fn map_warm_start(from: &Chain, x: &[f64], to: &Chain, cfg: &ProblemConfig, key: &str) -> Vec<f64> {
+    let (lf, lt) = (from.layout(), to.layout());
+    let mut y = if lf == lt { x.to_vec() } else { default_guess(to, &cfg.guess, &mut multistart::trial_rng(cfg.guess.seed, key, usize::MAX)) };
+    if lf != lt && lf.n_seg == lt.n_seg {
+        y[lt.beta()] = x[lf.beta()];
+        y[lt.t0()] = x[lf.t0()];
+        for k in 0..lf.n_legs.min(lt.n_legs) {
+            for i in 0..lf.n_seg {
+                y[lt.cone(k, i)] = x[lf.cone(k, i)];
+                y[lt.clock(k, i)] = x[lf.clock(k, i)];
+            }
+            y[lt.duration(k)] = x[lf.duration(k)];
+            for i in 0..lf.n_seg - 1 {
+                y[lt.logit(k, i)] = x[lf.logit(k, i)];
+            }
+            for d in 0..4 {
+                y[lt.v_out(k) + d] = x[lf.v_out(k) + d];
+                y[lt.v_in(k + 1) + d] = x[lf.v_in(k + 1) + d];
+            }
+        }
+    }
+    let (lo, hi) = to.variable_bounds();
+    for ((v, a), b) in y.iter_mut().zip(&lo).zip(&hi) {
+        *v = v.clamp(*a, *b);
+    }
+    y
+}
+
+/// Solve one cell: multi-start from its dependencies' solutions (or default guesses), then
+/// keep feasible dependency solutions as candidates.
+pub fn solve_cell(cfg: &StudyConfig, cell: &CellSpec, out: &Path, all: &[CellSpec]) -> Result<CellResult> {
+    let started = std::time::Instant::now();
+    let chain = cell.problem.to_chain()?;
+    let mut warm = Vec::new();
+    let mut neighbours = Vec::new();
+    if let (true, Some(path)) = (cell.deps.is_empty(), &cfg.study.initial_solution) {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.display().to_string(), source })?;
+        let r: CellResult = serde_json::from_str(&text).map_err(|e| Error::invalid("study.initial_solution", e, "a cell result file"))?;
+        match r.x {
+            Some(x) if x.len() == chain.layout().len() => warm.push(map_warm_start(&chain, &x, &chain, &cell.problem, &cell.key)),
+            _ => return Err(Error::invalid("study.initial_solution", path.display(), "a feasible cell of the same chain structure")),
+        }
+    }
+    for dep in &cell.deps {
+        if let (Some(r), Some(spec)) = (read_cell(out, dep), all.iter().find(|c| &c.key == dep)) {
+            if let Some(x) = &r.x {
+                let from = spec.problem.to_chain()?;
+                let y = map_warm_start(&from, x, &chain, &cell.problem, &cell.key);
+                if from.layout() == chain.layout() {
+                    neighbours.push((dep.clone(), x.clone()));
+                }
+                warm.push(y);
+            }
+        }
+    }
+    let ms = multistart::run_cell(&chain, &cell.problem, &cell.key, &warm, cfg.study.trials, &cfg.study.perturbation)?;
+    let trials: Vec<TrialSummary> = ms.trials.iter().map(TrialSummary::from).collect();
+    let feasible_trials = trials.iter().filter(|t| t.feasible).count();
+    let solver_beta = ms.best_trial().map(|t| t.beta);
+    let mut result = CellResult {
+        key: cell.key.clone(),
+        index: cell.index,
+        axes: cell.axes,
+        beta: solver_beta,
+        solver_beta,
+        source: ms.best.map_or("none".into(), |b| format!("trial {b}")),
+        status: ms.best_trial().unwrap_or(&ms.trials[0]).status.clone(),
+        max_violation: ms.best_trial().and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
+        feasible_trials,
+        wall_time_s: 0.0,
+        trials,
+        x: ms.best_trial().map(|t| t.x.clone()),
+    };
+    // neighbours' solutions are feasible for the relaxed bounds: keep them as candidates
+    for (key, x) in neighbours {
+        let v = validate(&chain, &x, cell.problem.integrator.validation_tol, cell.problem.integrator.feasibility_tol)?;
+        let beta = x[chain.layout().beta()];
+        if v.feasible && result.beta.is_none_or(|b| beta < b) {
+            result.beta = Some(beta);
+            result.source = format!("neighbour {key}");
+            result.status = "neighbour solution".into();
+            result.max_violation = Some(v.max_violation);
+            result.x = Some(x);
+        }
+    }
+    result.wall_time_s = started.elapsed().as_secs_f64();
+    Ok(result)
+}
+
+/// Run (or resume) a study into `out`: cells of this shard without a result file are
+/// solved in dependency order and written atomically as they finish; `progress` is called
+/// after each cell with (cells done in this shard, cells in this shard, the result).
+pub fn run_study(cfg: &StudyConfig, out: &Path, shard: Shard, mut progress: impl FnMut(usize, usize, &CellResult)) -> Result<Vec<CellResult>> {
+    let cells = cfg.cells()?;
+    write_atomic(&out.join("study.toml"), toml::to_string(cfg).map_err(|e| Error::invalid("study", e, "serialisable"))?.as_bytes())?;
+    let mine: Vec<&CellSpec> = cells.iter().enumerate().filter(|(n, _)| shard.owns(*n)).map(|(_, c)| c).collect();
+    let total = mine.len();
+    let mut results = Vec::new();
+    let mut done = 0;
+    for cell in mine {
+        let r = match read_cell(out, &cell.key) {
+            Some(r) => r,
+            None => {
+                let r = solve_cell(cfg, cell, out, &cells)?;
+                write_json(&cell_path(out, &cell.key), &r)?;
+                r
+            }
+        };
+        done += 1;
+        progress(done, total, &r);
+        results.push(r);
+    }
+    Ok(results)
+}

@@ -1,0 +1,205 @@
+//! Study outputs: `grid.csv`, `summary.json` (times, machine, monotonicity counts) and the
+//! figures — β heatmap (S1, S3; failed cells marked), β vs n_pairs (S2), trajectories and
+//! r(t) of chosen cells.
+
+use super::{cell_path, read_cell, CellResult, StudyConfig, StudyKind};
+use crate::error::{Error, Result};
+use crate::report::figure::{self, CellFormat, HeatmapAxis, HeatmapFigure, LinePlotFigure, Series};
+use crate::report::output::{write_atomic, write_json};
+use crate::report::plots::write_solution_figures;
+use serde::Serialize;
+use std::path::Path;
+
+/// Summary of a study (`summary.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct StudySummary {
+    /// Study name.
+    pub name: String,
+    /// Kind.
+    pub kind: StudyKind,
+    /// Cells in the study.
+    pub cells: usize,
+    /// Cells with a result file.
+    pub finished: usize,
+    /// Cells with a validated feasible solution.
+    pub feasible: usize,
+    /// Sum of the cells' wall times [s].
+    pub total_cell_time_s: f64,
+    /// Continuation: cells whose own trials did worse than a neighbour's solution.
+    pub solver_worse_than_neighbour: usize,
+    /// Continuation: remaining violations of β(i,j) ≤ β(i−1,j), β(i,j) ≤ β(i,j−1).
+    pub monotonicity_violations: usize,
+    /// Machine: logical CPUs and CPU model.
+    pub machine: String,
+}
+
+fn machine() -> String {
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .unwrap_or_else(|| "unknown CPU".into());
+    format!("{} × {}", std::thread::available_parallelism().map_or(1, |n| n.get()), model)
+}
+
+/// Load every finished cell of the study in `out`.
+pub fn load_results(cfg: &StudyConfig, out: &Path) -> Result<Vec<CellResult>> {
+    Ok(cfg.cells()?.iter().filter_map(|c| read_cell(out, &c.key)).collect())
+}
+
+/// Write `grid.csv`, `summary.json` and the figures from the cell files in `out`.
+pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<StudySummary> {
+    let cells = cfg.cells()?;
+    let results = load_results(cfg, out)?;
+    let (xn, yn) = match cfg.study.kind {
+        StudyKind::SelfCycler => ("n_legs", "vinf_lower_km_s"),
+        StudyKind::Extension => ("n_pairs", "unused"),
+        StudyKind::Continuation => ("vinf_upper_a_km_s", "vinf_upper_b_km_s"),
+    };
+    let mut csv = format!("key,i,j,{xn},{yn},beta,solver_beta,status,source,max_violation,feasible_trials,trials,wall_time_s\n");
+    for r in &results {
+        let opt = |v: Option<f64>| v.map_or(String::new(), |b| format!("{b:.10}"));
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{:.2}\n",
+            r.key,
+            r.index.0,
+            r.index.1,
+            r.axes.0,
+            r.axes.1,
+            opt(r.beta),
+            opt(r.solver_beta),
+            r.status,
+            r.source,
+            r.max_violation.map_or(String::new(), |v| format!("{v:.2e}")),
+            r.feasible_trials,
+            r.trials.len(),
+            r.wall_time_s
+        ));
+    }
+    write_atomic(&out.join("grid.csv"), csv.as_bytes())?;
+    let beta_at = |i: usize, j: usize| results.iter().find(|r| r.index == (i, j)).and_then(|r| r.beta);
+    let mut violations = 0;
+    if cfg.study.kind == StudyKind::Continuation {
+        for r in &results {
+            let (i, j) = r.index;
+            for nb in [(i.wrapping_sub(1), j), (i, j.wrapping_sub(1))] {
+                if let (Some(b), Some(bn)) = (r.beta, beta_at(nb.0, nb.1)) {
+                    if b > bn * (1.0 + 1e-9) + 1e-12 {
+                        violations += 1;
+                    }
+                }
+            }
+        }
+    }
+    let summary = StudySummary {
+        name: cfg.study.name.clone(),
+        kind: cfg.study.kind,
+        cells: cells.len(),
+        finished: results.len(),
+        feasible: results.iter().filter(|r| r.beta.is_some()).count(),
+        total_cell_time_s: results.iter().map(|r| r.wall_time_s).sum(),
+        solver_worse_than_neighbour: results.iter().filter(|r| r.source.starts_with("neighbour")).count(),
+        monotonicity_violations: violations,
+        machine: machine(),
+    };
+    write_json(&out.join("summary.json"), &summary)?;
+    if figures && !results.is_empty() {
+        write_figures(cfg, out, &results)?;
+    }
+    Ok(summary)
+}
+
+fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult]) -> Result<()> {
+    let s = &cfg.study;
+    let cells = cfg.cells()?;
+    let fig_dir = out.join("figures");
+    std::fs::create_dir_all(&fig_dir).map_err(|source| Error::Io { path: fig_dir.display().to_string(), source })?;
+    match s.kind {
+        StudyKind::SelfCycler | StudyKind::Continuation => {
+            let (xs, ys, xname, xunit, yname, yunit) = if s.kind == StudyKind::SelfCycler {
+                let p = s.planet.clone().unwrap_or_default();
+                (s.vinf_lower_km_s.clone(), s.n_legs.iter().map(|&n| n as f64).collect::<Vec<_>>(), format!("v∞ lower bound at {p}"), "km/s", "revisits per period Nℓ".to_string(), "")
+            } else {
+                (s.vinf_upper_a_km_s.clone(), s.vinf_upper_b_km_s.clone(), format!("v∞ upper bound at {}", s.planets[0]), "km/s", format!("v∞ upper bound at {}", s.planets[1]), "km/s")
+            };
+            // heatmap values[row j][col i]: self-cycler rows = n_legs (index.0), cols = v (index.1)
+            let value = |col: usize, row: usize| {
+                let idx = if s.kind == StudyKind::SelfCycler { (row, col) } else { (col, row) };
+                results.iter().find(|r| r.index == idx).and_then(|r| r.beta)
+            };
+            let values = (0..ys.len()).map(|row| (0..xs.len()).map(|col| value(col, row)).collect()).collect();
+            let hm = HeatmapFigure {
+                title: format!("{}: minimum β", s.name),
+                size: (900, 700),
+                x: HeatmapAxis { name: xname, unit: xunit.into(), values: xs },
+                y: HeatmapAxis { name: yname, unit: yunit.into(), values: ys },
+                values,
+                colorbar_label: "β".into(),
+                value_range: None,
+                annotate: Some(CellFormat::Fixed(4)),
+                missing_label: "no feasible solution".into(),
+            };
+            figure::heatmap(fig_dir.join("beta_heatmap"), &hm)?;
+            // example trajectories: the lowest and the highest feasible β
+            let mut feasible: Vec<&CellResult> = results.iter().filter(|r| r.beta.is_some()).collect();
+            feasible.sort_by(|a, b| a.beta.partial_cmp(&b.beta).unwrap_or(std::cmp::Ordering::Equal));
+            let mut chosen: Vec<&CellResult> = feasible.iter().take(1).copied().collect();
+            if let Some(last) = feasible.last() {
+                if chosen.first().is_none_or(|c| c.key != last.key) {
+                    chosen.push(last);
+                }
+            }
+            for r in chosen {
+                cell_figure(&cells, r, &fig_dir, &s.name)?;
+            }
+        }
+        StudyKind::Extension => {
+            let points: Vec<[f64; 2]> = results.iter().filter_map(|r| r.beta.map(|b| [r.axes.0, b])).collect();
+            if points.len() >= 2 {
+                figure::line_plot(
+                    fig_dir.join("beta_vs_n_pairs"),
+                    &LinePlotFigure {
+                        title: format!("{}: stop-over cyclers", s.name),
+                        size: (800, 500),
+                        x_label: "synodic periods n_pairs".into(),
+                        y_label: "minimum β".into(),
+                        series: vec![Series { name: "β".into(), points }],
+                        log_y: false,
+                    },
+                )?;
+            }
+            for r in results.iter().filter(|r| r.beta.is_some()) {
+                cell_figure(&cells, r, &fig_dir, &s.name)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn cell_figure(cells: &[super::CellSpec], r: &CellResult, dir: &Path, name: &str) -> Result<()> {
+    let (Some(spec), Some(x), Some(beta)) = (cells.iter().find(|c| c.key == r.key), &r.x, r.beta) else {
+        return Ok(());
+    };
+    let chain = spec.problem.to_chain()?;
+    write_solution_figures(&chain, x, dir, &format!("cell_{}", r.key), &format!("{name}, cell {}: β = {beta:.5}", r.key))
+}
+
+/// Merge the cell files of shard directories into `out` (copies every cell file not yet
+/// in `out`; the study configs must be identical) and write the outputs.
+pub fn merge(cfg: &StudyConfig, shards: &[&Path], out: &Path, figures: bool) -> Result<StudySummary> {
+    for dir in shards {
+        let text = std::fs::read_to_string(dir.join("study.toml")).map_err(|source| Error::Io { path: dir.join("study.toml").display().to_string(), source })?;
+        let other: StudyConfig = toml::from_str(&text).map_err(|e| Error::invalid("study.toml", e.message(), "the same study in every shard"))?;
+        if &other != cfg {
+            return Err(Error::invalid(format!("{}/study.toml", dir.display()), "a different study", "the same study file in every shard"));
+        }
+        for cell in cfg.cells()? {
+            if read_cell(out, &cell.key).is_none() {
+                if let Some(r) = read_cell(dir, &cell.key) {
+                    write_json(&cell_path(out, &cell.key), &r)?;
+                }
+            }
+        }
+    }
+    write_atomic(&out.join("study.toml"), toml::to_string(cfg).map_err(|e| Error::invalid("study", e, "serialisable"))?.as_bytes())?;
+    write_outputs(cfg, out, figures)
+}

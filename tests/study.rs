@@ -1,0 +1,169 @@
+//! Study engine: continuation monotonicity, resume, shards + merge, reproducibility.
+
+use sailcycler::study::{multistart, outputs, read_cell, run_study, Shard, StudyConfig};
+use std::path::Path;
+
+const SELF_CYCLER: &str = r#"
+[study]
+kind = "self_cycler"
+name = "test"
+planet = "Earth"
+n_legs = [3]
+vinf_lower_km_s = [0.5, 1.0, 1.5]
+trials = 1
+[problem]
+system = "simple"
+n_seg = 3
+"#;
+
+const CONTINUATION: &str = r#"
+[study]
+kind = "continuation"
+name = "test"
+planets = ["Earth", "Mars"]
+n_pairs = 1
+vinf_upper_a_km_s = [2.0, 4.0]
+vinf_upper_b_km_s = [2.0, 4.0]
+trials = 2
+[problem]
+system = "simple"
+n_seg = 4
+"#;
+
+fn run(cfg: &StudyConfig, dir: &Path, shard: Shard) {
+    run_study(cfg, dir, shard, |_, _, _| {}).unwrap();
+}
+
+#[test]
+fn continuation_grid_is_monotone() {
+    let cfg = StudyConfig::from_toml(CONTINUATION).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    run(&cfg, dir.path(), Shard::ALL);
+    let s = outputs::write_outputs(&cfg, dir.path(), false).unwrap();
+    assert_eq!(s.finished, 4);
+    assert_eq!(s.monotonicity_violations, 0);
+    let beta = |k: &str| read_cell(dir.path(), k).and_then(|r| r.beta);
+    let b00 = beta("a0_b0").expect("the tightest cell is solved");
+    for k in ["a1_b0", "a0_b1", "a1_b1"] {
+        let b =
+            beta(k).expect("relaxed cells are feasible: the neighbours' solutions are candidates");
+        assert!(b <= b00 * (1.0 + 1e-9), "{k}: {b} > {b00}");
+        eprintln!("{k}: beta = {b}");
+    }
+    assert!(beta("a1_b1").unwrap() <= beta("a1_b0").unwrap() * (1.0 + 1e-9));
+    assert!(beta("a1_b1").unwrap() <= beta("a0_b1").unwrap() * (1.0 + 1e-9));
+}
+
+#[test]
+fn resume_reruns_only_unfinished_cells() {
+    let cfg = StudyConfig::from_toml(SELF_CYCLER).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    run(&cfg, dir.path(), Shard::ALL);
+    let cells = dir.path().join("cells");
+    let before: Vec<(String, std::time::SystemTime)> = ["n3_v0.5", "n3_v1.5"]
+        .iter()
+        .map(|k| {
+            (
+                k.to_string(),
+                std::fs::metadata(cells.join(format!("{k}.json")))
+                    .unwrap()
+                    .modified()
+                    .unwrap(),
+            )
+        })
+        .collect();
+    let old = read_cell(dir.path(), "n3_v1").unwrap();
+    // simulate an interruption: the middle cell never got written (and a stray temp file)
+    std::fs::remove_file(cells.join("n3_v1.json")).unwrap();
+    std::fs::write(cells.join(".n3_v1.json.tmp999"), "{ half-written").unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    let mut solved = Vec::new();
+    run_study(&cfg, dir.path(), Shard::ALL, |_, _, r| {
+        solved.push(r.key.clone())
+    })
+    .unwrap();
+    assert_eq!(solved.len(), 3);
+    for (k, t) in before {
+        assert_eq!(
+            std::fs::metadata(cells.join(format!("{k}.json")))
+                .unwrap()
+                .modified()
+                .unwrap(),
+            t,
+            "{k} was re-run"
+        );
+    }
+    let new = read_cell(dir.path(), "n3_v1").unwrap();
+    assert_eq!(new.beta, old.beta, "the re-run cell reproduces its result");
+    assert_eq!(new.x, old.x);
+}
+
+#[test]
+fn shards_merged_equal_the_unsharded_run() {
+    let cfg = StudyConfig::from_toml(SELF_CYCLER).unwrap();
+    let whole = tempfile::tempdir().unwrap();
+    run(&cfg, whole.path(), Shard::ALL);
+    let (a, b, merged) = (
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+    );
+    run(&cfg, a.path(), "1/2".parse().unwrap());
+    run(&cfg, b.path(), "2/2".parse().unwrap());
+    let s = outputs::merge(&cfg, &[a.path(), b.path()], merged.path(), false).unwrap();
+    assert_eq!(s.finished, 3);
+    for k in ["n3_v0.5", "n3_v1", "n3_v1.5"] {
+        let (x, y) = (
+            read_cell(whole.path(), k).unwrap(),
+            read_cell(merged.path(), k).unwrap(),
+        );
+        assert_eq!(x.beta, y.beta, "{k}");
+        assert_eq!(x.x, y.x, "{k}");
+        assert_eq!(
+            x.trials.iter().map(|t| t.beta).collect::<Vec<_>>(),
+            y.trials.iter().map(|t| t.beta).collect::<Vec<_>>()
+        );
+    }
+    assert!(
+        "0/2".parse::<Shard>().is_err()
+            && "3/2".parse::<Shard>().is_err()
+            && "x".parse::<Shard>().is_err()
+    );
+}
+
+#[test]
+fn multistart_with_a_fixed_seed_is_reproducible() {
+    let cfg = StudyConfig::from_toml(SELF_CYCLER).unwrap();
+    let cell = &cfg.cells().unwrap()[1];
+    let chain = cell.problem.to_chain().unwrap();
+    let run = || {
+        multistart::run_cell(
+            &chain,
+            &cell.problem,
+            &cell.key,
+            &[],
+            2,
+            &cfg.study.perturbation,
+        )
+        .unwrap()
+    };
+    let (r1, r2) = (run(), run());
+    assert_eq!(r1.best, r2.best);
+    for (a, b) in r1.trials.iter().zip(&r2.trials) {
+        assert_eq!(a.x, b.x);
+        assert_eq!(a.status, b.status);
+    }
+    // another seed gives other starting points
+    let mut other = cell.problem.clone();
+    other.guess.seed += 1;
+    let s1 = multistart::trial_starts(
+        &chain,
+        &cell.problem,
+        &cell.key,
+        &[],
+        2,
+        &cfg.study.perturbation,
+    );
+    let s2 = multistart::trial_starts(&chain, &other, &cell.key, &[], 2, &cfg.study.perturbation);
+    assert_ne!(s1, s2);
+}
