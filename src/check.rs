@@ -37,6 +37,10 @@ impl Thresholds {
     pub const PROPAGATED: Thresholds = Thresholds { rtol_ad: 1e-6, atol_ad: 1e-10, rtol_fd: 1e-6, atol_fd: 1e-8 };
 }
 
+/// An analytic Jacobian block: name, the parameter columns it covers, its entries
+/// (column-major, 6 rows).
+pub type NamedBlock = (&'static str, std::ops::Range<usize>, Vec<f64>);
+
 /// Comparison of one analytic block with its AD and FD references.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlockCheck {
@@ -102,7 +106,7 @@ fn columns(jac: &[f64], m: usize, range: std::ops::Range<usize>) -> &[f64] {
     &jac[range.start * m..range.end * m]
 }
 
-fn check_blocks(blocks: &[(&str, std::ops::Range<usize>, Vec<f64>)], ad: &[f64], fd: &[f64], m: usize) -> Vec<BlockCheck> {
+fn check_blocks(blocks: &[NamedBlock], ad: &[f64], fd: &[f64], m: usize) -> Vec<BlockCheck> {
     blocks
         .iter()
         .map(|(name, range, analytic)| {
@@ -175,7 +179,7 @@ impl GridLeg {
     }
 
     /// Analytic mismatch Jacobian, column-major over the flat parameters, with its blocks.
-    pub fn analytic(&self, tol: &Tolerances) -> Result<(LegJacobian, Vec<(&'static str, std::ops::Range<usize>, Vec<f64>)>)> {
+    pub fn analytic(&self, tol: &Tolerances) -> Result<(LegJacobian, Vec<NamedBlock>)> {
         let n = self.shape.n_seg;
         let times = grid::node_times(self.t_start, self.duration, &self.logits);
         let inp = LegInput { x0: self.x0, x1: self.x1, times: &times, controls: &self.controls, beta: self.beta };
@@ -251,9 +255,9 @@ impl GridLeg {
     pub fn random(seed: u64, n_seg: usize) -> Result<Self> {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let r = rng.random_range(0.7..1.5);
+        let r: f64 = rng.random_range(0.7..1.5);
         let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-        let vc = (1.0 / r as f64).sqrt() * rng.random_range(0.9..1.1);
+        let vc = (1.0 / r).sqrt() * rng.random_range(0.9..1.1);
         let inc: f64 = rng.random_range(-0.2..0.2);
         let x0 = Vector6::new(
             r * th.cos(),

@@ -253,7 +253,7 @@ impl ProblemConfig {
         for p in &planets {
             let b = self.vinf.iter().find(|(k, _)| k.eq_ignore_ascii_case(p.name)).map(|(_, v)| v.clone()).unwrap_or_default();
             let upper = b.upper_km_s.unwrap_or(f64::INFINITY);
-            if !(b.lower_km_s >= 0.0) || !(upper >= b.lower_km_s) {
+            if b.lower_km_s.is_nan() || b.lower_km_s < 0.0 || upper.is_nan() || upper < b.lower_km_s {
                 return Err(Error::invalid(
                     format!("vinf.{}", p.name),
                     format!("lower {} km/s, upper {:?} km/s", b.lower_km_s, b.upper_km_s),
@@ -272,7 +272,7 @@ impl ProblemConfig {
         if !(self.min_leg_fraction > 0.0 && self.min_leg_fraction * planets.len() as f64 <= 1.0) {
             return Err(Error::invalid("min_leg_fraction", self.min_leg_fraction, "0 < fraction ≤ 1/(number of legs)"));
         }
-        if !(self.beta_max > 0.0) {
+        if self.beta_max.is_nan() || self.beta_max <= 0.0 {
             return Err(Error::invalid("beta_max", self.beta_max, "> 0"));
         }
         let tol = Tolerances::new(self.integrator.tol);

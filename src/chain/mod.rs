@@ -384,7 +384,7 @@ pub const DIRECTION_BOUND: f64 = 1.1;
 impl Chain {
     /// Densely sampled trajectory, one `(t, x)` list per leg in increasing time (forward
     /// arc, then backward arc; they meet at the match point when the leg is feasible).
-    pub fn sample_trajectory(&self, x: &[f64], per_segment: usize, tol: &Tolerances) -> Result<Vec<Vec<(f64, Vector6<f64>)>>> {
+    pub fn sample_trajectory(&self, x: &[f64], per_segment: usize, tol: &Tolerances) -> Result<Vec<crate::leg::Arc>> {
         (0..self.n_legs())
             .map(|k| {
                 let lv = self.leg_vars(x, k);

@@ -72,7 +72,7 @@ pub fn orbital_frame<D: Scalar>(x: &SVector<D, 6>) -> Result<OrbitalFrame<D>> {
     let h = r.cross(&v);
     let hn = h.dot(&h).sqrt();
     let vn = v.dot(&v).sqrt().re();
-    if !(hn.re() > SINGULAR_FRAME_TOL * rn.re() * vn) {
+    if hn.re().is_nan() || hn.re() <= SINGULAR_FRAME_TOL * rn.re() * vn {
         return Err(Error::SingularFrame("r × v = 0 (radial motion): û_h is undefined"));
     }
     let ur = r / rn;

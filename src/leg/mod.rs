@@ -216,10 +216,13 @@ impl LegJacobian {
     }
 }
 
+/// A sampled trajectory arc: `(t, x)` in increasing time.
+pub type Arc = Vec<(f64, Vector6<f64>)>;
+
 /// Densely sampled trajectory of a leg for plotting: the forward arc (from `t_0`) and the
 /// backward arc (from `t_n`), each as `(t, x)` in increasing time. `per_segment` samples
 /// per segment.
-pub fn sample(shape: &LegShape, inp: &LegInput<f64>, per_segment: usize, tol: &Tolerances) -> Result<(Vec<(f64, Vector6<f64>)>, Vec<(f64, Vector6<f64>)>)> {
+pub fn sample(shape: &LegShape, inp: &LegInput<f64>, per_segment: usize, tol: &Tolerances) -> Result<(Arc, Arc)> {
     inp.check(shape)?;
     let nf = shape.n_fwd();
     let mut fwd = vec![(inp.times[0], inp.x0)];

@@ -40,7 +40,7 @@ impl Tolerances {
     /// Check the tolerances are usable.
     pub fn validate(&self) -> Result<()> {
         for (name, v) in [("rtol", self.rtol), ("atol", self.atol)] {
-            if !(v > 0.0 && v < 1.0) {
+            if v.is_nan() || v <= 0.0 || v >= 1.0 {
                 return Err(Error::invalid(format!("tolerances.{name}"), v, "0 < tol < 1"));
             }
         }
@@ -79,7 +79,7 @@ pub trait OdeState<D: Scalar>: Copy {
     /// `self + h Σ_j coeffs[j]·ks[j]` over the first `coeffs.len()` entries of `ks`.
     fn combine(&self, h: D, coeffs: &[f64], ks: &[Self]) -> Self;
     /// Number of scalar components.
-    fn len(&self) -> usize;
+    fn dim(&self) -> usize;
     /// Real part of component `i`.
     fn re_at(&self, i: usize) -> f64;
 }
@@ -104,7 +104,7 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
         out
     }
     #[inline]
-    fn len(&self) -> usize {
+    fn dim(&self) -> usize {
         R * K
     }
     #[inline]
@@ -117,7 +117,7 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
 fn scaled_norm2<D: Scalar, S: OdeState<D>>(c: &[f64; STAGES], ks: &[S; STAGES], y: &S, y1: &S, tol: &Tolerances) -> f64 {
     let w = S::zero().combine(D::from(1.0), c, ks);
     let mut sum = 0.0;
-    for e in 0..y.len() {
+    for e in 0..y.dim() {
         let sc = tol.atol + tol.rtol * y.re_at(e).abs().max(y1.re_at(e).abs());
         let q = w.re_at(e) / sc;
         sum += q * q;
@@ -148,7 +148,7 @@ where
         return Err(Error::invalid("integration span", span_re, "a finite time"));
     }
     let len = span_re.abs();
-    let n = y0.len() as f64;
+    let n = y0.dim() as f64;
     let mut ks: [S; STAGES] = [S::zero(); STAGES];
     ks[0] = f(&y0)?;
     stats.evaluations += 1;
@@ -230,7 +230,7 @@ where
     S: OdeState<D>,
     F: FnMut(&S) -> Result<S>,
 {
-    let n = y0.len();
+    let n = y0.dim();
     let sc = |i: usize| tol.atol + tol.rtol * y0.re_at(i).abs();
     let d0 = ((0..n).map(|i| (y0.re_at(i) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt();
     let d1 = ((0..n).map(|i| (f0.re_at(i) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt();

@@ -1,5 +1,7 @@
 //! Butcher tableau of DOP853 (Dormand & Prince 8(5,3); Hairer, Nørsett & Wanner,
-//! *Solving Ordinary Differential Equations I*, 2nd ed., §II.10). Published constants.
+//! *Solving Ordinary Differential Equations I*, 2nd ed., §II.10). Published constants,
+//! kept digit for digit as printed.
+#![allow(clippy::excessive_precision)]
 
 /// Number of stages of the 8th-order solution.
 pub const STAGES: usize = 12;

@@ -1,0 +1,312 @@
+//! Sequential convex programming (SCP) for the MIT with clarabel.
+//!
+//! # Subproblem
+//! Around the iterate x̄ (constraints linearised with [`MitProblem::linearise`]), with the
+//! step δ, impulse epigraph variables `s_i`, and ℓ1 slacks `p, q ≥ 0` (equalities) and
+//! `r ≥ 0` (inequalities):
+//! ```text
+//! min   Σ_i s_i + μ (Σ p + Σ q + Σ r)
+//! s.t.  |Δv̄_i + δΔv_i| ≤ s_i                       (second-order cones, exact)
+//!       c(x̄) + J_c δ = p − q                        (mismatches, |v∞⁻| − |v∞⁺|)
+//!       g(x̄) + J_g δ ≤ r                            (turning, v∞ lower bounds)
+//!       |v̄∞ + δv∞| ≤ v_up                           (second-order cones, exact; only if finite)
+//!       Σ (T̄_k + δT_k) ≤ T_max,  T̄_k + δT_k ≥ T_min,  t0 ∈ window   (linear, exact)
+//!       |δ_j| / σ_j ≤ Δ                             (trust region, ∞-norm box)
+//! ```
+//! with scales `σ = 1 TU` for epochs/durations and `σ = 0.1 VU` for velocities.
+//! The flyby is *not* simplified: the equality and the turning inequality of the chain
+//! are linearised as they are.
+//!
+//! # Trust region and acceptance
+//! Merit `φ(x) = Σ|Δv_i| + μ (‖c(x)‖₁ + ‖max(0, g(x))‖₁)`; predicted reduction
+//! `pred = φ(x̄) − m(δ)` (m the subproblem objective), actual `ared = φ(x̄) − φ(x̄ + δ)`,
+//! `ρ = ared/pred`. The step is accepted if `ρ > ETA_ACCEPT`; then `Δ ← min(2Δ, Δ_max)` if
+//! `ρ > ETA_GROW` and the step reached the box (`‖δ/σ‖∞ ≥ 0.9Δ`); `Δ ← Δ/2` (step
+//! rejected) if `ρ ≤ ETA_ACCEPT`, `Δ ← Δ/2` (step accepted) if `ρ < ETA_SHRINK`.
+//!
+//! # Convergence (stated criterion)
+//! Converged when the current iterate has max constraint violation ≤ `feas_tol` and the
+//! model predicts no further merit decrease: `pred ≤ opt_tol · max(1, φ)`, or the trust
+//! radius fell below `min_radius` at a feasible point. If the model is stationary but the
+//! iterate is infeasible, μ is multiplied by 10 (up to `max_penalty`) and the iteration
+//! goes on. Otherwise the run stops at `max_iter` (not converged).
+
+use super::{vec3, MitProblem};
+use crate::error::{Error, Result};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::DMatrix;
+
+/// Accept a step if ρ exceeds this.
+pub const ETA_ACCEPT: f64 = 0.1;
+/// Shrink the trust region (after accepting) below this ρ.
+pub const ETA_SHRINK: f64 = 0.25;
+/// Grow the trust region above this ρ.
+pub const ETA_GROW: f64 = 0.75;
+
+/// SCP settings.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ScpSettings {
+    /// Initial penalty μ of the slacks (per unit of constraint, objective in VU).
+    pub penalty: f64,
+    /// Largest penalty.
+    pub max_penalty: f64,
+    /// Initial trust radius Δ (scaled units).
+    pub radius: f64,
+    /// Largest trust radius.
+    pub max_radius: f64,
+    /// Smallest trust radius before stopping.
+    pub min_radius: f64,
+    /// Feasibility tolerance (max violation, AU / VU / dimensionless).
+    pub feas_tol: f64,
+    /// Relative tolerance on the predicted merit reduction.
+    pub opt_tol: f64,
+    /// Maximum SCP iterations.
+    pub max_iter: usize,
+}
+
+impl Default for ScpSettings {
+    fn default() -> Self {
+        Self { penalty: 100.0, max_penalty: 1e6, radius: 0.1, max_radius: 10.0, min_radius: 1e-10, feas_tol: 1e-10, opt_tol: 1e-9, max_iter: 300 }
+    }
+}
+
+/// One SCP iteration, for the convergence history.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ScpIteration {
+    /// Iteration number (0-based).
+    pub iteration: usize,
+    /// Objective Σ|Δv| at the iterate before the step [VU].
+    pub objective: f64,
+    /// Max constraint violation at that iterate.
+    pub violation: f64,
+    /// Trust radius used for the step.
+    pub trust_radius: f64,
+    /// Penalty μ used.
+    pub penalty: f64,
+    /// Predicted merit reduction.
+    pub predicted: f64,
+    /// Actual merit reduction.
+    pub actual: f64,
+    /// Whether the step was accepted.
+    pub accepted: bool,
+    /// clarabel status of the subproblem.
+    pub subproblem_status: String,
+}
+
+/// SCP result.
+#[derive(Debug, Clone)]
+pub struct ScpResult {
+    /// Final iterate.
+    pub x: Vec<f64>,
+    /// Objective Σ|Δv| [VU].
+    pub objective: f64,
+    /// Max constraint violation.
+    pub violation: f64,
+    /// Whether the convergence criterion was met.
+    pub converged: bool,
+    /// Reason of the stop.
+    pub message: String,
+    /// History.
+    pub history: Vec<ScpIteration>,
+}
+
+/// Merit `φ = Σ|Δv| + μ (‖c‖₁ + ‖g⁺‖₁)`.
+fn merit(p: &MitProblem, x: &[f64], mu: f64) -> Result<f64> {
+    let c = p.constraints(x)?;
+    let pen: f64 = c.eq.iter().map(|e| e.abs()).sum::<f64>() + c.ineq.iter().map(|g| g.max(0.0)).sum::<f64>();
+    Ok(p.objective(x) + mu * pen)
+}
+
+/// Builder of the sparse constraint matrix of clarabel's `A z + s = b, s ∈ K`.
+struct Rows {
+    i: Vec<usize>,
+    j: Vec<usize>,
+    v: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl Rows {
+    fn entry(&mut self, col: usize, val: f64) {
+        if val != 0.0 {
+            self.i.push(self.b.len());
+            self.j.push(col);
+            self.v.push(val);
+        }
+    }
+    fn end(&mut self, rhs: f64) {
+        self.b.push(rhs);
+    }
+    fn dense_row(&mut self, m: &DMatrix<f64>, r: usize, rhs: f64) {
+        for c in 0..m.ncols() {
+            self.entry(c, m[(r, c)]);
+        }
+    }
+}
+
+/// Solve one subproblem; returns `(δ, model value m(δ), status)`.
+fn subproblem(p: &MitProblem, x: &[f64], radius: f64, mu: f64) -> Result<(Vec<f64>, f64, SolverStatus)> {
+    let lin = p.linearise(x)?;
+    let nv = p.n_var();
+    let ni = p.n_impulses();
+    let (me, mi) = (lin.eq.len(), lin.ineq.len());
+    // columns: δ (nv) | s (ni) | p (me) | q (me) | r (mi)
+    let (cs, cp, cq, cr) = (nv, nv + ni, nv + ni + me, nv + ni + 2 * me);
+    let nz = cr + mi;
+    let mut rows = Rows { i: vec![], j: vec![], v: vec![], b: vec![] };
+    let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+    // zero cone: J δ − p + q = −c
+    for r in 0..me {
+        rows.dense_row(&lin.jac_eq, r, 0.0);
+        rows.entry(cp + r, -1.0);
+        rows.entry(cq + r, 1.0);
+        rows.end(-lin.eq[r]);
+    }
+    cones.push(SupportedConeT::ZeroConeT(me));
+    // non-negative cone rows
+    let mut n_nonneg = 0;
+    for r in 0..mi {
+        rows.dense_row(&lin.jac_ineq, r, 0.0);
+        rows.entry(cr + r, -1.0);
+        rows.end(-lin.ineq[r]);
+        n_nonneg += 1;
+    }
+    for c in cp..nz {
+        rows.entry(c, -1.0);
+        rows.end(0.0);
+        n_nonneg += 1;
+    }
+    let ch = &p.chain;
+    let total: f64 = (0..p.n_legs()).map(|k| x[p.duration(k)]).sum();
+    for k in 0..p.n_legs() {
+        rows.entry(p.duration(k), 1.0);
+    }
+    rows.end(ch.t_max - total);
+    n_nonneg += 1;
+    for k in 0..p.n_legs() {
+        rows.entry(p.duration(k), -1.0);
+        rows.end(x[p.duration(k)] - ch.min_leg_duration);
+        n_nonneg += 1;
+    }
+    rows.entry(p.t0(), 1.0);
+    rows.end(ch.t0_window.1 - x[p.t0()]);
+    rows.entry(p.t0(), -1.0);
+    rows.end(x[p.t0()] - ch.t0_window.0);
+    n_nonneg += 2;
+    for c in 0..nv {
+        let sigma = if p.is_time(c) { 1.0 } else { 0.1 };
+        rows.entry(c, 1.0);
+        rows.end(radius * sigma);
+        rows.entry(c, -1.0);
+        rows.end(radius * sigma);
+        n_nonneg += 2;
+    }
+    cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
+    // impulse cones (s_i, Δv̄ + δΔv) ∈ SOC(4)
+    for k in 0..p.n_legs() {
+        for i in 0..p.n_seg {
+            let col = p.impulse(k, i);
+            let dv = vec3(x, col);
+            rows.entry(cs + k * p.n_seg + i, -1.0);
+            rows.end(0.0);
+            for d in 0..3 {
+                rows.entry(col + d, -1.0);
+                rows.end(dv[d]);
+            }
+            cones.push(SupportedConeT::SecondOrderConeT(4));
+        }
+    }
+    for (col, up) in p.speed_upper_bounds() {
+        let v = vec3(x, col);
+        rows.end(up);
+        for d in 0..3 {
+            rows.entry(col + d, -1.0);
+            rows.end(v[d]);
+        }
+        cones.push(SupportedConeT::SecondOrderConeT(4));
+    }
+    let m = rows.b.len();
+    let a = CscMatrix::new_from_triplets(m, nz, rows.i, rows.j, rows.v);
+    let pm = CscMatrix::<f64>::zeros((nz, nz));
+    let mut q = vec![0.0; nz];
+    for qi in q.iter_mut().take(cp).skip(cs) {
+        *qi = 1.0;
+    }
+    for qi in q.iter_mut().skip(cp) {
+        *qi = mu;
+    }
+    let settings = DefaultSettingsBuilder::default().verbose(false).max_iter(200).build().map_err(|e| Error::invalid("clarabel settings", format!("{e:?}"), "valid settings"))?;
+    let mut solver = DefaultSolver::new(&pm, &q, &a, &rows.b, &cones, settings).map_err(|e| Error::invalid("clarabel problem", format!("{e:?}"), "a well-formed conic problem"))?;
+    solver.solve();
+    let status = solver.solution.status;
+    let z = &solver.solution.x;
+    let model: f64 = q.iter().zip(z.iter()).map(|(a, b)| a * b).sum();
+    Ok((z[..nv].to_vec(), model, status))
+}
+
+/// Run the SCP from `x0` (which must satisfy the linear constraints).
+pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpResult> {
+    if x0.len() != p.n_var() {
+        return Err(Error::invalid("x0", x0.len(), format!("{} variables", p.n_var())));
+    }
+    let mut x = x0.to_vec();
+    let mut mu = settings.penalty;
+    let mut radius = settings.radius;
+    let mut history = Vec::new();
+    let mut phi = merit(p, &x, mu)?;
+    let mut converged = false;
+    let mut message = format!("maximum number of iterations ({}) reached", settings.max_iter);
+    for it in 0..settings.max_iter {
+        let violation = p.max_violation(&x)?;
+        let objective = p.objective(&x);
+        let (step, model, status) = subproblem(p, &x, radius, mu)?;
+        let ok_status = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
+        let pred = phi - model;
+        let mut rec = ScpIteration { iteration: it, objective, violation, trust_radius: radius, penalty: mu, predicted: pred, actual: f64::NAN, accepted: false, subproblem_status: format!("{status:?}") };
+        if ok_status && pred <= settings.opt_tol * phi.max(1.0) {
+            history.push(rec);
+            if violation <= settings.feas_tol {
+                converged = true;
+                message = format!("converged: violation {violation:.2e} ≤ {:.0e}, predicted reduction {pred:.2e}", settings.feas_tol);
+                break;
+            }
+            if mu < settings.max_penalty {
+                mu *= 10.0;
+                phi = merit(p, &x, mu)?;
+                continue;
+            }
+            message = format!("stationary but infeasible (violation {violation:.2e}) at the largest penalty");
+            break;
+        }
+        let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+        let phi_trial = if ok_status { merit(p, &trial, mu).ok() } else { None };
+        let step_norm = step.iter().enumerate().map(|(c, d)| d.abs() / if p.is_time(c) { 1.0 } else { 0.1 }).fold(0.0, f64::max);
+        match phi_trial {
+            Some(pt) if pt.is_finite() && (phi - pt) / pred > ETA_ACCEPT => {
+                let rho = (phi - pt) / pred;
+                rec.actual = phi - pt;
+                rec.accepted = true;
+                x = trial;
+                phi = pt;
+                if rho > ETA_GROW && step_norm >= 0.9 * radius {
+                    radius = (2.0 * radius).min(settings.max_radius);
+                } else if rho < ETA_SHRINK {
+                    radius *= 0.5;
+                }
+            }
+            other => {
+                rec.actual = other.map_or(f64::NAN, |pt| phi - pt);
+                radius *= 0.5;
+            }
+        }
+        history.push(rec);
+        if radius < settings.min_radius {
+            let v = p.max_violation(&x)?;
+            converged = v <= settings.feas_tol;
+            message = format!("trust radius below {:.0e} (violation {v:.2e})", settings.min_radius);
+            break;
+        }
+    }
+    let violation = p.max_violation(&x)?;
+    Ok(ScpResult { objective: p.objective(&x), violation, converged, message, history, x })
+}
