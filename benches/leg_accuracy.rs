@@ -7,6 +7,8 @@
 //! cargo bench --bench leg_accuracy         # this report
 //! ```
 //!
+//! `PYKEP_RESULTS=<path>` reads another pykep JSON (e.g. one written with `--out`).
+//!
 //! Our blocks at tol 1e-6 and 1e-10 are compared with ours at 1e-13 and with pykep's at
 //! heyoka tol 1e-16 (taken from the JSON in sailcycler's sign: pykep's mismatch is
 //! `x_fwd − x_bck`, ours `x_bck − x_fwd`); pykep's own 1e-6 / 1e-10 blocks are compared with
@@ -150,7 +152,11 @@ fn criterion_median_us(function: &str, tol: &str) -> Option<f64> {
 }
 
 fn main() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/pykep_leg_results.json");
+    let path = std::env::var_os("PYKEP_RESULTS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/pykep_leg_results.json")
+        });
     let json: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap_or_else(|e| {
         panic!(
             "{}: {e}; run `benches/.venv/bin/python benches/pykep_leg.py` first",

@@ -31,10 +31,20 @@ pub struct Thresholds {
 
 impl Thresholds {
     /// Thresholds for the RHS Jacobians (exact formulas: AD agrees to rounding).
-    pub const RHS: Thresholds = Thresholds { rtol_ad: 1e-12, atol_ad: 1e-14, rtol_fd: 1e-6, atol_fd: 1e-9 };
+    pub const RHS: Thresholds = Thresholds {
+        rtol_ad: 1e-12,
+        atol_ad: 1e-14,
+        rtol_fd: 1e-6,
+        atol_fd: 1e-9,
+    };
     /// Thresholds for propagated blocks (analytic variational vs AD through the integrator,
     /// both at tolerance 1e-13; FD with relative step 1e-5).
-    pub const PROPAGATED: Thresholds = Thresholds { rtol_ad: 1e-6, atol_ad: 1e-10, rtol_fd: 1e-6, atol_fd: 1e-8 };
+    pub const PROPAGATED: Thresholds = Thresholds {
+        rtol_ad: 1e-6,
+        atol_ad: 1e-10,
+        rtol_fd: 1e-6,
+        atol_fd: 1e-8,
+    };
 }
 
 /// An analytic Jacobian block: name, the parameter columns it covers, its entries
@@ -70,16 +80,27 @@ impl BlockCheck {
 /// `(max |a − b|, max |a − b| / max |b|)` over two equally long column-major blocks.
 pub fn block_error(a: &[f64], b: &[f64]) -> (f64, f64) {
     assert_eq!(a.len(), b.len());
-    let abs = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let abs = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     let scale = b.iter().map(|y| y.abs()).fold(0.0, f64::max);
     (abs, if scale > 0.0 { abs / scale } else { abs })
 }
 
 /// Jacobian of `g: R^n → R^m` by forward-mode AD, column-major `m × n`.
-pub fn jacobian_ad<const M: usize>(p: &[f64], g: impl Fn(&[Dual64]) -> Result<SVector<Dual64, M>>) -> Result<Vec<f64>> {
+pub fn jacobian_ad<const M: usize>(
+    p: &[f64],
+    g: impl Fn(&[Dual64]) -> Result<SVector<Dual64, M>>,
+) -> Result<Vec<f64>> {
     let mut out = Vec::with_capacity(M * p.len());
     for k in 0..p.len() {
-        let pd: Vec<Dual64> = p.iter().enumerate().map(|(i, &x)| Dual64::new(x, if i == k { 1.0 } else { 0.0 })).collect();
+        let pd: Vec<Dual64> = p
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| Dual64::new(x, if i == k { 1.0 } else { 0.0 }))
+            .collect();
         let y = g(&pd)?;
         out.extend(y.iter().map(|d| d.eps));
     }
@@ -87,7 +108,11 @@ pub fn jacobian_ad<const M: usize>(p: &[f64], g: impl Fn(&[Dual64]) -> Result<SV
 }
 
 /// Jacobian of `g` by central differences with step `h·max(1, |p_k|)`, column-major.
-pub fn jacobian_fd<const M: usize>(p: &[f64], h: f64, g: impl Fn(&[f64]) -> Result<SVector<f64, M>>) -> Result<Vec<f64>> {
+pub fn jacobian_fd<const M: usize>(
+    p: &[f64],
+    h: f64,
+    g: impl Fn(&[f64]) -> Result<SVector<f64, M>>,
+) -> Result<Vec<f64>> {
     let mut out = Vec::with_capacity(M * p.len());
     let mut q = p.to_vec();
     for k in 0..p.len() {
@@ -112,7 +137,13 @@ fn check_blocks(blocks: &[NamedBlock], ad: &[f64], fd: &[f64], m: usize) -> Vec<
         .map(|(name, range, analytic)| {
             let (abs_ad, rel_ad) = block_error(analytic, columns(ad, m, range.clone()));
             let (abs_fd, rel_fd) = block_error(analytic, columns(fd, m, range.clone()));
-            BlockCheck { name: name.to_string(), abs_ad, rel_ad, abs_fd, rel_fd }
+            BlockCheck {
+                name: name.to_string(),
+                abs_ad,
+                rel_ad,
+                abs_fd,
+                rel_fd,
+            }
         })
         .collect()
 }
@@ -123,7 +154,14 @@ pub fn check_rhs(x: &Vector6<f64>, u: &SailControl<f64>) -> Result<Vec<BlockChec
     let p: Vec<f64> = x.iter().copied().chain([u.cone, u.clock, u.beta]).collect();
     fn g<D: Scalar>(p: &[D]) -> Result<SVector<D, 6>> {
         let x = SVector::<D, 6>::from_column_slice(&p[..6]);
-        rhs(&x, &SailControl { cone: p[6], clock: p[7], beta: p[8] })
+        rhs(
+            &x,
+            &SailControl {
+                cone: p[6],
+                clock: p[7],
+                beta: p[8],
+            },
+        )
     }
     let ad = jacobian_ad(&p, g::<Dual64>)?;
     let fd = jacobian_fd(&p, 1e-6, g::<f64>)?;
@@ -175,14 +213,30 @@ impl GridLeg {
         let controls: Vec<[D; 2]> = (0..n).map(|i| [p[12 + 2 * i], p[13 + 2 * i]]).collect();
         let k = 12 + 2 * n;
         let times = grid::node_times(p[k + 1], p[k + 2], &p[k + 3..k + 3 + n]);
-        mismatch(&self.shape, &LegInput { x0, x1, times: &times, controls: &controls, beta: p[k] }, tol)
+        mismatch(
+            &self.shape,
+            &LegInput {
+                x0,
+                x1,
+                times: &times,
+                controls: &controls,
+                beta: p[k],
+            },
+            tol,
+        )
     }
 
     /// Analytic mismatch Jacobian, column-major over the flat parameters, with its blocks.
     pub fn analytic(&self, tol: &Tolerances) -> Result<(LegJacobian, Vec<NamedBlock>)> {
         let n = self.shape.n_seg;
         let times = grid::node_times(self.t_start, self.duration, &self.logits);
-        let inp = LegInput { x0: self.x0, x1: self.x1, times: &times, controls: &self.controls, beta: self.beta };
+        let inp = LegInput {
+            x0: self.x0,
+            x1: self.x1,
+            times: &times,
+            controls: &self.controls,
+            beta: self.beta,
+        };
         let mut jac = LegJacobian::default();
         jac.evaluate(&self.shape, &inp, tol)?;
         let sigma = grid::softmax(&self.logits);
@@ -190,14 +244,22 @@ impl GridLeg {
         // in a chain t_s acts through the ephemerides), so it is not a block of its own.
         let (_, d_t, d_w) = grid::chain_to_grid(self.duration, &sigma, &jac.d_times);
         let k = 12 + 2 * n;
-        let ctrl: Vec<f64> = jac.d_controls.iter().flat_map(|m| m.as_slice().to_vec()).collect();
+        let ctrl: Vec<f64> = jac
+            .d_controls
+            .iter()
+            .flat_map(|m| m.as_slice().to_vec())
+            .collect();
         let blocks = vec![
             ("∂mc/∂x0", 0..6, jac.d_x0.as_slice().to_vec()),
             ("∂mc/∂x1", 6..12, jac.d_x1.as_slice().to_vec()),
             ("∂mc/∂(cone,clock)", 12..k, ctrl),
             ("∂mc/∂β", k..k + 1, jac.d_beta.as_slice().to_vec()),
             ("∂mc/∂T", k + 2..k + 3, d_t.as_slice().to_vec()),
-            ("∂mc/∂w", k + 3..k + 3 + n, d_w.iter().flat_map(|v| v.as_slice().to_vec()).collect()),
+            (
+                "∂mc/∂w",
+                k + 3..k + 3 + n,
+                d_w.iter().flat_map(|v| v.as_slice().to_vec()).collect(),
+            ),
         ];
         Ok((jac, blocks))
     }
@@ -219,13 +281,43 @@ impl GridLeg {
         let times = grid::node_times(self.t_start, self.duration, &self.logits);
         let g = |t: &[Dual64]| {
             let lift = |v: &Vector6<f64>| v.map(Dual64::from);
-            let c: Vec<[Dual64; 2]> = self.controls.iter().map(|c| [c[0].into(), c[1].into()]).collect();
-            mismatch(&self.shape, &LegInput { x0: lift(&self.x0), x1: lift(&self.x1), times: t, controls: &c, beta: self.beta.into() }, tol)
+            let c: Vec<[Dual64; 2]> = self
+                .controls
+                .iter()
+                .map(|c| [c[0].into(), c[1].into()])
+                .collect();
+            mismatch(
+                &self.shape,
+                &LegInput {
+                    x0: lift(&self.x0),
+                    x1: lift(&self.x1),
+                    times: t,
+                    controls: &c,
+                    beta: self.beta.into(),
+                },
+                tol,
+            )
         };
-        let gf = |t: &[f64]| mismatch(&self.shape, &LegInput { x0: self.x0, x1: self.x1, times: t, controls: &self.controls, beta: self.beta }, tol);
+        let gf = |t: &[f64]| {
+            mismatch(
+                &self.shape,
+                &LegInput {
+                    x0: self.x0,
+                    x1: self.x1,
+                    times: t,
+                    controls: &self.controls,
+                    beta: self.beta,
+                },
+                tol,
+            )
+        };
         let ad = jacobian_ad(&times, g)?;
         let fd = jacobian_fd(&times, h, gf)?;
-        let analytic: Vec<f64> = jac.d_times.iter().flat_map(|v| v.as_slice().to_vec()).collect();
+        let analytic: Vec<f64> = jac
+            .d_times
+            .iter()
+            .flat_map(|v| v.as_slice().to_vec())
+            .collect();
         Ok(check_blocks(&[("∂mc/∂t_i", 0..n + 1, analytic)], &ad, &fd, 6).remove(0))
     }
 }
@@ -267,8 +359,9 @@ impl GridLeg {
             vc * th.cos() * inc.cos(),
             vc * inc.sin() + rng.random_range(-0.05..0.05),
         );
-        let controls: Vec<[f64; 2]> =
-            (0..n_seg).map(|_| [rng.random_range(0.0..1.5), rng.random_range(-3.1..3.1)]).collect();
+        let controls: Vec<[f64; 2]> = (0..n_seg)
+            .map(|_| [rng.random_range(0.0..1.5), rng.random_range(-3.1..3.1)])
+            .collect();
         let beta = rng.random_range(0.0..0.1);
         let duration = rng.random_range(1.0..6.0);
         let logits: Vec<f64> = (0..n_seg).map(|_| rng.random_range(-0.7..0.7)).collect();
@@ -276,11 +369,26 @@ impl GridLeg {
         let t_start = rng.random_range(-3.0..3.0);
         let other: Vec<[f64; 2]> = controls.iter().map(|c| [c[0] * 0.8, c[1] + 0.3]).collect();
         let times = grid::node_times(t_start, duration, &logits);
-        let inp = LegInput { x0, x1: x0, times: &times, controls: &other, beta };
+        let inp = LegInput {
+            x0,
+            x1: x0,
+            times: &times,
+            controls: &other,
+            beta,
+        };
         let full = LegShape { n_seg, cut: 1.0 };
         // with cut = 1 and x1 = x0: mc = x0 − x_fwd(t_n)
         let x1 = x0 - mismatch(&full, &inp, &Tolerances::new(1e-12))?;
-        Ok(GridLeg { shape: LegShape::new(n_seg, cut)?, x0, x1, controls, beta, t_start, duration, logits })
+        Ok(GridLeg {
+            shape: LegShape::new(n_seg, cut)?,
+            x0,
+            x1,
+            controls,
+            beta,
+            t_start,
+            duration,
+            logits,
+        })
     }
 }
 
@@ -302,7 +410,11 @@ pub fn check_chain(chain: &crate::chain::Chain, x: &[f64], h: f64) -> Result<Vec
     let tol = chain.tol;
     let mut ad = Vec::with_capacity(m * n);
     for k in 0..n {
-        let xd: Vec<Dual64> = x.iter().enumerate().map(|(i, &v)| Dual64::new(v, if i == k { 1.0 } else { 0.0 })).collect();
+        let xd: Vec<Dual64> = x
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| Dual64::new(v, if i == k { 1.0 } else { 0.0 }))
+            .collect();
         ad.extend(chain.constraints(&xd, &tol)?.iter().map(|d| d.eps));
     }
     let mut fd = Vec::with_capacity(m * n);
@@ -316,23 +428,82 @@ pub fn check_chain(chain: &crate::chain::Chain, x: &[f64], h: f64) -> Result<Vec
         q[k] = x[k];
         fd.extend(gp.iter().zip(&gm).map(|(a, b)| (a - b) / (2.0 * hk)));
     }
-    let mut groups: Vec<(&str, Vec<usize>)> = vec![("NLP ∂g/∂β", vec![l.beta()]), ("NLP ∂g/∂t0", vec![l.t0()])];
+    let mut groups: Vec<(&str, Vec<usize>)> =
+        vec![("NLP ∂g/∂β", vec![l.beta()]), ("NLP ∂g/∂t0", vec![l.t0()])];
     let legs = 0..chain.n_legs();
     let segs = 0..chain.shape.n_seg;
-    groups.push(("NLP ∂g/∂(cone,clock)", legs.clone().flat_map(|k| segs.clone().flat_map(move |i| [l.cone(k, i), l.clock(k, i)])).collect()));
+    groups.push((
+        "NLP ∂g/∂(cone,clock)",
+        legs.clone()
+            .flat_map(|k| {
+                segs.clone()
+                    .flat_map(move |i| [l.cone(k, i), l.clock(k, i)])
+            })
+            .collect(),
+    ));
     groups.push(("NLP ∂g/∂T_k", legs.clone().map(|k| l.duration(k)).collect()));
-    groups.push(("NLP ∂g/∂w", legs.clone().flat_map(|k| (0..chain.shape.n_seg - 1).map(move |i| l.logit(k, i))).collect()));
-    let ends: Vec<usize> = legs.clone().flat_map(|k| [l.v_out(k), l.v_in(k + 1)]).collect();
+    groups.push((
+        "NLP ∂g/∂w",
+        legs.clone()
+            .flat_map(|k| (0..chain.shape.n_seg - 1).map(move |i| l.logit(k, i)))
+            .collect(),
+    ));
+    let ends: Vec<usize> = legs
+        .clone()
+        .flat_map(|k| [l.v_out(k), l.v_in(k + 1)])
+        .collect();
     groups.push(("NLP ∂g/∂v∞", ends.clone()));
-    groups.push(("NLP ∂g/∂d̂", ends.iter().flat_map(|&s| [s + 1, s + 2, s + 3]).collect()));
+    groups.push((
+        "NLP ∂g/∂d̂",
+        ends.iter().flat_map(|&s| [s + 1, s + 2, s + 3]).collect(),
+    ));
     Ok(groups
         .into_iter()
         .map(|(name, cols)| {
-            let pick = |j: &[f64]| cols.iter().flat_map(|&c| j[c * m..(c + 1) * m].to_vec()).collect::<Vec<f64>>();
+            let pick = |j: &[f64]| {
+                cols.iter()
+                    .flat_map(|&c| j[c * m..(c + 1) * m].to_vec())
+                    .collect::<Vec<f64>>()
+            };
             let a = pick(&dense);
             let (abs_ad, rel_ad) = block_error(&a, &pick(&ad));
             let (abs_fd, rel_fd) = block_error(&a, &pick(&fd));
-            BlockCheck { name: name.to_string(), abs_ad, rel_ad, abs_fd, rel_fd }
+            BlockCheck {
+                name: name.to_string(),
+                abs_ad,
+                rel_ad,
+                abs_fd,
+                rel_fd,
+            }
         })
         .collect())
+}
+
+/// A seeded random point inside the bounds of a chain (β ∈ [0.01, 0.1], cone ∈ [0.1, 1.4],
+/// durations 70–95 % of T_max/N, speeds 0.01–0.2 VU, random non-unit directions), for
+/// Jacobian checks.
+pub fn random_chain_point(chain: &crate::chain::Chain, seed: u64) -> Vec<f64> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let l = chain.layout();
+    let mut x = vec![0.0; l.len()];
+    x[l.beta()] = rng.random_range(0.01..0.1);
+    x[l.t0()] = rng.random_range(0.0..5.0);
+    for k in 0..chain.n_legs() {
+        for i in 0..chain.shape.n_seg {
+            x[l.cone(k, i)] = rng.random_range(0.1..1.4);
+            x[l.clock(k, i)] = rng.random_range(-3.0..3.0);
+        }
+        x[l.duration(k)] = chain.t_max / chain.n_legs() as f64 * rng.random_range(0.7..0.95);
+        for i in 0..chain.shape.n_seg - 1 {
+            x[l.logit(k, i)] = rng.random_range(-0.5..0.5);
+        }
+        for s in [l.v_out(k), l.v_in(k + 1)] {
+            x[s] = rng.random_range(0.01..0.2);
+            for d in 1..4 {
+                x[s + d] = rng.random_range(-1.0..1.0);
+            }
+        }
+    }
+    x
 }

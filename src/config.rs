@@ -78,7 +78,12 @@ pub struct GuessConfig {
 
 impl Default for GuessConfig {
     fn default() -> Self {
-        Self { seed: 1, trials: 4, beta: 0.05, cone: 0.6 }
+        Self {
+            seed: 1,
+            trials: 4,
+            beta: 0.05,
+            cone: 0.6,
+        }
     }
 }
 
@@ -128,7 +133,14 @@ impl Default for SolverConfig {
             acceptable_iter: 5,
             acceptable_constr_viol_tol: 1e-8,
             acceptable_obj_change_tol: 1e-5,
-            constr_viol_tol: 1e-9, max_iter: 1500, print_level: 0, max_cpu_time: 600.0, scaling: "gradient-based".into(), lbfgs_history: 30, mu_strategy: "adaptive".into(), proximal_weight: 1e-2,
+            constr_viol_tol: 1e-9,
+            max_iter: 1500,
+            print_level: 0,
+            max_cpu_time: 600.0,
+            scaling: "gradient-based".into(),
+            lbfgs_history: 30,
+            mu_strategy: "adaptive".into(),
+            proximal_weight: 1e-2,
             proximal_rounds: 30,
             proximal_beta_tol: 1e-6,
         }
@@ -149,7 +161,11 @@ pub struct IntegratorConfig {
 
 impl Default for IntegratorConfig {
     fn default() -> Self {
-        Self { tol: 1e-12, validation_tol: 1e-13, feasibility_tol: 1e-8 }
+        Self {
+            tol: 1e-12,
+            validation_tol: 1e-13,
+            feasibility_tol: 1e-8,
+        }
     }
 }
 
@@ -208,7 +224,13 @@ fn default_beta_max() -> f64 {
 impl ProblemConfig {
     /// Parse a TOML document; syntax and type errors name the line and the field.
     pub fn from_toml(text: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| Error::invalid("problem file", e.message().to_string() + &span_hint(text, e.span()), "a valid problem TOML (see `sailcycler solve --help`)"))
+        toml::from_str(text).map_err(|e| {
+            Error::invalid(
+                "problem file",
+                e.message().to_string() + &span_hint(text, e.span()),
+                "a valid problem TOML (see `sailcycler solve --help`)",
+            )
+        })
     }
 
     /// Resolve into a non-dimensional chain, validating every field.
@@ -216,13 +238,25 @@ impl ProblemConfig {
         let system = StarSystem::by_name(&self.system)?;
         let u = system.units();
         if self.sequence.len() < 2 {
-            return Err(Error::invalid("sequence", format!("{:?}", self.sequence), "at least two encounters, e.g. [\"Earth\", \"Mars\"]"));
+            return Err(Error::invalid(
+                "sequence",
+                format!("{:?}", self.sequence),
+                "at least two encounters, e.g. [\"Earth\", \"Mars\"]",
+            ));
         }
-        let planets = self.sequence.iter().map(|n| system.planet(n).cloned()).collect::<Result<Vec<_>>>()?;
+        let planets = self
+            .sequence
+            .iter()
+            .map(|n| system.planet(n).cloned())
+            .collect::<Result<Vec<_>>>()?;
         let shape = LegShape::new(self.n_seg, self.cut)?;
         for name in self.vinf.keys() {
             if !planets.iter().any(|p| p.name.eq_ignore_ascii_case(name)) {
-                return Err(Error::invalid(format!("vinf.{name}"), name, format!("a planet of the sequence ({})", self.sequence.join(", "))));
+                return Err(Error::invalid(
+                    format!("vinf.{name}"),
+                    name,
+                    format!("a planet of the sequence ({})", self.sequence.join(", ")),
+                ));
             }
         }
         // reference period of the time specification
@@ -233,53 +267,108 @@ impl ProblemConfig {
             None => first.period(),
         };
         let t = &self.t_max;
-        let set = [t.days.is_some(), t.synodic_periods.is_some(), t.orbital_periods.is_some()].iter().filter(|&&b| b).count();
+        let set = [
+            t.days.is_some(),
+            t.synodic_periods.is_some(),
+            t.orbital_periods.is_some(),
+        ]
+        .iter()
+        .filter(|&&b| b)
+        .count();
         if set != 1 {
-            return Err(Error::invalid("t_max", format!("{t:?}"), "exactly one of days, synodic_periods, orbital_periods"));
+            return Err(Error::invalid(
+                "t_max",
+                format!("{t:?}"),
+                "exactly one of days, synodic_periods, orbital_periods",
+            ));
         }
         let t_max = if let Some(d) = t.days {
             u.days_to_nd(d)
         } else if let Some(s) = t.synodic_periods {
-            let b = distinct.ok_or_else(|| Error::invalid("t_max.synodic_periods", s, "a sequence with two different planets"))?;
+            let b = distinct.ok_or_else(|| {
+                Error::invalid(
+                    "t_max.synodic_periods",
+                    s,
+                    "a sequence with two different planets",
+                )
+            })?;
             s * system.synodic_period(first.name, b.name)?
         } else {
             t.orbital_periods.unwrap_or_default() * first.period()
         };
         if !(t_max > 0.0 && t_max.is_finite()) {
-            return Err(Error::invalid("t_max", format!("{t:?}"), "a positive, finite time"));
+            return Err(Error::invalid(
+                "t_max",
+                format!("{t:?}"),
+                "a positive, finite time",
+            ));
         }
         let mut speed_bounds = Vec::new();
         let mut bodies = Vec::new();
         for p in &planets {
-            let b = self.vinf.iter().find(|(k, _)| k.eq_ignore_ascii_case(p.name)).map(|(_, v)| v.clone()).unwrap_or_default();
+            let b = self
+                .vinf
+                .iter()
+                .find(|(k, _)| k.eq_ignore_ascii_case(p.name))
+                .map(|(_, v)| v.clone())
+                .unwrap_or_default();
             let upper = b.upper_km_s.unwrap_or(f64::INFINITY);
-            if b.lower_km_s.is_nan() || b.lower_km_s < 0.0 || upper.is_nan() || upper < b.lower_km_s {
+            if b.lower_km_s.is_nan() || b.lower_km_s < 0.0 || upper.is_nan() || upper < b.lower_km_s
+            {
                 return Err(Error::invalid(
                     format!("vinf.{}", p.name),
                     format!("lower {} km/s, upper {:?} km/s", b.lower_km_s, b.upper_km_s),
                     "0 ≤ lower_km_s ≤ upper_km_s",
                 ));
             }
-            speed_bounds.push(SpeedBounds { lower: u.kms_to_nd(b.lower_km_s), upper: if upper.is_finite() { u.kms_to_nd(upper) } else { f64::INFINITY } });
+            speed_bounds.push(SpeedBounds {
+                lower: u.kms_to_nd(b.lower_km_s),
+                upper: if upper.is_finite() {
+                    u.kms_to_nd(upper)
+                } else {
+                    f64::INFINITY
+                },
+            });
             let rp = self.r_p_min.min_radius_km(p.radius_km)?;
-            bodies.push(FlybyBody { rp_over_mu: u.km_to_nd(rp) / u.mu_to_nd(p.mu_km3_s2) });
+            bodies.push(FlybyBody {
+                rp_over_mu: u.km_to_nd(rp) / u.mu_to_nd(p.mu_km3_s2),
+            });
         }
         let t0_window = match self.t0_window_days {
-            Some([a, b]) if a <= b && a.is_finite() && b.is_finite() => (u.days_to_nd(a), u.days_to_nd(b)),
-            Some(w) => return Err(Error::invalid("t0_window_days", format!("{w:?}"), "[lower, upper] with lower ≤ upper, in days")),
+            Some([a, b]) if a <= b && a.is_finite() && b.is_finite() => {
+                (u.days_to_nd(a), u.days_to_nd(b))
+            }
+            Some(w) => {
+                return Err(Error::invalid(
+                    "t0_window_days",
+                    format!("{w:?}"),
+                    "[lower, upper] with lower ≤ upper, in days",
+                ))
+            }
             None => (0.0, reference_period),
         };
         if !(self.min_leg_fraction > 0.0 && self.min_leg_fraction * planets.len() as f64 <= 1.0) {
-            return Err(Error::invalid("min_leg_fraction", self.min_leg_fraction, "0 < fraction ≤ 1/(number of legs)"));
+            return Err(Error::invalid(
+                "min_leg_fraction",
+                self.min_leg_fraction,
+                "0 < fraction ≤ 1/(number of legs)",
+            ));
         }
         if self.beta_max.is_nan() || self.beta_max <= 0.0 {
             return Err(Error::invalid("beta_max", self.beta_max, "> 0"));
         }
         let tol = Tolerances::new(self.integrator.tol);
-        tol.validate().map_err(|_| Error::invalid("integrator.tol", self.integrator.tol, "0 < tol < 1"))?;
+        tol.validate()
+            .map_err(|_| Error::invalid("integrator.tol", self.integrator.tol, "0 < tol < 1"))?;
         Tolerances::new(self.integrator.validation_tol)
             .validate()
-            .map_err(|_| Error::invalid("integrator.validation_tol", self.integrator.validation_tol, "0 < tol < 1"))?;
+            .map_err(|_| {
+                Error::invalid(
+                    "integrator.validation_tol",
+                    self.integrator.validation_tol,
+                    "0 < tol < 1",
+                )
+            })?;
         if self.guess.trials == 0 {
             return Err(Error::invalid("guess.trials", 0, "≥ 1"));
         }

@@ -52,7 +52,11 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     /// Build an [`Error::InvalidInput`].
-    pub fn invalid(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl ToString,
+        allowed: impl Into<String>,
+    ) -> Self {
         Error::InvalidInput {
             field: field.into(),
             value: value.to_string(),

@@ -21,6 +21,7 @@ pub mod error;
 pub mod kepler;
 pub mod lambert;
 pub mod leg;
+pub mod mit;
 pub mod nlp;
 pub mod propagate;
 pub mod report;

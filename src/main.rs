@@ -90,6 +90,39 @@ enum Command {
         #[arg(long)]
         system: Option<String>,
     },
+    /// Solve the multi-impulse comparator (MIT, spec S4) of a problem TOML (same schema as
+    /// `solve`; `n_seg` = impulses per leg) by sequential convex programming (clarabel),
+    /// cross-check it with IPOPT on a smoothed ℓ1 objective, and write `solution.json` and
+    /// `trajectory_xy.{png,svg}` (impulses marked) to the output directory.
+    Mit {
+        /// The problem file (TOML).
+        problem: PathBuf,
+        /// Output directory [default: results/mit/<problem file stem>].
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+        /// Warm start: `ballistic` (simple Earth–Mars chains, from the S5 reference) or `lambert`.
+        #[arg(long, default_value = "ballistic")]
+        warm_start: String,
+        /// Initial slack penalty μ of the SCP.
+        #[arg(long)]
+        penalty: Option<f64>,
+        /// Maximum SCP iterations.
+        #[arg(long)]
+        max_iter: Option<usize>,
+        /// Skip the IPOPT smoothed-ℓ1 cross-check.
+        #[arg(long)]
+        no_cross_check: bool,
+        /// Print nothing but errors and the total Δv.
+        #[arg(short, long)]
+        quiet: bool,
+    },
+    /// Compute the ballistic Aldrin-type 7-synodic-period Earth–Mars cycler of the simple
+    /// model (spec S5) and write `ballistic.json` and `trajectory_xy.{png,svg}`.
+    Ballistic {
+        /// Output directory [default: results/ballistic].
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn info(system: Option<String>) -> sailcycler::Result<()> {
@@ -122,7 +155,12 @@ fn info(system: Option<String>) -> sailcycler::Result<()> {
         for (i, a) in sys.planets.iter().enumerate() {
             for b in &sys.planets[i + 1..] {
                 let syn = sys.synodic_period(a.name, b.name)?;
-                println!("  synodic period {}-{}: {:.3} d", a.name, b.name, u.nd_to_days(syn));
+                println!(
+                    "  synodic period {}-{}: {:.3} d",
+                    a.name,
+                    b.name,
+                    u.nd_to_days(syn)
+                );
             }
         }
         for s in sail::KNOWN_SAILS.iter().filter(|s| s.system == sys.name) {
@@ -141,11 +179,21 @@ fn info(system: Option<String>) -> sailcycler::Result<()> {
 }
 
 fn read_problem(path: &Path) -> sailcycler::Result<ProblemConfig> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.display().to_string(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
     ProblemConfig::from_toml(&text)
 }
 
-fn solve(problem: PathBuf, out: Option<PathBuf>, trials: Option<usize>, seed: Option<u64>, print_level: Option<i32>, quiet: bool) -> sailcycler::Result<()> {
+fn solve(
+    problem: PathBuf,
+    out: Option<PathBuf>,
+    trials: Option<usize>,
+    seed: Option<u64>,
+    print_level: Option<i32>,
+    quiet: bool,
+) -> sailcycler::Result<()> {
     let mut cfg = read_problem(&problem)?;
     if let Some(t) = trials {
         cfg.guess.trials = t;
@@ -157,7 +205,10 @@ fn solve(problem: PathBuf, out: Option<PathBuf>, trials: Option<usize>, seed: Op
         cfg.solver.print_level = p;
     }
     let chain = cfg.to_chain()?;
-    let stem = problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
+    let stem = problem
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "problem".into());
     let out = out.unwrap_or_else(|| PathBuf::from("results").join(&stem));
     if !quiet {
         eprintln!(
@@ -172,17 +223,34 @@ fn solve(problem: PathBuf, out: Option<PathBuf>, trials: Option<usize>, seed: Op
     let ms = multi_start_default(&chain, &cfg)?;
     if !quiet {
         for t in &ms.trials {
-            let v = t.validation.as_ref().map_or("validation failed".to_string(), |v| format!("max violation {:.1e}", v.max_violation));
-            eprintln!("  trial {:>2}: {:<28} beta = {:.6}  {:>5} iterations  {:>6.1} s  {}", t.trial, t.status, t.beta, t.iterations, t.wall_time_s, v);
+            let v = t
+                .validation
+                .as_ref()
+                .map_or("validation failed".to_string(), |v| {
+                    format!("max violation {:.1e}", v.max_violation)
+                });
+            eprintln!(
+                "  trial {:>2}: {:<28} beta = {:.6}  {:>5} iterations  {:>6.1} s  {}",
+                t.trial, t.status, t.beta, t.iterations, t.wall_time_s, v
+            );
         }
     }
     let Some(best) = ms.best else {
         let statuses: Vec<String> = ms.trials.iter().map(|t| t.status.clone()).collect();
-        return Err(Error::invalid("solve", statuses.join(", "), "at least one trial converged by IPOPT and feasible in the independent validation"));
+        return Err(Error::invalid(
+            "solve",
+            statuses.join(", "),
+            "at least one trial converged by IPOPT and feasible in the independent validation",
+        ));
     };
     let report = SolutionReport::new(&chain, &cfg, &ms, best);
     output::write_json(&out.join("solution.json"), &report)?;
-    let title = format!("{}: {}  (β = {:.5})", chain.system.name, report.sequence.join("–"), report.beta);
+    let title = format!(
+        "{}: {}  (β = {:.5})",
+        chain.system.name,
+        report.sequence.join("–"),
+        report.beta
+    );
     plots::write_solution_figures(&chain, &ms.trials[best].x, &out, "trajectory", &title)?;
     if !quiet {
         eprintln!(
@@ -198,26 +266,46 @@ fn solve(problem: PathBuf, out: Option<PathBuf>, trials: Option<usize>, seed: Op
 }
 
 fn read_study(path: &Path) -> sailcycler::Result<sailcycler::study::StudyConfig> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.display().to_string(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
     sailcycler::study::StudyConfig::from_toml(&text)
 }
 
-fn study(config: PathBuf, out: Option<PathBuf>, shard: sailcycler::study::Shard, quiet: bool, no_figures: bool) -> sailcycler::Result<()> {
+fn study(
+    config: PathBuf,
+    out: Option<PathBuf>,
+    shard: sailcycler::study::Shard,
+    quiet: bool,
+    no_figures: bool,
+) -> sailcycler::Result<()> {
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     use std::io::IsTerminal;
     let cfg = read_study(&config)?;
-    let stem = config.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "study".into());
+    let stem = config
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "study".into());
     let out = out.unwrap_or_else(|| PathBuf::from("results").join(&stem));
     let bar = ProgressBar::new(0);
     if quiet || !std::io::stderr().is_terminal() {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
-    bar.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} cells, ETA {eta}  {msg}").expect("valid template").progress_chars("=> "));
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} cells, ETA {eta}  {msg}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
     let started = std::time::Instant::now();
     let results = sailcycler::study::run_study(&cfg, &out, shard, |done, total, r| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
-        let beta = r.beta.map_or("infeasible".to_string(), |b| format!("beta = {b:.5}"));
+        let beta = r
+            .beta
+            .map_or("infeasible".to_string(), |b| format!("beta = {b:.5}"));
         bar.set_message(format!("{}: {beta}", r.key));
         if !quiet && !std::io::stderr().is_terminal() {
             eprintln!("[{done}/{total}] {} {beta} ({:.0} s)", r.key, r.wall_time_s);
@@ -242,11 +330,21 @@ fn study(config: PathBuf, out: Option<PathBuf>, shard: sailcycler::study::Shard,
     Ok(())
 }
 
-fn merge(config: PathBuf, out: PathBuf, shards: Vec<PathBuf>, no_figures: bool) -> sailcycler::Result<()> {
+fn merge(
+    config: PathBuf,
+    out: PathBuf,
+    shards: Vec<PathBuf>,
+    no_figures: bool,
+) -> sailcycler::Result<()> {
     let cfg = read_study(&config)?;
     let dirs: Vec<&Path> = shards.iter().map(|p| p.as_path()).collect();
     let s = sailcycler::study::outputs::merge(&cfg, &dirs, &out, !no_figures)?;
-    eprintln!("merged {} of {} cells into {}", s.finished, s.cells, out.display());
+    eprintln!(
+        "merged {} of {} cells into {}",
+        s.finished,
+        s.cells,
+        out.display()
+    );
     Ok(())
 }
 
@@ -254,9 +352,45 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info { system } => info(system),
-        Command::Study { config, out, shard, quiet, no_figures } => study(config, out, shard, quiet, no_figures),
-        Command::Merge { config, out, shards, no_figures } => merge(config, out, shards, no_figures),
-        Command::Solve { problem, out, trials, seed, print_level, quiet } => solve(problem, out, trials, seed, print_level, quiet),
+        Command::Study {
+            config,
+            out,
+            shard,
+            quiet,
+            no_figures,
+        } => study(config, out, shard, quiet, no_figures),
+        Command::Merge {
+            config,
+            out,
+            shards,
+            no_figures,
+        } => merge(config, out, shards, no_figures),
+        Command::Solve {
+            problem,
+            out,
+            trials,
+            seed,
+            print_level,
+            quiet,
+        } => solve(problem, out, trials, seed, print_level, quiet),
+        Command::Mit {
+            problem,
+            out,
+            warm_start,
+            penalty,
+            max_iter,
+            no_cross_check,
+            quiet,
+        } => sailcycler::mit::cli::main_mit(
+            &problem,
+            out,
+            warm_start,
+            penalty,
+            max_iter,
+            !no_cross_check,
+            quiet,
+        ),
+        Command::Ballistic { out } => sailcycler::mit::cli::main_ballistic(out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -79,7 +79,11 @@ mod tests {
         let u = Units::new(1.32712e11);
         // TU ≈ 58.13 days, VU ≈ 29.78 km/s for the Sun.
         assert!((u.time_days() - 58.1324).abs() < 1e-3, "{}", u.time_days());
-        assert!((u.velocity_km_s() - 29.7847).abs() < 1e-3, "{}", u.velocity_km_s());
+        assert!(
+            (u.velocity_km_s() - 29.7847).abs() < 1e-3,
+            "{}",
+            u.velocity_km_s()
+        );
         // One Earth year is 2π TU.
         let year_tu = u.days_to_nd(365.25);
         assert!((year_tu - 2.0 * std::f64::consts::PI).abs() < 2e-3);

@@ -12,13 +12,25 @@ use sailcycler::system::ephemeris::Elements;
 use sailcycler::Error;
 
 fn random_state(rng: &mut ChaCha8Rng) -> Vector6<f64> {
-    let r = Vector3::new(rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5), rng.random_range(-0.3..0.3));
-    let v = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-0.3..0.3));
+    let r = Vector3::new(
+        rng.random_range(-1.5..1.5),
+        rng.random_range(-1.5..1.5),
+        rng.random_range(-0.3..0.3),
+    );
+    let v = Vector3::new(
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-0.3..0.3),
+    );
     Vector6::new(r[0] + 0.3, r[1], r[2], v[0], v[1], v[2])
 }
 
 fn random_control(rng: &mut ChaCha8Rng) -> SailControl<f64> {
-    SailControl { cone: rng.random_range(0.0..1.5), clock: rng.random_range(-3.1..3.1), beta: rng.random_range(0.0..0.2) }
+    SailControl {
+        cone: rng.random_range(0.0..1.5),
+        clock: rng.random_range(-3.1..3.1),
+        beta: rng.random_range(0.0..0.2),
+    }
 }
 
 #[test]
@@ -28,7 +40,12 @@ fn rhs_jacobians_match_ad_to_1e12_and_fd() {
         let x = random_state(&mut rng);
         let u = random_control(&mut rng);
         for b in check_rhs(&x, &u).unwrap() {
-            assert!(b.rel_ad <= 1e-12, "{} vs AD: rel {:e} at x = {x:?}", b.name, b.rel_ad);
+            assert!(
+                b.rel_ad <= 1e-12,
+                "{} vs AD: rel {:e} at x = {x:?}",
+                b.name,
+                b.rel_ad
+            );
             assert!(b.passes_fd(&Thresholds::RHS), "{} vs FD: {b:?}", b.name);
         }
     }
@@ -44,9 +61,18 @@ fn hyperdual_second_derivatives_match_fd_of_analytic_jacobian() {
         for i in 0..6 {
             for j in 0..6 {
                 let xh = SVector::<HyperDual64, 6>::from_fn(|k, _| {
-                    HyperDual64::new(x[k], if k == i { 1.0 } else { 0.0 }, if k == j { 1.0 } else { 0.0 }, 0.0)
+                    HyperDual64::new(
+                        x[k],
+                        if k == i { 1.0 } else { 0.0 },
+                        if k == j { 1.0 } else { 0.0 },
+                        0.0,
+                    )
                 });
-                let uh = SailControl { cone: u.cone.into(), clock: u.clock.into(), beta: u.beta.into() };
+                let uh = SailControl {
+                    cone: u.cone.into(),
+                    clock: u.clock.into(),
+                    beta: u.beta.into(),
+                };
                 let f2 = rhs(&xh, &uh).unwrap();
                 let mut xp = x;
                 xp[j] += h;
@@ -57,7 +83,10 @@ fn hyperdual_second_derivatives_match_fd_of_analytic_jacobian() {
                 for k in 0..6 {
                     let fd = (jp[(k, i)] - jm[(k, i)]) / (2.0 * h);
                     let hd = f2[k].eps1eps2;
-                    assert!((fd - hd).abs() <= 1e-6 * (1.0 + hd.abs()), "d2 f{k}/dx{i}dx{j}: hyperdual {hd} vs fd {fd}");
+                    assert!(
+                        (fd - hd).abs() <= 1e-6 * (1.0 + hd.abs()),
+                        "d2 f{k}/dx{i}dx{j}: hyperdual {hd} vs fd {fd}"
+                    );
                 }
             }
         }
@@ -73,14 +102,25 @@ fn sail_pushes_away_from_the_star() {
         let a = sail_acceleration(&x, &u).unwrap();
         let ur = Vector3::new(x[0], x[1], x[2]).normalize();
         let radial = a.dot(&ur);
-        assert!(radial >= 0.0, "sail acceleration has a sunward component {radial}");
+        assert!(
+            radial >= 0.0,
+            "sail acceleration has a sunward component {radial}"
+        );
         // and its magnitude: β cos³a/r² radially
         let r2 = x.fixed_rows::<3>(0).norm_squared();
         assert!((radial - u.beta * u.cone.cos().powi(3) / r2).abs() < 1e-14);
     }
     // face-on sail at 1 AU: the acceleration is exactly β radially outward
     let x = Vector6::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
-    let a = sail_acceleration(&x, &SailControl { cone: 0.0, clock: 0.3, beta: 0.05 }).unwrap();
+    let a = sail_acceleration(
+        &x,
+        &SailControl {
+            cone: 0.0,
+            clock: 0.3,
+            beta: 0.05,
+        },
+    )
+    .unwrap();
     assert!((a - Vector3::new(0.05, 0.0, 0.0)).norm() < 1e-16);
 }
 
@@ -88,18 +128,41 @@ fn sail_pushes_away_from_the_star() {
 fn clock_angle_convention() {
     // c = π/2 tilts the normal towards û_t (prograde), c = 0 towards û_h (orbit normal).
     let x = Vector6::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0); // û_r = x̂, û_t = ŷ, û_h = ẑ
-    let a = sail_acceleration(&x, &SailControl { cone: 0.5, clock: std::f64::consts::FRAC_PI_2, beta: 1.0 }).unwrap();
+    let a = sail_acceleration(
+        &x,
+        &SailControl {
+            cone: 0.5,
+            clock: std::f64::consts::FRAC_PI_2,
+            beta: 1.0,
+        },
+    )
+    .unwrap();
     assert!(a[1] > 0.0 && a[2].abs() < 1e-15);
-    let a = sail_acceleration(&x, &SailControl { cone: 0.5, clock: 0.0, beta: 1.0 }).unwrap();
+    let a = sail_acceleration(
+        &x,
+        &SailControl {
+            cone: 0.5,
+            clock: 0.0,
+            beta: 1.0,
+        },
+    )
+    .unwrap();
     assert!(a[2] > 0.0 && a[1].abs() < 1e-15);
 }
 
 #[test]
 fn singular_frame_is_an_error_not_nan() {
-    let u = SailControl { cone: 0.3, clock: 0.1, beta: 0.05 };
+    let u = SailControl {
+        cone: 0.3,
+        clock: 0.1,
+        beta: 0.05,
+    };
     let radial = Vector6::new(1.0, 0.0, 0.0, 0.5, 0.0, 0.0);
     assert!(matches!(rhs(&radial, &u), Err(Error::SingularFrame(_))));
-    assert!(matches!(rhs_jacobians(&radial, &u), Err(Error::SingularFrame(_))));
+    assert!(matches!(
+        rhs_jacobians(&radial, &u),
+        Err(Error::SingularFrame(_))
+    ));
     let origin = Vector6::new(0.0, 0.0, 0.0, 0.0, 1.0, 0.0);
     assert!(matches!(rhs(&origin, &u), Err(Error::SingularFrame(_))));
     // propagation reports it too
@@ -109,14 +172,29 @@ fn singular_frame_is_an_error_not_nan() {
 
 #[test]
 fn keplerian_limit_matches_analytic_kepler_over_a_revolution() {
-    let el = Elements { a: 1.3, e: 0.25, i: 0.3, raan: 0.7, argp: 1.1, nu0: 0.4 };
+    let el = Elements {
+        a: 1.3,
+        e: 0.25,
+        i: 0.3,
+        raan: 0.7,
+        argp: 1.1,
+        nu0: 0.4,
+    };
     let x0 = el.state_at(0.0).rv();
     let period = el.period();
     let expected = el.state_at(period * 1.0).rv();
     let tol = Tolerances::new(1e-13);
     for u in [
-        SailControl { cone: 0.4, clock: 0.2, beta: 0.0 },                         // β = 0
-        SailControl { cone: std::f64::consts::FRAC_PI_2, clock: 0.2, beta: 0.3 }, // edge-on
+        SailControl {
+            cone: 0.4,
+            clock: 0.2,
+            beta: 0.0,
+        }, // β = 0
+        SailControl {
+            cone: std::f64::consts::FRAC_PI_2,
+            clock: 0.2,
+            beta: 0.3,
+        }, // edge-on
     ] {
         let x = propagate_segment(&x0, &u, 0.0, period, &tol).unwrap();
         let err = (x - expected).norm();
@@ -148,15 +226,29 @@ fn cut_limits_are_pure_forward_and_pure_backward() {
     let tol = Tolerances::new(1e-12);
     let times = grid::node_times(leg.t_start, leg.duration, &leg.logits);
     let n = leg.shape.n_seg;
-    let inp = LegInput { x0: leg.x0, x1: leg.x1, times: &times, controls: &leg.controls, beta: leg.beta };
+    let inp = LegInput {
+        x0: leg.x0,
+        x1: leg.x1,
+        times: &times,
+        controls: &leg.controls,
+        beta: leg.beta,
+    };
     let mut xf = leg.x0;
     for i in 0..n {
-        let u = SailControl { cone: leg.controls[i][0], clock: leg.controls[i][1], beta: leg.beta };
+        let u = SailControl {
+            cone: leg.controls[i][0],
+            clock: leg.controls[i][1],
+            beta: leg.beta,
+        };
         xf = propagate_segment(&xf, &u, times[i], times[i + 1], &tol).unwrap();
     }
     let mut xb = leg.x1;
     for i in (0..n).rev() {
-        let u = SailControl { cone: leg.controls[i][0], clock: leg.controls[i][1], beta: leg.beta };
+        let u = SailControl {
+            cone: leg.controls[i][0],
+            clock: leg.controls[i][1],
+            beta: leg.beta,
+        };
         xb = propagate_segment(&xb, &u, times[i + 1], times[i], &tol).unwrap();
     }
     let fwd = mismatch(&LegShape::new(n, 1.0).unwrap(), &inp, &tol).unwrap();
@@ -186,12 +278,21 @@ fn leg_jacobians_match_ad_and_fd() {
             let mut leg = leg.clone();
             leg.shape.cut = cut;
             for b in leg.check(&tol, &tol, 1e-5).unwrap() {
-                assert!(b.passes_ad(&Thresholds::PROPAGATED), "leg {k} cut {cut}: vs AD {b:?}");
-                assert!(b.passes_fd(&Thresholds::PROPAGATED), "leg {k} cut {cut}: vs FD {b:?}");
+                assert!(
+                    b.passes_ad(&Thresholds::PROPAGATED),
+                    "leg {k} cut {cut}: vs AD {b:?}"
+                );
+                assert!(
+                    b.passes_fd(&Thresholds::PROPAGATED),
+                    "leg {k} cut {cut}: vs FD {b:?}"
+                );
             }
             let b = leg.check_node_times(&tol, 1e-5).unwrap();
             let t = Thresholds::PROPAGATED;
-            assert!(b.passes_ad(&t) && b.passes_fd(&t), "leg {k} cut {cut}: {b:?}");
+            assert!(
+                b.passes_ad(&t) && b.passes_fd(&t),
+                "leg {k} cut {cut}: {b:?}"
+            );
         }
     }
 }

@@ -197,7 +197,7 @@ fn inequality_well_defined_as_vinf_vanishes() {
     let body = FlybyBody { rp_over_mu: 15.6 };
     let d_in = Vector3::new(0.3, -0.9, 0.4);
     for v in [0.0, 1e-300, 1e-12, 1e-9, 1e-7] {
-        for theta in [0.0, 0.5, 2.0, 3.0, 3.14] {
+        for theta in [0.0, 0.5, 2.0, 3.0, std::f64::consts::PI - 1e-3] {
             let d_out = at_angle(&d_in, theta, 0.7, 1.3);
             let f = vars(v, d_in, v, d_out);
             let g = turning_inequality(&body, &f);
@@ -386,7 +386,7 @@ proptest! {
     /// Nearly parallel and nearly antiparallel directions (cos θ → ±1).
     #[test]
     fn gradients_equal_ad_near_parallel(
-        k in rp_over_mu(), v in speed(), d_in in any_vector(), phi in 0.0f64..6.28,
+        k in rp_over_mu(), v in speed(), d_in in any_vector(), phi in 0.0f64..std::f64::consts::TAU,
         theta in prop_oneof![0.0f64..1e-6, (std::f64::consts::PI - 1e-6)..std::f64::consts::PI], len in 0.2f64..1.9,
     ) {
         let d_out = at_angle(&d_in, theta, phi, len);
@@ -518,4 +518,67 @@ fn periapsis_rules_through_the_problem_file() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("r_p_min.altitude_km"), "{e}");
+}
+
+/// The geometric oracle has power: on near-boundary cases it agrees with the module's
+/// inequality everywhere, but flags a plausible wrong formula (`cos δ_max = 1 − 2/e`
+/// instead of `1 − 2/e²`) and one that uses |v∞⁺| in e_min with a 10 % speed mismatch;
+/// and the excluded boundary band is a small fraction of the cases.
+#[test]
+fn geometric_oracle_detects_wrong_formulas() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(37);
+    let (mut skipped, mut wrong_e, mut wrong_speed, n) = (0, 0, 0, 20000);
+    for _ in 0..n {
+        let k = 10f64.powf(rng.random_range(-1.0..3.0));
+        let v = 10f64.powf(rng.random_range(-3.0..0.3));
+        let z: f64 = rng.random_range(-1.0..1.0);
+        let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+        let d_in = Vector3::new(
+            (1.0 - z * z).sqrt() * phi.cos(),
+            (1.0 - z * z).sqrt() * phi.sin(),
+            z,
+        );
+        let dmax = delta_max_hyperbola(k, v);
+        let theta = (dmax * (1.0 + rng.random_range(-0.3..0.3))).min(std::f64::consts::PI);
+        let d_out = at_angle(
+            &d_in,
+            theta,
+            rng.random_range(0.0..std::f64::consts::TAU),
+            1.0,
+        );
+        let body = FlybyBody { rp_over_mu: k };
+        let Some(ok) = geometric_verdict(turn_angle(&d_in, &d_out), dmax) else {
+            skipped += 1;
+            continue;
+        };
+        assert_eq!(
+            turning_inequality(&body, &vars(v, d_in, v, d_out)) <= 0.0,
+            ok
+        );
+        let cos_t = d_in.dot(&d_out) / (d_in.norm() * d_out.norm());
+        let e = 1.0 + k * v * v;
+        if ((1.0 - 2.0 / e) - cos_t <= 0.0) != ok {
+            wrong_e += 1;
+        }
+        let e_out = 1.0 + k * (1.1 * v) * (1.1 * v);
+        if ((1.0 - 2.0 / (e_out * e_out)) - cos_t <= 0.0) != ok {
+            wrong_speed += 1;
+        }
+    }
+    assert!(
+        skipped * 100 < n,
+        "{skipped} of {n} cases in the boundary band"
+    );
+    assert!(
+        wrong_e > n / 20,
+        "oracle missed the 1 − 2/e formula ({wrong_e} disagreements)"
+    );
+    assert!(
+        wrong_speed > n / 50,
+        "oracle missed |v∞⁺| in e_min ({wrong_speed} disagreements)"
+    );
+    eprintln!(
+        "skipped {skipped}, wrong-e disagreements {wrong_e}, wrong-speed {wrong_speed} of {n}"
+    );
 }

@@ -111,8 +111,8 @@ proptest! {
         // ∂t_i/∂w_j
         for j in 0..n {
             let by_w = grid::node_times(Dual64::from(t_s), Dual64::from(duration), &lift(Some(j)));
-            for i in 0..=n {
-                prop_assert!((by_w[i].eps - d_w[i][j]).abs() <= tol, "∂t_{}/∂w_{}: AD {} vs {}", i, j, by_w[i].eps, d_w[i][j]);
+            for (i, (ad, row)) in by_w.iter().zip(&d_w).enumerate() {
+                prop_assert!((ad.eps - row[j]).abs() <= tol, "∂t_{}/∂w_{}: AD {} vs {}", i, j, ad.eps, row[j]);
             }
         }
     }

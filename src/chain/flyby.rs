@@ -44,10 +44,24 @@ impl PeriapsisRule {
     /// `r_p,min` in km for a planet of radius `radius_km`.
     pub fn min_radius_km(&self, radius_km: f64) -> Result<f64> {
         match *self {
-            PeriapsisRule::RadiusFactor { factor } if factor >= 1.0 && factor.is_finite() => Ok(factor * radius_km),
-            PeriapsisRule::RadiusFactor { factor } => Err(Error::invalid("r_p_min.factor", factor, "a finite factor ≥ 1")),
-            PeriapsisRule::Altitude { altitude_km } if altitude_km >= 0.0 && altitude_km.is_finite() => Ok(radius_km + altitude_km),
-            PeriapsisRule::Altitude { altitude_km } => Err(Error::invalid("r_p_min.altitude_km", altitude_km, "a finite altitude ≥ 0 km")),
+            PeriapsisRule::RadiusFactor { factor } if factor >= 1.0 && factor.is_finite() => {
+                Ok(factor * radius_km)
+            }
+            PeriapsisRule::RadiusFactor { factor } => Err(Error::invalid(
+                "r_p_min.factor",
+                factor,
+                "a finite factor ≥ 1",
+            )),
+            PeriapsisRule::Altitude { altitude_km }
+                if altitude_km >= 0.0 && altitude_km.is_finite() =>
+            {
+                Ok(radius_km + altitude_km)
+            }
+            PeriapsisRule::Altitude { altitude_km } => Err(Error::invalid(
+                "r_p_min.altitude_km",
+                altitude_km,
+                "a finite altitude ≥ 0 km",
+            )),
         }
     }
 }
@@ -114,7 +128,16 @@ pub fn turning_inequality_gradient(body: &FlybyBody, f: &FlybyVars<f64>) -> Flyb
     let dcos_db = f.d_in * inv - f.d_out * (cos_t / nb2);
     let dv = dcos_ds * 2.0 * f.v_in * na2;
     let dd = f.d_in * (dcos_ds * 2.0 * f.v_in * f.v_in) - dcos_da;
-    [dv, dd[0], dd[1], dd[2], 0.0, -dcos_db[0], -dcos_db[1], -dcos_db[2]]
+    [
+        dv,
+        dd[0],
+        dd[1],
+        dd[2],
+        0.0,
+        -dcos_db[0],
+        -dcos_db[1],
+        -dcos_db[2],
+    ]
 }
 
 /// Maximum turning angle `δ_max` [rad] for an incoming excess speed `v` (for reports; uses

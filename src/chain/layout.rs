@@ -101,7 +101,11 @@ impl Rows {
     }
     /// Flyby energy equality at flyby node `j` (panics if `j` is not a flyby node).
     pub fn flyby_equality(&self, j: usize) -> usize {
-        let pos = self.flyby_nodes.iter().position(|&f| f == j).expect("a flyby node");
+        let pos = self
+            .flyby_nodes
+            .iter()
+            .position(|&f| f == j)
+            .expect("a flyby node");
         6 * self.n_legs + 2 * pos
     }
     /// Flyby turning inequality at intermediate node `j`.
@@ -158,7 +162,10 @@ mod tests {
                 }
             }
             assert!(used.iter().all(|&u| u == 1), "{used:?}");
-            let r = Rows { n_legs, flyby_nodes: (1..n_legs).collect() };
+            let r = Rows {
+                n_legs,
+                flyby_nodes: (1..n_legs).collect(),
+            };
             let mut rows = vec![0; r.len()];
             for k in 0..n_legs {
                 for d in 0..6 {

@@ -84,32 +84,53 @@ impl Chain {
     }
     /// Decision-vector layout.
     pub fn layout(&self) -> Layout {
-        Layout { n_legs: self.n_legs(), n_seg: self.shape.n_seg }
+        Layout {
+            n_legs: self.n_legs(),
+            n_seg: self.shape.n_seg,
+        }
     }
     /// Constraint-row layout.
     pub fn rows(&self) -> Rows {
-        Rows { n_legs: self.n_legs(), flyby_nodes: self.flyby_nodes() }
+        Rows {
+            n_legs: self.n_legs(),
+            flyby_nodes: self.flyby_nodes(),
+        }
     }
 
     /// Intermediate nodes with flyby constraints: all but instantaneous stop-overs
     /// (excess speed fixed at zero by its bounds).
     pub fn flyby_nodes(&self) -> Vec<usize> {
-        (1..self.n_legs()).filter(|&j| self.speed_bounds[j].upper > 0.0).collect()
+        (1..self.n_legs())
+            .filter(|&j| self.speed_bounds[j].upper > 0.0)
+            .collect()
     }
 
     /// Check the dimensions of the chain definition.
     pub fn validate(&self) -> Result<()> {
         if self.planets.len() < 2 {
-            return Err(Error::invalid("sequence", self.planets.len(), "at least two encounters"));
+            return Err(Error::invalid(
+                "sequence",
+                self.planets.len(),
+                "at least two encounters",
+            ));
         }
-        if self.speed_bounds.len() != self.planets.len() || self.bodies.len() != self.planets.len() {
-            return Err(Error::invalid("chain", "per-node data", "one entry per encounter"));
+        if self.speed_bounds.len() != self.planets.len() || self.bodies.len() != self.planets.len()
+        {
+            return Err(Error::invalid(
+                "chain",
+                "per-node data",
+                "one entry per encounter",
+            ));
         }
         if !(self.t_max > 0.0 && self.t_max.is_finite()) {
             return Err(Error::invalid("t_max", self.t_max, "a finite time > 0"));
         }
         if self.t0_window.0 > self.t0_window.1 {
-            return Err(Error::invalid("t0_window", format!("{:?}", self.t0_window), "lower ≤ upper"));
+            return Err(Error::invalid(
+                "t0_window",
+                format!("{:?}", self.t0_window),
+                "lower ≤ upper",
+            ));
         }
         self.tol.validate()
     }
@@ -150,14 +171,28 @@ impl Chain {
         let (o, i) = (l.v_out(k), l.v_in(k + 1));
         let vout = Vector3::new(x[o + 1], x[o + 2], x[o + 3]) * x[o];
         let vin = Vector3::new(x[i + 1], x[i + 2], x[i + 3]) * x[i];
-        let x0 = SVector::<D, 6>::from_iterator(pa.r.iter().copied().chain((pa.v + vout).iter().copied()));
-        let x1 = SVector::<D, 6>::from_iterator(pb.r.iter().copied().chain((pb.v + vin).iter().copied()));
+        let x0 = SVector::<D, 6>::from_iterator(
+            pa.r.iter().copied().chain((pa.v + vout).iter().copied()),
+        );
+        let x1 = SVector::<D, 6>::from_iterator(
+            pb.r.iter().copied().chain((pb.v + vin).iter().copied()),
+        );
         let mut logits: Vec<D> = (0..n - 1).map(|q| x[l.logit(k, q)]).collect();
         logits.push(D::from(0.0));
         let duration = x[l.duration(k)];
         let times = grid::node_times(ta, duration, &logits);
-        let controls = (0..n).map(|q| [x[l.cone(k, q)], x[l.clock(k, q)]]).collect();
-        LegVars { x0, x1, times, controls, logits, t_start: ta, duration }
+        let controls = (0..n)
+            .map(|q| [x[l.cone(k, q)], x[l.clock(k, q)]])
+            .collect();
+        LegVars {
+            x0,
+            x1,
+            times,
+            controls,
+            logits,
+            t_start: ta,
+            duration,
+        }
     }
 
     /// The constraint vector `g(x)` (rows as in [`Rows`]), generic over [`Scalar`].
@@ -168,7 +203,13 @@ impl Chain {
         let mut g = vec![D::from(0.0); rows.len()];
         for k in 0..n_legs {
             let lv = self.leg_vars(x, k);
-            let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[l.beta()] };
+            let inp = LegInput {
+                x0: lv.x0,
+                x1: lv.x1,
+                times: &lv.times,
+                controls: &lv.controls,
+                beta: x[l.beta()],
+            };
             let mc = mismatch(&self.shape, &inp, tol)?;
             for d in 0..6 {
                 g[rows.mismatch(k) + d] = mc[d];
@@ -181,9 +222,11 @@ impl Chain {
         }
         for j in 0..n_legs {
             let o = l.v_out(j);
-            g[rows.norm_out(j)] = flyby::direction_norm(&Vector3::new(x[o + 1], x[o + 2], x[o + 3]));
+            g[rows.norm_out(j)] =
+                flyby::direction_norm(&Vector3::new(x[o + 1], x[o + 2], x[o + 3]));
             let i = l.v_in(j + 1);
-            g[rows.norm_in(j + 1)] = flyby::direction_norm(&Vector3::new(x[i + 1], x[i + 2], x[i + 3]));
+            g[rows.norm_in(j + 1)] =
+                flyby::direction_norm(&Vector3::new(x[i + 1], x[i + 2], x[i + 3]));
         }
         g[rows.total_time()] = (0..n_legs).map(|k| x[l.duration(k)]).sum();
         Ok(g)
@@ -234,7 +277,12 @@ impl Chain {
 
     /// Analytic Jacobian values in the order of [`Chain::jacobian_structure`]; also returns
     /// the constraint vector. `work` holds one reusable [`LegJacobian`] per leg.
-    pub fn jacobian_values(&self, x: &[f64], vals: &mut [f64], work: &mut Vec<LegJacobian>) -> Result<Vec<f64>> {
+    pub fn jacobian_values(
+        &self,
+        x: &[f64],
+        vals: &mut [f64],
+        work: &mut Vec<LegJacobian>,
+    ) -> Result<Vec<f64>> {
         let n_legs = self.n_legs();
         let n = self.shape.n_seg;
         let l = self.layout();
@@ -248,7 +296,13 @@ impl Chain {
         };
         for (k, jac) in work.iter_mut().enumerate() {
             let lv = self.leg_vars(x, k);
-            let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[l.beta()] };
+            let inp = LegInput {
+                x0: lv.x0,
+                x1: lv.x1,
+                times: &lv.times,
+                controls: &lv.controls,
+                beta: x[l.beta()],
+            };
             jac.evaluate(&self.shape, &inp, &self.tol)?;
             for d in 0..6 {
                 g[rows.mismatch(k) + d] = jac.mc[d];
@@ -290,7 +344,10 @@ impl Chain {
             let f = self.flyby_vars(x, j);
             g[rows.flyby_equality(j)] = flyby::energy_equality(&f);
             g[rows.flyby_inequality(j)] = flyby::turning_inequality(&self.bodies[j], &f);
-            for grad in [flyby::energy_equality_gradient(&f), flyby::turning_inequality_gradient(&self.bodies[j], &f)] {
+            for grad in [
+                flyby::energy_equality_gradient(&f),
+                flyby::turning_inequality_gradient(&self.bodies[j], &f),
+            ] {
                 vals[p..p + 8].copy_from_slice(&grad);
                 p += 8;
             }
@@ -303,9 +360,11 @@ impl Chain {
                 }
             }
             let o = l.v_out(j);
-            g[rows.norm_out(j)] = flyby::direction_norm(&Vector3::new(x[o + 1], x[o + 2], x[o + 3]));
+            g[rows.norm_out(j)] =
+                flyby::direction_norm(&Vector3::new(x[o + 1], x[o + 2], x[o + 3]));
             let i = l.v_in(j + 1);
-            g[rows.norm_in(j + 1)] = flyby::direction_norm(&Vector3::new(x[i + 1], x[i + 2], x[i + 3]));
+            g[rows.norm_in(j + 1)] =
+                flyby::direction_norm(&Vector3::new(x[i + 1], x[i + 2], x[i + 3]));
         }
         for k in 0..n_legs {
             vals[p] = 1.0;
@@ -337,7 +396,10 @@ impl Chain {
                 lo[l.logit(k, i)] = -LOGIT_BOUND;
                 hi[l.logit(k, i)] = LOGIT_BOUND;
             }
-            for (s, b) in [(l.v_out(k), self.speed_bounds[k]), (l.v_in(k + 1), self.speed_bounds[k + 1])] {
+            for (s, b) in [
+                (l.v_out(k), self.speed_bounds[k]),
+                (l.v_in(k + 1), self.speed_bounds[k + 1]),
+            ] {
                 lo[s] = b.lower;
                 hi[s] = b.upper;
                 for d in 1..4 {
@@ -370,8 +432,16 @@ impl Chain {
         let (xl, xu) = self.variable_bounds();
         let rel = |b: f64| if b.is_finite() { b.abs().max(1.0) } else { 1.0 };
         let over = |v: f64, lo: f64, hi: f64| ((lo - v) / rel(lo)).max((v - hi) / rel(hi)).max(0.0);
-        let gv = g.iter().zip(gl.iter().zip(&gu)).map(|(&v, (&lo, &hi))| over(v, lo, hi)).fold(0.0, f64::max);
-        let xv = x.iter().zip(xl.iter().zip(&xu)).map(|(&v, (&lo, &hi))| over(v, lo, hi)).fold(0.0, f64::max);
+        let gv = g
+            .iter()
+            .zip(gl.iter().zip(&gu))
+            .map(|(&v, (&lo, &hi))| over(v, lo, hi))
+            .fold(0.0, f64::max);
+        let xv = x
+            .iter()
+            .zip(xl.iter().zip(&xu))
+            .map(|(&v, (&lo, &hi))| over(v, lo, hi))
+            .fold(0.0, f64::max);
         gv.max(xv)
     }
 }
@@ -384,11 +454,22 @@ pub const DIRECTION_BOUND: f64 = 1.1;
 impl Chain {
     /// Densely sampled trajectory, one `(t, x)` list per leg in increasing time (forward
     /// arc, then backward arc; they meet at the match point when the leg is feasible).
-    pub fn sample_trajectory(&self, x: &[f64], per_segment: usize, tol: &Tolerances) -> Result<Vec<crate::leg::Arc>> {
+    pub fn sample_trajectory(
+        &self,
+        x: &[f64],
+        per_segment: usize,
+        tol: &Tolerances,
+    ) -> Result<Vec<crate::leg::Arc>> {
         (0..self.n_legs())
             .map(|k| {
                 let lv = self.leg_vars(x, k);
-                let inp = LegInput { x0: lv.x0, x1: lv.x1, times: &lv.times, controls: &lv.controls, beta: x[self.layout().beta()] };
+                let inp = LegInput {
+                    x0: lv.x0,
+                    x1: lv.x1,
+                    times: &lv.times,
+                    controls: &lv.controls,
+                    beta: x[self.layout().beta()],
+                };
                 let (mut fwd, bck) = crate::leg::sample(&self.shape, &inp, per_segment, tol)?;
                 fwd.extend(bck);
                 Ok(fwd)

@@ -46,7 +46,11 @@ pub struct Steering<D> {
 impl<D: Scalar> Steering<D> {
     /// Precompute the trigonometric functions of `u`.
     pub fn new(u: &SailControl<D>) -> Self {
-        Self { control: *u, cone_sc: u.cone.sin_cos(), clock_sc: u.clock.sin_cos() }
+        Self {
+            control: *u,
+            cone_sc: u.cone.sin_cos(),
+            clock_sc: u.clock.sin_cos(),
+        }
     }
 }
 
@@ -67,13 +71,17 @@ pub fn orbital_frame<D: Scalar>(x: &SVector<D, 6>) -> Result<OrbitalFrame<D>> {
     let v = Vector3::new(x[3], x[4], x[5]);
     let rn = r.dot(&r).sqrt();
     if rn.re() == 0.0 || !rn.re().is_finite() {
-        return Err(Error::SingularFrame("r = 0 (or not finite): the sail frame is undefined"));
+        return Err(Error::SingularFrame(
+            "r = 0 (or not finite): the sail frame is undefined",
+        ));
     }
     let h = r.cross(&v);
     let hn = h.dot(&h).sqrt();
     let vn = v.dot(&v).sqrt().re();
     if hn.re().is_nan() || hn.re() <= SINGULAR_FRAME_TOL * rn.re() * vn {
-        return Err(Error::SingularFrame("r × v = 0 (radial motion): û_h is undefined"));
+        return Err(Error::SingularFrame(
+            "r × v = 0 (radial motion): û_h is undefined",
+        ));
     }
     let ur = r / rn;
     let uh = h / hn;
@@ -114,7 +122,9 @@ pub fn steered_rhs<D: Scalar>(x: &SVector<D, 6>, s: &Steering<D>) -> Result<SVec
     let rn = r2.sqrt();
     let grav = r * (-(r2 * rn).recip());
     let acc = grav + steered_sail_acceleration(x, s)?;
-    Ok(SVector::<D, 6>::new(x[3], x[4], x[5], acc[0], acc[1], acc[2]))
+    Ok(SVector::<D, 6>::new(
+        x[3], x[4], x[5], acc[0], acc[1], acc[2],
+    ))
 }
 
 /// Analytic derivatives of the acceleration part of `f` (the velocity part is `r' = v`).
@@ -134,7 +144,8 @@ impl RhsJacobians {
     /// Full `∂f/∂x` (6×6): `[[0, I], [∂v'/∂r, ∂v'/∂v]]`.
     pub fn dfdx(&self) -> nalgebra::Matrix6<f64> {
         let mut m = nalgebra::Matrix6::zeros();
-        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&Matrix3::identity());
+        m.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&Matrix3::identity());
         m.fixed_view_mut::<3, 3>(3, 0).copy_from(&self.dacc_dr);
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.dacc_dv);
         m

@@ -25,7 +25,11 @@ pub fn node_times<D: Scalar>(t_s: D, duration: D, w: &[D]) -> Vec<D> {
     let mut acc = t_s;
     t.push(acc);
     for (i, s) in sigma.iter().enumerate() {
-        acc = if i + 1 == sigma.len() { t_s + duration } else { acc + duration * *s };
+        acc = if i + 1 == sigma.len() {
+            t_s + duration
+        } else {
+            acc + duration * *s
+        };
         t.push(acc);
     }
     t
@@ -64,9 +68,16 @@ pub fn node_time_logit_jacobian(duration: f64, sigma: &[f64]) -> Vec<Vec<f64>> {
 /// ```
 pub fn chain_to_grid<V>(duration: f64, sigma: &[f64], g: &[V]) -> (V, V, Vec<V>)
 where
-    V: Copy + std::ops::Add<Output = V> + std::ops::Sub<Output = V> + std::ops::Mul<f64, Output = V>,
+    V: Copy
+        + std::ops::Add<Output = V>
+        + std::ops::Sub<Output = V>
+        + std::ops::Mul<f64, Output = V>,
 {
-    assert_eq!(g.len(), sigma.len() + 1, "one node-time sensitivity per grid node");
+    assert_eq!(
+        g.len(),
+        sigma.len() + 1,
+        "one node-time sensitivity per grid node"
+    );
     let s = partial_sums(sigma);
     let zero = g[0] * 0.0;
     let d_start = g.iter().fold(zero, |a, &b| a + b);

@@ -24,7 +24,9 @@ pub mod grid;
 
 use crate::dynamics::{rhs, SailControl};
 use crate::error::{Error, Result};
-use crate::propagate::{propagate_segment, propagate_segment_stm, sample_segment, Tolerances};
+use crate::propagate::{
+    propagate_segment_hinted, propagate_segment_stm, sample_segment, Tolerances,
+};
 use crate::scalar::Scalar;
 use nalgebra::{Matrix6, Matrix6x2, SVector, Vector6};
 
@@ -74,28 +76,65 @@ impl<D: Scalar> LegInput<'_, D> {
         if self.controls.len() != shape.n_seg || self.times.len() != shape.n_seg + 1 {
             return Err(Error::invalid(
                 "leg input",
-                format!("{} controls, {} node times", self.controls.len(), self.times.len()),
-                format!("{} controls and {} node times for n_seg = {}", shape.n_seg, shape.n_seg + 1, shape.n_seg),
+                format!(
+                    "{} controls, {} node times",
+                    self.controls.len(),
+                    self.times.len()
+                ),
+                format!(
+                    "{} controls and {} node times for n_seg = {}",
+                    shape.n_seg,
+                    shape.n_seg + 1,
+                    shape.n_seg
+                ),
             ));
         }
         Ok(())
     }
     fn control(&self, i: usize) -> SailControl<D> {
-        SailControl { cone: self.controls[i][0], clock: self.controls[i][1], beta: self.beta }
+        SailControl {
+            cone: self.controls[i][0],
+            clock: self.controls[i][1],
+            beta: self.beta,
+        }
     }
 }
 
 /// Mismatch `mc = x_bck − x_fwd` of a leg, generic over [`Scalar`] (no STM).
-pub fn mismatch<D: Scalar>(shape: &LegShape, inp: &LegInput<D>, tol: &Tolerances) -> Result<SVector<D, 6>> {
+pub fn mismatch<D: Scalar>(
+    shape: &LegShape,
+    inp: &LegInput<D>,
+    tol: &Tolerances,
+) -> Result<SVector<D, 6>> {
     inp.check(shape)?;
     let nf = shape.n_fwd();
     let mut xf = inp.x0;
+    let mut hint = None;
     for i in 0..nf {
-        xf = propagate_segment(&xf, &inp.control(i), inp.times[i], inp.times[i + 1], tol)?;
+        let (x, h) = propagate_segment_hinted(
+            &xf,
+            &inp.control(i),
+            inp.times[i],
+            inp.times[i + 1],
+            tol,
+            hint,
+        )?;
+        xf = x;
+        hint = Some(h);
     }
     let mut xb = inp.x1;
+    hint = None;
     for i in (nf..shape.n_seg).rev() {
-        xb = propagate_segment(&xb, &inp.control(i), inp.times[i + 1], inp.times[i], tol)?;
+        let (x, h) = propagate_segment_hinted(
+            &xb,
+            &inp.control(i),
+            inp.times[i + 1],
+            inp.times[i],
+            tol,
+            hint,
+        )?;
+        xb = x;
+        hint = Some(h);
     }
     Ok(xb - xf)
 }
@@ -130,7 +169,12 @@ pub struct LegJacobian {
 
 impl LegJacobian {
     /// Evaluate `mc` and every Jacobian block of the leg.
-    pub fn evaluate(&mut self, shape: &LegShape, inp: &LegInput<f64>, tol: &Tolerances) -> Result<()> {
+    pub fn evaluate(
+        &mut self,
+        shape: &LegShape,
+        inp: &LegInput<f64>,
+        tol: &Tolerances,
+    ) -> Result<()> {
         inp.check(shape)?;
         let n = shape.n_seg;
         let nf = shape.n_fwd();
@@ -148,7 +192,8 @@ impl LegJacobian {
         self.nodes[0] = inp.x0;
         let mut hint = None;
         for i in 0..nf {
-            let s = propagate_segment_stm(&self.nodes[i], &inp.control(i), t[i], t[i + 1], tol, hint)?;
+            let s =
+                propagate_segment_stm(&self.nodes[i], &inp.control(i), t[i], t[i + 1], tol, hint)?;
             hint = Some(s.stats.h_next);
             self.phi[i] = s.phi;
             self.psi[i] = s.psi;
@@ -160,7 +205,14 @@ impl LegJacobian {
         self.nodes[n] = inp.x1;
         let mut hint = None;
         for i in (nf..n).rev() {
-            let s = propagate_segment_stm(&self.nodes[i + 1], &inp.control(i), t[i + 1], t[i], tol, hint)?;
+            let s = propagate_segment_stm(
+                &self.nodes[i + 1],
+                &inp.control(i),
+                t[i + 1],
+                t[i],
+                tol,
+                hint,
+            )?;
             hint = Some(s.stats.h_next);
             self.phi[i] = s.phi;
             self.psi[i] = s.psi;
@@ -222,19 +274,38 @@ pub type Arc = Vec<(f64, Vector6<f64>)>;
 /// Densely sampled trajectory of a leg for plotting: the forward arc (from `t_0`) and the
 /// backward arc (from `t_n`), each as `(t, x)` in increasing time. `per_segment` samples
 /// per segment.
-pub fn sample(shape: &LegShape, inp: &LegInput<f64>, per_segment: usize, tol: &Tolerances) -> Result<(Arc, Arc)> {
+pub fn sample(
+    shape: &LegShape,
+    inp: &LegInput<f64>,
+    per_segment: usize,
+    tol: &Tolerances,
+) -> Result<(Arc, Arc)> {
     inp.check(shape)?;
     let nf = shape.n_fwd();
     let mut fwd = vec![(inp.times[0], inp.x0)];
     for i in 0..nf {
         let x = fwd.last().expect("non-empty").1;
-        let pts = sample_segment(&x, &inp.control(i), inp.times[i], inp.times[i + 1], per_segment, tol)?;
+        let pts = sample_segment(
+            &x,
+            &inp.control(i),
+            inp.times[i],
+            inp.times[i + 1],
+            per_segment,
+            tol,
+        )?;
         fwd.extend(pts.into_iter().skip(1));
     }
     let mut bck = vec![(inp.times[shape.n_seg], inp.x1)];
     for i in (nf..shape.n_seg).rev() {
         let x = bck.last().expect("non-empty").1;
-        let pts = sample_segment(&x, &inp.control(i), inp.times[i + 1], inp.times[i], per_segment, tol)?;
+        let pts = sample_segment(
+            &x,
+            &inp.control(i),
+            inp.times[i + 1],
+            inp.times[i],
+            per_segment,
+            tol,
+        )?;
         bck.extend(pts.into_iter().skip(1));
     }
     bck.reverse();

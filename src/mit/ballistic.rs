@@ -75,12 +75,22 @@ pub struct Pair {
 }
 
 /// Lambert velocity pair of one arc with the requested rev count and branch.
-fn arc(r1: &Vector3<f64>, r2: &Vector3<f64>, tof: f64, revs: u32, branch: Option<Branch>) -> Result<(Vector3<f64>, Vector3<f64>)> {
+fn arc(
+    r1: &Vector3<f64>,
+    r2: &Vector3<f64>,
+    tof: f64,
+    revs: u32,
+    branch: Option<Branch>,
+) -> Result<(Vector3<f64>, Vector3<f64>)> {
     let sols = lambert::solve(r1, r2, tof, 1.0, true, revs)?;
     sols.into_iter()
         .find(|s| s.revs == revs && s.branch == branch)
         .map(|s| (s.v1, s.v2))
-        .ok_or_else(|| Error::Lambert(format!("no {revs}-revolution solution ({branch:?}) in {tof} TU")))
+        .ok_or_else(|| {
+            Error::Lambert(format!(
+                "no {revs}-revolution solution ({branch:?}) in {tof} TU"
+            ))
+        })
 }
 
 /// The system, Earth and Mars of the simple model, and the synodic period.
@@ -103,10 +113,27 @@ impl Model {
     pub fn pair(&self, choice: RevChoice, t0: f64, t1: f64) -> Result<Pair> {
         let e = self.system.planet("Earth")?;
         let m = self.system.planet("Mars")?;
-        let (e0, m1, e2) = (e.state_at(t0), m.state_at(t0 + t1), e.state_at(t0 + self.synodic));
+        let (e0, m1, e2) = (
+            e.state_at(t0),
+            m.state_at(t0 + t1),
+            e.state_at(t0 + self.synodic),
+        );
         let (v_dep_e, v_arr_m) = arc(&e0.r, &m1.r, t1, choice.revs_em, choice.branch_em)?;
-        let (v_dep_m, v_arr_e) = arc(&m1.r, &e2.r, self.synodic - t1, choice.revs_me, choice.branch_me)?;
-        Ok(Pair { t0, t1, v_dep_e, v_arr_m, v_dep_m, v_arr_e })
+        let (v_dep_m, v_arr_e) = arc(
+            &m1.r,
+            &e2.r,
+            self.synodic - t1,
+            choice.revs_me,
+            choice.branch_me,
+        )?;
+        Ok(Pair {
+            t0,
+            t1,
+            v_dep_e,
+            v_arr_m,
+            v_dep_m,
+            v_arr_e,
+        })
     }
 
     /// Velocity jump at Mars `v⁺_M − v⁻_M` of a pair.
@@ -131,13 +158,24 @@ pub struct Candidate {
 
 /// All rev choices searched.
 pub fn rev_choices() -> Vec<RevChoice> {
-    let branches = |revs: u32| if revs == 0 { vec![None] } else { vec![Some(Branch::Left), Some(Branch::Right)] };
+    let branches = |revs: u32| {
+        if revs == 0 {
+            vec![None]
+        } else {
+            vec![Some(Branch::Left), Some(Branch::Right)]
+        }
+    };
     let mut out = Vec::new();
     for revs_em in 0..=1 {
         for revs_me in 0..=2 - revs_em {
             for branch_em in branches(revs_em) {
                 for branch_me in branches(revs_me) {
-                    out.push(RevChoice { revs_em, branch_em, revs_me, branch_me });
+                    out.push(RevChoice {
+                        revs_em,
+                        branch_em,
+                        revs_me,
+                        branch_me,
+                    });
                 }
             }
         }
@@ -148,15 +186,25 @@ pub fn rev_choices() -> Vec<RevChoice> {
 /// Gauss–Newton refinement of `(t0, t1)` on the 2 in-plane components of the Mars jump
 /// (central differences, step 1e-7 TU). Returns the refined point or `None` if it leaves
 /// the admissible range or fails.
-fn refine(model: &Model, choice: RevChoice, mut t0: f64, mut t1: f64, t1_min: f64) -> Option<(f64, f64, f64)> {
+fn refine(
+    model: &Model,
+    choice: RevChoice,
+    mut t0: f64,
+    mut t1: f64,
+    t1_min: f64,
+) -> Option<(f64, f64, f64)> {
     let h = 1e-7;
     for _ in 0..40 {
         let f = model.mars_jump(choice, t0, t1).ok()?;
         if f.norm() < 1e-13 {
             break;
         }
-        let d0 = (model.mars_jump(choice, t0 + h, t1).ok()? - model.mars_jump(choice, t0 - h, t1).ok()?) / (2.0 * h);
-        let d1 = (model.mars_jump(choice, t0, t1 + h).ok()? - model.mars_jump(choice, t0, t1 - h).ok()?) / (2.0 * h);
+        let d0 = (model.mars_jump(choice, t0 + h, t1).ok()?
+            - model.mars_jump(choice, t0 - h, t1).ok()?)
+            / (2.0 * h);
+        let d1 = (model.mars_jump(choice, t0, t1 + h).ok()?
+            - model.mars_jump(choice, t0, t1 - h).ok()?)
+            / (2.0 * h);
         // normal equations of the 3×2 least-squares problem
         let (a, b, c) = (d0.dot(&d0), d0.dot(&d1), d1.dot(&d1));
         let (g0, g1) = (d0.dot(&f), d1.dot(&f));
@@ -218,9 +266,16 @@ pub fn search(model: &Model) -> Result<Vec<Candidate>> {
                 let t0 = s * i as f64 / GRID_T0 as f64;
                 let t1 = t1_min + (s - 2.0 * t1_min) * j as f64 / (GRID_T1 - 1) as f64;
                 if let Some((t0r, t1r, jump)) = refine(model, choice, t0, t1, t1_min) {
-                    let dup = found.iter().any(|c| c.choice == choice && (c.t0 - t0r).abs() < 1e-6 && (c.t1 - t1r).abs() < 1e-6);
+                    let dup = found.iter().any(|c| {
+                        c.choice == choice && (c.t0 - t0r).abs() < 1e-6 && (c.t1 - t1r).abs() < 1e-6
+                    });
                     if jump < BALLISTIC_TOL && !dup {
-                        found.push(Candidate { choice, t0: t0r, t1: t1r, mars_jump: jump });
+                        found.push(Candidate {
+                            choice,
+                            t0: t0r,
+                            t1: t1r,
+                            mars_jump: jump,
+                        });
                     }
                 }
             }
@@ -297,12 +352,17 @@ pub fn compute() -> Result<Reference> {
         ("1.1 R", PeriapsisRule::RadiusFactor { factor: 1.1 }),
     ];
     let body_of = |rule: &PeriapsisRule| -> Result<FlybyBody> {
-        Ok(FlybyBody { rp_over_mu: u.km_to_nd(rule.min_radius_km(earth.radius_km)?) / u.mu_to_nd(earth.mu_km3_s2) })
+        Ok(FlybyBody {
+            rp_over_mu: u.km_to_nd(rule.min_radius_km(earth.radius_km)?)
+                / u.mu_to_nd(earth.mu_km3_s2),
+        })
     };
     let body_11 = body_of(&rules[2].1)?;
     let mut best: Option<(f64, Candidate, Vec<Pair>)> = None;
     for c in &candidates {
-        let pairs: Vec<Pair> = (0..N_PAIRS).map(|p| model.pair(c.choice, c.t0 + p as f64 * model.synodic, c.t1)).collect::<Result<_>>()?;
+        let pairs: Vec<Pair> = (0..N_PAIRS)
+            .map(|p| model.pair(c.choice, c.t0 + p as f64 * model.synodic, c.t1))
+            .collect::<Result<_>>()?;
         let (vin, vout) = earth_vinf(&earth, &pairs[0], &pairs[1], model.synodic);
         let dv = flyby_dv(&body_11, vin.norm(), angle(&vin, &vout));
         let better = match &best {
@@ -313,12 +373,26 @@ pub fn compute() -> Result<Reference> {
             best = Some((dv, *c, pairs));
         }
     }
-    let (_, candidate, pairs) = best.ok_or_else(|| Error::invalid("ballistic search", candidates.len(), "at least one ballistic Aldrin-type candidate"))?;
+    let (_, candidate, pairs) = best.ok_or_else(|| {
+        Error::invalid(
+            "ballistic search",
+            candidates.len(),
+            "at least one ballistic Aldrin-type candidate",
+        )
+    })?;
     let mut earth_turns = Vec::new();
     let mut speed_mismatch = 0.0_f64;
     let mut vin_e = 0.0;
     for p in 0..N_PAIRS {
-        let next = if p + 1 < N_PAIRS { pairs[p + 1] } else { model.pair(candidate.choice, candidate.t0 + N_PAIRS as f64 * model.synodic, candidate.t1)? };
+        let next = if p + 1 < N_PAIRS {
+            pairs[p + 1]
+        } else {
+            model.pair(
+                candidate.choice,
+                candidate.t0 + N_PAIRS as f64 * model.synodic,
+                candidate.t1,
+            )?
+        };
         let (vin, vout) = earth_vinf(&earth, &pairs[p], &next, model.synodic);
         earth_turns.push(angle(&vin, &vout));
         speed_mismatch = speed_mismatch.max((vin.norm() - vout.norm()).abs());
@@ -333,7 +407,10 @@ pub fn compute() -> Result<Reference> {
     let mut costs = Vec::new();
     for (name, rule) in rules {
         let body = body_of(&rule)?;
-        let per: Vec<f64> = earth_turns.iter().map(|&d| flyby_dv(&body, vin_e, d)).collect();
+        let per: Vec<f64> = earth_turns
+            .iter()
+            .map(|&d| flyby_dv(&body, vin_e, d))
+            .collect();
         let to_ms = |v: f64| 1000.0 * u.nd_to_kms(v);
         costs.push(FlybyCost {
             rule: name.to_string(),
@@ -344,11 +421,26 @@ pub fn compute() -> Result<Reference> {
             dv_open_chain_m_s: to_ms(per[..N_PAIRS - 1].iter().sum()),
         });
     }
-    Ok(Reference { candidate, candidates, pairs, vinf_earth: (v_dep, vin_e), vinf_mars: vm, earth_turns, earth_speed_mismatch: speed_mismatch, required_rp_km, costs })
+    Ok(Reference {
+        candidate,
+        candidates,
+        pairs,
+        vinf_earth: (v_dep, vin_e),
+        vinf_mars: vm,
+        earth_turns,
+        earth_speed_mismatch: speed_mismatch,
+        required_rp_km,
+        costs,
+    })
 }
 
 /// `(v∞⁻, v∞⁺)` at the Earth flyby between `pair` (arrival) and `next` (departure).
-fn earth_vinf(earth: &crate::system::Planet, pair: &Pair, next: &Pair, synodic: f64) -> (Vector3<f64>, Vector3<f64>) {
+fn earth_vinf(
+    earth: &crate::system::Planet,
+    pair: &Pair,
+    next: &Pair,
+    synodic: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
     let ve = earth.state_at(pair.t0 + synodic).v;
     (pair.v_arr_e - ve, next.v_dep_e - earth.state_at(next.t0).v)
 }

@@ -142,10 +142,16 @@ impl MitProblem {
             let lo = self.chain.speed_bounds[j].lower;
             if lo > 0.0 {
                 if j >= 1 {
-                    out.push(SpeedBound { col: self.v_in(j), value: lo });
+                    out.push(SpeedBound {
+                        col: self.v_in(j),
+                        value: lo,
+                    });
                 }
                 if j < self.n_legs() {
-                    out.push(SpeedBound { col: self.v_out(j), value: lo });
+                    out.push(SpeedBound {
+                        col: self.v_out(j),
+                        value: lo,
+                    });
                 }
             }
         }
@@ -192,7 +198,11 @@ impl MitProblem {
             let dt = if i + 1 < n { h } else { h * 0.5 };
             y = kepler::propagate(&after, dt, 1.0)?;
         }
-        Ok(LegStates { start, impulses, end: y })
+        Ok(LegStates {
+            start,
+            impulses,
+            end: y,
+        })
     }
 
     /// The nonlinear constraints at `x` (generic over [`Scalar`], for AD checks).
@@ -210,7 +220,12 @@ impl MitProblem {
             let vi = vec3(x, self.v_in(j));
             let vo = vec3(x, self.v_out(j));
             eq.push(vi.dot(&vi).sqrt() - vo.dot(&vo).sqrt());
-            let f = FlybyVars { v_in: D::one(), d_in: vi, v_out: D::one(), d_out: vo };
+            let f = FlybyVars {
+                v_in: D::one(),
+                d_in: vi,
+                v_out: D::one(),
+                d_out: vo,
+            };
             ineq.push(turning_inequality(&self.chain.bodies[j], &f));
         }
         for b in self.speed_lower_bounds() {
@@ -227,7 +242,10 @@ impl MitProblem {
 
     /// All impulse vectors, leg-major.
     pub fn impulse_vectors(&self, x: &[f64]) -> Vec<Vector3<f64>> {
-        (0..self.n_legs()).flat_map(|k| (0..self.n_seg).map(move |i| (k, i))).map(|(k, i)| vec3(x, self.impulse(k, i))).collect()
+        (0..self.n_legs())
+            .flat_map(|k| (0..self.n_seg).map(move |i| (k, i)))
+            .map(|(k, i)| vec3(x, self.impulse(k, i)))
+            .collect()
     }
 
     /// Constraint values and their Jacobians (dense; rows as in [`MitProblem::constraints`])
@@ -247,7 +265,7 @@ impl MitProblem {
             let h = duration / n as f64;
             let p = self.chain.planets[k].state_at(t[k]);
             let mut y = sv6(p.r, p.v + vec3(x, self.v_out(k)));
-            let mut sens = DMatrix::<f64>::zeros(6, m_loc);
+            let mut sens = nalgebra::Matrix6xX::<f64>::zeros(m_loc);
             for d in 0..3 {
                 sens[(d, 0)] = p.v[d];
                 sens[(3 + d, 0)] = p.a[d];
@@ -298,7 +316,12 @@ impl MitProblem {
             let vo = vec3(x, co);
             let row = 6 * nl + m;
             let (ui, uo) = (unit(&vi), unit(&vo));
-            let f = FlybyVars { v_in: 1.0, d_in: vi, v_out: 1.0, d_out: vo };
+            let f = FlybyVars {
+                v_in: 1.0,
+                d_in: vi,
+                v_out: 1.0,
+                d_out: vo,
+            };
             let g = turning_inequality_gradient(&self.chain.bodies[j], &f);
             for d in 0..3 {
                 jeq[(row, ci + d)] = ui[d];
@@ -314,14 +337,23 @@ impl MitProblem {
                 jin[(nf + m, b.col + d)] = -u[d];
             }
         }
-        Ok(Linearisation { eq: c.eq, ineq: c.ineq, jac_eq: jeq, jac_ineq: jin })
+        Ok(Linearisation {
+            eq: c.eq,
+            ineq: c.ineq,
+            jac_eq: jeq,
+            jac_ineq: jin,
+        })
     }
 
     /// Largest violation of the nonlinear constraints (equalities in absolute value,
     /// inequalities positive part) and of the linear ones.
     pub fn max_violation(&self, x: &[f64]) -> Result<f64> {
         let c = self.constraints(x)?;
-        let nonlinear = c.eq.iter().map(|e| e.abs()).chain(c.ineq.iter().map(|g| g.max(0.0))).fold(0.0, f64::max);
+        let nonlinear =
+            c.eq.iter()
+                .map(|e| e.abs())
+                .chain(c.ineq.iter().map(|g| g.max(0.0)))
+                .fold(0.0, f64::max);
         Ok(nonlinear.max(self.linear_violation(x)))
     }
 
@@ -333,7 +365,9 @@ impl MitProblem {
         for k in 0..self.n_legs() {
             v = v.max(ch.min_leg_duration - x[self.duration(k)]);
         }
-        v = v.max(ch.t0_window.0 - x[self.t0()]).max(x[self.t0()] - ch.t0_window.1);
+        v = v
+            .max(ch.t0_window.0 - x[self.t0()])
+            .max(x[self.t0()] - ch.t0_window.1);
         for (col, up) in self.speed_upper_bounds() {
             v = v.max(vec3(x, col).norm() - up);
         }
@@ -381,11 +415,27 @@ pub struct LinearisationCheck {
 /// through the generic [`MitProblem::constraints`]) and central differences of step `h`.
 pub fn check_linearisation(p: &MitProblem, x: &[f64], h: f64) -> Result<LinearisationCheck> {
     let lin = p.linearise(x)?;
-    let full = |l: &Linearisation, r: usize, c: usize| if r < l.eq.len() { l.jac_eq[(r, c)] } else { l.jac_ineq[(r - l.eq.len(), c)] };
+    let full = |l: &Linearisation, r: usize, c: usize| {
+        if r < l.eq.len() {
+            l.jac_eq[(r, c)]
+        } else {
+            l.jac_ineq[(r - l.eq.len(), c)]
+        }
+    };
     let rows = lin.eq.len() + lin.ineq.len();
     let (mut abs_ad, mut abs_fd, mut max_entry) = (0.0_f64, 0.0_f64, 0.0_f64);
     for c in 0..p.n_var() {
-        let xd: Vec<num_dual::Dual64> = x.iter().enumerate().map(|(i, &v)| if i == c { num_dual::Dual64::new(v, 1.0) } else { num_dual::Dual64::from(v) }).collect();
+        let xd: Vec<num_dual::Dual64> = x
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                if i == c {
+                    num_dual::Dual64::new(v, 1.0)
+                } else {
+                    num_dual::Dual64::from(v)
+                }
+            })
+            .collect();
         let cd = p.constraints(&xd)?;
         let ad: Vec<f64> = cd.eq.iter().chain(cd.ineq.iter()).map(|e| e.eps).collect();
         let mut xp = x.to_vec();
@@ -402,7 +452,11 @@ pub fn check_linearisation(p: &MitProblem, x: &[f64], h: f64) -> Result<Linearis
             max_entry = max_entry.max(ad[r].abs());
         }
     }
-    Ok(LinearisationCheck { abs_ad, abs_fd, max_entry })
+    Ok(LinearisationCheck {
+        abs_ad,
+        abs_fd,
+        max_entry,
+    })
 }
 
 /// `x[c..c+3]` as a vector.

@@ -34,7 +34,9 @@
 use super::{vec3, MitProblem};
 use crate::error::{Error, Result};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
 use nalgebra::DMatrix;
 
 /// Accept a step if ρ exceeds this.
@@ -43,6 +45,10 @@ pub const ETA_ACCEPT: f64 = 0.1;
 pub const ETA_SHRINK: f64 = 0.25;
 /// Grow the trust region above this ρ.
 pub const ETA_GROW: f64 = 0.75;
+
+/// Excess velocities above their cap are projected to this fraction of it (strictly inside
+/// the cone, so the interior-point subproblem starts from an interior-feasible point).
+pub const PROJECTION_MARGIN: f64 = 0.999;
 
 /// SCP settings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -67,7 +73,16 @@ pub struct ScpSettings {
 
 impl Default for ScpSettings {
     fn default() -> Self {
-        Self { penalty: 100.0, max_penalty: 1e6, radius: 0.1, max_radius: 10.0, min_radius: 1e-10, feas_tol: 1e-10, opt_tol: 1e-9, max_iter: 300 }
+        Self {
+            penalty: 100.0,
+            max_penalty: 1e6,
+            radius: 0.1,
+            max_radius: 10.0,
+            min_radius: 1e-10,
+            feas_tol: 1e-10,
+            opt_tol: 1e-6,
+            max_iter: 300,
+        }
     }
 }
 
@@ -114,7 +129,8 @@ pub struct ScpResult {
 /// Merit `φ = Σ|Δv| + μ (‖c‖₁ + ‖g⁺‖₁)`.
 fn merit(p: &MitProblem, x: &[f64], mu: f64) -> Result<f64> {
     let c = p.constraints(x)?;
-    let pen: f64 = c.eq.iter().map(|e| e.abs()).sum::<f64>() + c.ineq.iter().map(|g| g.max(0.0)).sum::<f64>();
+    let pen: f64 =
+        c.eq.iter().map(|e| e.abs()).sum::<f64>() + c.ineq.iter().map(|g| g.max(0.0)).sum::<f64>();
     Ok(p.objective(x) + mu * pen)
 }
 
@@ -137,7 +153,7 @@ impl Rows {
     fn end(&mut self, rhs: f64) {
         self.b.push(rhs);
     }
-    fn dense_row(&mut self, m: &DMatrix<f64>, r: usize, rhs: f64) {
+    fn dense_row(&mut self, m: &DMatrix<f64>, r: usize) {
         for c in 0..m.ncols() {
             self.entry(c, m[(r, c)]);
         }
@@ -145,7 +161,12 @@ impl Rows {
 }
 
 /// Solve one subproblem; returns `(δ, model value m(δ), status)`.
-fn subproblem(p: &MitProblem, x: &[f64], radius: f64, mu: f64) -> Result<(Vec<f64>, f64, SolverStatus)> {
+fn subproblem(
+    p: &MitProblem,
+    x: &[f64],
+    radius: f64,
+    mu: f64,
+) -> Result<(Vec<f64>, f64, SolverStatus)> {
     let lin = p.linearise(x)?;
     let nv = p.n_var();
     let ni = p.n_impulses();
@@ -153,11 +174,16 @@ fn subproblem(p: &MitProblem, x: &[f64], radius: f64, mu: f64) -> Result<(Vec<f6
     // columns: δ (nv) | s (ni) | p (me) | q (me) | r (mi)
     let (cs, cp, cq, cr) = (nv, nv + ni, nv + ni + me, nv + ni + 2 * me);
     let nz = cr + mi;
-    let mut rows = Rows { i: vec![], j: vec![], v: vec![], b: vec![] };
+    let mut rows = Rows {
+        i: vec![],
+        j: vec![],
+        v: vec![],
+        b: vec![],
+    };
     let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
     // zero cone: J δ − p + q = −c
     for r in 0..me {
-        rows.dense_row(&lin.jac_eq, r, 0.0);
+        rows.dense_row(&lin.jac_eq, r);
         rows.entry(cp + r, -1.0);
         rows.entry(cq + r, 1.0);
         rows.end(-lin.eq[r]);
@@ -166,7 +192,7 @@ fn subproblem(p: &MitProblem, x: &[f64], radius: f64, mu: f64) -> Result<(Vec<f6
     // non-negative cone rows
     let mut n_nonneg = 0;
     for r in 0..mi {
-        rows.dense_row(&lin.jac_ineq, r, 0.0);
+        rows.dense_row(&lin.jac_ineq, r);
         rows.entry(cr + r, -1.0);
         rows.end(-lin.ineq[r]);
         n_nonneg += 1;
@@ -235,8 +261,21 @@ fn subproblem(p: &MitProblem, x: &[f64], radius: f64, mu: f64) -> Result<(Vec<f6
     for qi in q.iter_mut().skip(cp) {
         *qi = mu;
     }
-    let settings = DefaultSettingsBuilder::default().verbose(false).max_iter(200).build().map_err(|e| Error::invalid("clarabel settings", format!("{e:?}"), "valid settings"))?;
-    let mut solver = DefaultSolver::new(&pm, &q, &a, &rows.b, &cones, settings).map_err(|e| Error::invalid("clarabel problem", format!("{e:?}"), "a well-formed conic problem"))?;
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .tol_gap_abs(1e-10)
+        .tol_gap_rel(1e-10)
+        .tol_feas(1e-10)
+        .build()
+        .map_err(|e| Error::invalid("clarabel settings", format!("{e:?}"), "valid settings"))?;
+    let mut solver = DefaultSolver::new(&pm, &q, &a, &rows.b, &cones, settings).map_err(|e| {
+        Error::invalid(
+            "clarabel problem",
+            format!("{e:?}"),
+            "a well-formed conic problem",
+        )
+    })?;
     solver.solve();
     let status = solver.solution.status;
     let z = &solver.solution.x;
@@ -244,30 +283,77 @@ fn subproblem(p: &MitProblem, x: &[f64], radius: f64, mu: f64) -> Result<(Vec<f6
     Ok((z[..nv].to_vec(), model, status))
 }
 
-/// Run the SCP from `x0` (which must satisfy the linear constraints).
+/// Project `x` onto the exactly kept constraints so that every subproblem is feasible:
+/// t0 clamped into its window, `T_k ≥ T_min`, durations scaled down to `Σ T_k ≤ T_max`
+/// (when the minimum durations allow it), excess velocities scaled to `|v∞| = PROJECTION_MARGIN · v_up` where above the cap.
+pub fn project(p: &MitProblem, x: &[f64]) -> Vec<f64> {
+    let ch = &p.chain;
+    let mut x = x.to_vec();
+    x[p.t0()] = x[p.t0()].clamp(ch.t0_window.0, ch.t0_window.1);
+    for k in 0..p.n_legs() {
+        x[p.duration(k)] = x[p.duration(k)].max(ch.min_leg_duration);
+    }
+    let total: f64 = (0..p.n_legs()).map(|k| x[p.duration(k)]).sum();
+    if total > ch.t_max {
+        for k in 0..p.n_legs() {
+            x[p.duration(k)] = (x[p.duration(k)] * ch.t_max / total).max(ch.min_leg_duration);
+        }
+    }
+    for (col, up) in p.speed_upper_bounds() {
+        let n = vec3(&x, col).norm();
+        if n > up {
+            for xi in &mut x[col..col + 3] {
+                *xi *= if n > 0.0 { PROJECTION_MARGIN * up / n } else { 0.0 };
+            }
+        }
+    }
+    x
+}
+
+/// Run the SCP from `x0`, first [`project`]ed onto the exactly kept constraints.
 pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpResult> {
     if x0.len() != p.n_var() {
-        return Err(Error::invalid("x0", x0.len(), format!("{} variables", p.n_var())));
+        return Err(Error::invalid(
+            "x0",
+            x0.len(),
+            format!("{} variables", p.n_var()),
+        ));
     }
-    let mut x = x0.to_vec();
+    let mut x = project(p, x0);
     let mut mu = settings.penalty;
     let mut radius = settings.radius;
     let mut history = Vec::new();
     let mut phi = merit(p, &x, mu)?;
     let mut converged = false;
-    let mut message = format!("maximum number of iterations ({}) reached", settings.max_iter);
+    let mut message = format!(
+        "maximum number of iterations ({}) reached",
+        settings.max_iter
+    );
     for it in 0..settings.max_iter {
         let violation = p.max_violation(&x)?;
         let objective = p.objective(&x);
         let (step, model, status) = subproblem(p, &x, radius, mu)?;
         let ok_status = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
         let pred = phi - model;
-        let mut rec = ScpIteration { iteration: it, objective, violation, trust_radius: radius, penalty: mu, predicted: pred, actual: f64::NAN, accepted: false, subproblem_status: format!("{status:?}") };
+        let mut rec = ScpIteration {
+            iteration: it,
+            objective,
+            violation,
+            trust_radius: radius,
+            penalty: mu,
+            predicted: pred,
+            actual: f64::NAN,
+            accepted: false,
+            subproblem_status: format!("{status:?}"),
+        };
         if ok_status && pred <= settings.opt_tol * phi.max(1.0) {
             history.push(rec);
             if violation <= settings.feas_tol {
                 converged = true;
-                message = format!("converged: violation {violation:.2e} ≤ {:.0e}, predicted reduction {pred:.2e}", settings.feas_tol);
+                message = format!(
+                    "converged: violation {violation:.2e} ≤ {:.0e}, predicted reduction {pred:.2e}",
+                    settings.feas_tol
+                );
                 break;
             }
             if mu < settings.max_penalty {
@@ -275,12 +361,22 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
                 phi = merit(p, &x, mu)?;
                 continue;
             }
-            message = format!("stationary but infeasible (violation {violation:.2e}) at the largest penalty");
+            message = format!(
+                "stationary but infeasible (violation {violation:.2e}) at the largest penalty"
+            );
             break;
         }
         let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-        let phi_trial = if ok_status { merit(p, &trial, mu).ok() } else { None };
-        let step_norm = step.iter().enumerate().map(|(c, d)| d.abs() / if p.is_time(c) { 1.0 } else { 0.1 }).fold(0.0, f64::max);
+        let phi_trial = if ok_status {
+            merit(p, &trial, mu).ok()
+        } else {
+            None
+        };
+        let step_norm = step
+            .iter()
+            .enumerate()
+            .map(|(c, d)| d.abs() / if p.is_time(c) { 1.0 } else { 0.1 })
+            .fold(0.0, f64::max);
         match phi_trial {
             Some(pt) if pt.is_finite() && (phi - pt) / pred > ETA_ACCEPT => {
                 let rho = (phi - pt) / pred;
@@ -303,10 +399,20 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
         if radius < settings.min_radius {
             let v = p.max_violation(&x)?;
             converged = v <= settings.feas_tol;
-            message = format!("trust radius below {:.0e} (violation {v:.2e})", settings.min_radius);
+            message = format!(
+                "trust radius below {:.0e} (violation {v:.2e})",
+                settings.min_radius
+            );
             break;
         }
     }
     let violation = p.max_violation(&x)?;
-    Ok(ScpResult { objective: p.objective(&x), violation, converged, message, history, x })
+    Ok(ScpResult {
+        objective: p.objective(&x),
+        violation,
+        converged,
+        message,
+        history,
+        x,
+    })
 }

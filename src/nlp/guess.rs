@@ -38,13 +38,18 @@ pub fn default_guess(chain: &Chain, cfg: &GuessConfig, rng: &mut ChaCha8Rng) -> 
             0.0
         };
         for i in 0..chain.shape.n_seg {
-            x[l.cone(k, i)] = (cfg.cone + rng.random_range(-0.1..0.1)).clamp(0.0, std::f64::consts::FRAC_PI_2);
+            x[l.cone(k, i)] =
+                (cfg.cone + rng.random_range(-0.1..0.1)).clamp(0.0, std::f64::consts::FRAC_PI_2);
             x[l.clock(k, i)] = centre + rng.random_range(-0.3..0.3);
         }
         x[l.duration(k)] = (0.97 * chain.t_max / n_legs as f64).max(chain.min_leg_duration);
         for (s, node) in [(l.v_out(k), k), (l.v_in(k + 1), k + 1)] {
             let bnd = chain.speed_bounds[node];
-            x[s] = if bnd.upper.is_finite() { 0.5 * (bnd.lower + bnd.upper) } else { 1.25 * bnd.lower + u.kms_to_nd(0.5) };
+            x[s] = if bnd.upper.is_finite() {
+                0.5 * (bnd.lower + bnd.upper)
+            } else {
+                1.25 * bnd.lower + u.kms_to_nd(0.5)
+            };
             let d = random_direction(rng);
             x[s + 1..s + 4].copy_from_slice(&d);
         }
@@ -74,16 +79,35 @@ pub struct PerturbationSizes {
 
 impl Default for PerturbationSizes {
     fn default() -> Self {
-        Self { beta: 0.2, angles: 0.1, durations: 0.03, logits: 0.1, speed_km_s: 0.2, directions: 0.2, t0_days: 5.0 }
+        Self {
+            beta: 0.2,
+            angles: 0.1,
+            durations: 0.03,
+            logits: 0.1,
+            speed_km_s: 0.2,
+            directions: 0.2,
+            t0_days: 5.0,
+        }
     }
 }
 
 /// A seeded perturbation of `x` (clamped into the variable bounds).
-pub fn perturb(chain: &Chain, x: &[f64], sizes: &PerturbationSizes, rng: &mut ChaCha8Rng) -> Vec<f64> {
+pub fn perturb(
+    chain: &Chain,
+    x: &[f64],
+    sizes: &PerturbationSizes,
+    rng: &mut ChaCha8Rng,
+) -> Vec<f64> {
     let l = chain.layout();
     let u = chain.system.units();
     let mut y = x.to_vec();
-    let mut r = |s: f64| if s > 0.0 { rng.random_range(-s..s) } else { 0.0 };
+    let mut r = |s: f64| {
+        if s > 0.0 {
+            rng.random_range(-s..s)
+        } else {
+            0.0
+        }
+    };
     y[l.beta()] *= 1.0 + r(sizes.beta);
     y[l.t0()] += u.days_to_nd(r(sizes.t0_days));
     for k in 0..chain.n_legs() {
@@ -100,7 +124,9 @@ pub fn perturb(chain: &Chain, x: &[f64], sizes: &PerturbationSizes, rng: &mut Ch
             for d in 1..4 {
                 y[s + d] += r(sizes.directions);
             }
-            let n = (y[s + 1] * y[s + 1] + y[s + 2] * y[s + 2] + y[s + 3] * y[s + 3]).sqrt().max(1e-12);
+            let n = (y[s + 1] * y[s + 1] + y[s + 2] * y[s + 2] + y[s + 3] * y[s + 3])
+                .sqrt()
+                .max(1e-12);
             for d in 1..4 {
                 y[s + d] /= n;
             }

@@ -6,8 +6,8 @@
 //! its exact sparsity pattern, optional exact Hessian, limited-memory quasi-Newton
 //! otherwise) and are solved with [`ipopt::solve`].
 
-pub mod ipopt;
 pub mod guess;
+pub mod ipopt;
 pub mod problem;
 pub mod solve;
 pub mod validate;

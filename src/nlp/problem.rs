@@ -49,7 +49,17 @@ impl<'a> ChainNlp<'a> {
     pub fn new(chain: &'a Chain, start: Vec<f64>, rho: f64) -> Self {
         let structure_len = chain.jacobian_structure().len();
         let scale = variable_scales(chain);
-        Self { chain, rho, centre: start.clone(), scale, start, work: Vec::new(), structure_len, cache: None, failed_evaluations: 0 }
+        Self {
+            chain,
+            rho,
+            centre: start.clone(),
+            scale,
+            start,
+            work: Vec::new(),
+            structure_len,
+            cache: None,
+            failed_evaluations: 0,
+        }
     }
 
     /// `R(x)`; adds `ρ ∇R` into `grad` when given.
@@ -71,7 +81,13 @@ impl<'a> ChainNlp<'a> {
         if self.cache.as_ref().is_none_or(|e| e.x != x) {
             let mut jac = vec![0.0; self.structure_len];
             match self.chain.jacobian_values(x, &mut jac, &mut self.work) {
-                Ok(g) => self.cache = Some(Evaluation { x: x.to_vec(), g, jac }),
+                Ok(g) => {
+                    self.cache = Some(Evaluation {
+                        x: x.to_vec(),
+                        g,
+                        jac,
+                    })
+                }
                 Err(_) => {
                     self.failed_evaluations += 1;
                     self.cache = None;

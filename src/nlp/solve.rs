@@ -56,22 +56,40 @@ pub fn ipopt_options(cfg: &SolverConfig) -> IpoptOptions {
         ..IpoptOptions::default()
     }
     .with("constr_viol_tol", OptionValue::Num(cfg.constr_viol_tol))
-    .with("limited_memory_max_history", OptionValue::Int(cfg.lbfgs_history as i32))
+    .with(
+        "limited_memory_max_history",
+        OptionValue::Int(cfg.lbfgs_history as i32),
+    )
     .with("mu_strategy", OptionValue::Str(cfg.mu_strategy.clone()))
-    .with("acceptable_iter", OptionValue::Int(cfg.acceptable_iter as i32))
+    .with(
+        "acceptable_iter",
+        OptionValue::Int(cfg.acceptable_iter as i32),
+    )
     // IPOPT relaxes bounds by 1e-8 and projects x back onto them at the end, which moves
     // the mismatch of solutions with controls or speeds at a bound by ~1e-7: solve with the
     // exact bounds instead.
     .with("bound_relax_factor", OptionValue::Num(0.0))
-    .with("acceptable_constr_viol_tol", OptionValue::Num(cfg.acceptable_constr_viol_tol))
-    .with("acceptable_obj_change_tol", OptionValue::Num(cfg.acceptable_obj_change_tol))
+    .with(
+        "acceptable_constr_viol_tol",
+        OptionValue::Num(cfg.acceptable_constr_viol_tol),
+    )
+    .with(
+        "acceptable_obj_change_tol",
+        OptionValue::Num(cfg.acceptable_obj_change_tol),
+    )
 }
 
 /// Solve from `start` by proximal-point iteration (see [`super::problem`]): IPOPT solves
 /// `min β + ρ R(x; x̄)` with `x̄` re-centred on each result, until β changes by less than
 /// `solver.proximal_beta_tol` (relative) between two rounds or `solver.proximal_rounds` are
 /// done; then validates independently. Iterations and time are summed over the rounds.
-pub fn solve_from(chain: &Chain, start: Vec<f64>, trial: usize, solver: &SolverConfig, integ: &IntegratorConfig) -> Result<TrialOutcome> {
+pub fn solve_from(
+    chain: &Chain,
+    start: Vec<f64>,
+    trial: usize,
+    solver: &SolverConfig,
+    integ: &IntegratorConfig,
+) -> Result<TrialOutcome> {
     let beta_slot = chain.layout().beta();
     let mut centre = start;
     let mut iterations = 0;

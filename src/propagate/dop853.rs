@@ -35,13 +35,21 @@ pub struct Tolerances {
 impl Tolerances {
     /// Equal relative and absolute tolerance `tol`, at most 100 000 steps.
     pub const fn new(tol: f64) -> Self {
-        Self { rtol: tol, atol: tol, max_steps: 100_000 }
+        Self {
+            rtol: tol,
+            atol: tol,
+            max_steps: 100_000,
+        }
     }
     /// Check the tolerances are usable.
     pub fn validate(&self) -> Result<()> {
         for (name, v) in [("rtol", self.rtol), ("atol", self.atol)] {
             if v.is_nan() || v <= 0.0 || v >= 1.0 {
-                return Err(Error::invalid(format!("tolerances.{name}"), v, "0 < tol < 1"));
+                return Err(Error::invalid(
+                    format!("tolerances.{name}"),
+                    v,
+                    "0 < tol < 1",
+                ));
             }
         }
         if self.max_steps == 0 {
@@ -114,7 +122,13 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
 }
 
 /// `Σ_e (w_e / sc_e)²` of `w = Σ_j c_j k_j`, scaled by `sc_e = atol + rtol·max(|y_e|, |y⁺_e|)`.
-fn scaled_norm2<D: Scalar, S: OdeState<D>>(c: &[f64; STAGES], ks: &[S; STAGES], y: &S, y1: &S, tol: &Tolerances) -> f64 {
+fn scaled_norm2<D: Scalar, S: OdeState<D>>(
+    c: &[f64; STAGES],
+    ks: &[S; STAGES],
+    y: &S,
+    y1: &S,
+    tol: &Tolerances,
+) -> f64 {
     let w = S::zero().combine(D::from(1.0), c, ks);
     let mut sum = 0.0;
     for e in 0..y.dim() {
@@ -129,7 +143,14 @@ fn scaled_norm2<D: Scalar, S: OdeState<D>>(c: &[f64; STAGES], ks: &[S; STAGES], 
 ///
 /// `h_hint` is an optional initial step magnitude (real time units); without it Hairer's
 /// starting-step heuristic is used. Returns the final state and the counters.
-pub fn integrate<D, S, F>(mut f: F, y0: S, t0: D, t1: D, tol: &Tolerances, h_hint: Option<f64>) -> Result<(S, IntegrationStats)>
+pub fn integrate<D, S, F>(
+    mut f: F,
+    y0: S,
+    t0: D,
+    t1: D,
+    tol: &Tolerances,
+    h_hint: Option<f64>,
+) -> Result<(S, IntegrationStats)>
 where
     D: Scalar,
     S: OdeState<D>,
@@ -188,18 +209,28 @@ where
         let e3 = scaled_norm2(&E3, &ks, &y, &y1, tol);
         let hlen = theta * len;
         let denom = e5 + 0.01 * e3;
-        let err = if denom > 0.0 { hlen * e5 / (denom * n).sqrt() } else { 0.0 };
+        let err = if denom > 0.0 {
+            hlen * e5 / (denom * n).sqrt()
+        } else {
+            0.0
+        };
         if !err.is_finite() {
             // a stage left the domain (e.g. too close to the star): shrink hard
             hf = theta * 0.1;
             stats.rejected += 1;
             last_rejected = true;
             if hf * len < 1e-14 * (1.0 + len) {
-                return Err(Error::Integrator("step size underflow (non-finite derivatives)".into()));
+                return Err(Error::Integrator(
+                    "step size underflow (non-finite derivatives)".into(),
+                ));
             }
             continue;
         }
-        let mut factor = if err == 0.0 { 10.0 } else { (0.9 * err.powf(-1.0 / 8.0)).clamp(0.2, 10.0) };
+        let mut factor = if err == 0.0 {
+            10.0
+        } else {
+            (0.9 * err.powf(-1.0 / 8.0)).clamp(0.2, 10.0)
+        };
         if err <= 1.0 {
             if last_rejected {
                 factor = factor.min(1.0);
@@ -218,13 +249,25 @@ where
             }
         }
         hf = theta * factor;
-        stats.h_next = if truncated && err <= 1.0 { desired.max(hf) } else { hf } * len;
+        stats.h_next = if truncated && err <= 1.0 {
+            desired.max(hf)
+        } else {
+            hf
+        } * len;
     }
     Ok((y, stats))
 }
 
 /// Hairer's starting step (Solving ODEs I, §II.4), returned as a fraction of the span.
-fn initial_fraction<D, S, F>(f: &mut F, y0: &S, f0: &S, span: D, len: f64, tol: &Tolerances, stats: &mut IntegrationStats) -> Result<f64>
+fn initial_fraction<D, S, F>(
+    f: &mut F,
+    y0: &S,
+    f0: &S,
+    span: D,
+    len: f64,
+    tol: &Tolerances,
+    stats: &mut IntegrationStats,
+) -> Result<f64>
 where
     D: Scalar,
     S: OdeState<D>,
@@ -234,12 +277,26 @@ where
     let sc = |i: usize| tol.atol + tol.rtol * y0.re_at(i).abs();
     let d0 = ((0..n).map(|i| (y0.re_at(i) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt();
     let d1 = ((0..n).map(|i| (f0.re_at(i) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt();
-    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 }.min(len);
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    }
+    .min(len);
     let theta0 = h0 / len;
     let y1 = y0.combine(span * theta0, &[1.0], std::slice::from_ref(f0));
     let f1 = f(&y1)?;
     stats.evaluations += 1;
-    let d2 = ((0..n).map(|i| ((f1.re_at(i) - f0.re_at(i)) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt() / h0;
-    let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(1.0 / 8.0) };
+    let d2 = ((0..n)
+        .map(|i| ((f1.re_at(i) - f0.re_at(i)) / sc(i)).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt()
+        / h0;
+    let h1 = if d1.max(d2) <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / d1.max(d2)).powf(1.0 / 8.0)
+    };
     Ok((100.0 * h0).min(h1).min(len) / len)
 }

@@ -8,8 +8,10 @@
 //! stack array: no heap allocation per step.
 
 pub mod dop853;
-mod tableau;
 pub mod segment;
+mod tableau;
 
 pub use dop853::{integrate, IntegrationStats, OdeState, Tolerances};
-pub use segment::{propagate_segment, propagate_segment_stm, sample_segment, SegmentStm};
+pub use segment::{
+    propagate_segment, propagate_segment_hinted, propagate_segment_stm, sample_segment, SegmentStm,
+};

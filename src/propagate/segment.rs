@@ -31,10 +31,36 @@ pub struct SegmentStm {
 
 /// Propagate `x` from `t_a` to `t_b` (either direction) under constant controls `u`.
 /// Generic over [`Scalar`]: with dual numbers this differentiates the discrete map.
-pub fn propagate_segment<D: Scalar>(x: &SVector<D, 6>, u: &SailControl<D>, t_a: D, t_b: D, tol: &Tolerances) -> Result<SVector<D, 6>> {
+pub fn propagate_segment<D: Scalar>(
+    x: &SVector<D, 6>,
+    u: &SailControl<D>,
+    t_a: D,
+    t_b: D,
+    tol: &Tolerances,
+) -> Result<SVector<D, 6>> {
+    Ok(propagate_segment_hinted(x, u, t_a, t_b, tol, None)?.0)
+}
+
+/// [`propagate_segment`] with an optional first step `h_hint`; also returns the step the
+/// controller proposes next (a hint for the following segment).
+pub fn propagate_segment_hinted<D: Scalar>(
+    x: &SVector<D, 6>,
+    u: &SailControl<D>,
+    t_a: D,
+    t_b: D,
+    tol: &Tolerances,
+    h_hint: Option<f64>,
+) -> Result<(SVector<D, 6>, f64)> {
     let s = Steering::new(u);
-    let (y, _) = integrate(|y: &SVector<D, 6>| steered_rhs(y, &s), *x, t_a, t_b, tol, None)?;
-    Ok(y)
+    let (y, stats) = integrate(
+        |y: &SVector<D, 6>| steered_rhs(y, &s),
+        *x,
+        t_a,
+        t_b,
+        tol,
+        h_hint,
+    )?;
+    Ok((y, stats.h_next))
 }
 
 /// Propagate the state, its STM and its control sensitivities over one segment (`f64`).
@@ -53,7 +79,14 @@ pub fn propagate_segment_stm(
         y0[(i, 1 + i)] = 1.0;
     }
     let s = Steering::new(u);
-    let (y, stats) = integrate(|y: &SMatrix<f64, 6, 10>| variational_rhs(y, &s), y0, t_a, t_b, tol, h_hint)?;
+    let (y, stats) = integrate(
+        |y: &SMatrix<f64, 6, 10>| variational_rhs(y, &s),
+        y0,
+        t_a,
+        t_b,
+        tol,
+        h_hint,
+    )?;
     Ok(SegmentStm {
         x: y.column(0).into_owned(),
         phi: y.fixed_view::<6, 6>(0, 1).into_owned(),
@@ -79,7 +112,14 @@ fn variational_rhs(y: &SMatrix<f64, 6, 10>, s: &Steering<f64>) -> Result<SMatrix
 }
 
 /// States at `n + 1` equally spaced times from `t_a` to `t_b` (inclusive), for plotting.
-pub fn sample_segment(x: &Vector6<f64>, u: &SailControl<f64>, t_a: f64, t_b: f64, n: usize, tol: &Tolerances) -> Result<Vec<(f64, Vector6<f64>)>> {
+pub fn sample_segment(
+    x: &Vector6<f64>,
+    u: &SailControl<f64>,
+    t_a: f64,
+    t_b: f64,
+    n: usize,
+    tol: &Tolerances,
+) -> Result<Vec<(f64, Vector6<f64>)>> {
     let n = n.max(1);
     let mut out = Vec::with_capacity(n + 1);
     let mut xi = *x;

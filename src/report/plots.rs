@@ -8,7 +8,13 @@ use crate::propagate::Tolerances;
 use std::path::Path;
 
 /// Write `<dir>/<name>_xy.{png,svg}` and `<dir>/<name>_r.{png,svg}` for decision vector `x`.
-pub fn write_solution_figures(chain: &Chain, x: &[f64], dir: &Path, name: &str, title: &str) -> Result<()> {
+pub fn write_solution_figures(
+    chain: &Chain,
+    x: &[f64],
+    dir: &Path,
+    name: &str,
+    title: &str,
+) -> Result<()> {
     let tol = Tolerances::new(1e-12);
     let legs = chain.sample_trajectory(x, 12, &tol)?;
     let u = chain.system.units();
@@ -23,15 +29,24 @@ pub fn write_solution_figures(chain: &Chain, x: &[f64], dir: &Path, name: &str, 
             let s = p.state_at(period * i as f64 / 240.0);
             [s.r[0], s.r[1]]
         });
-        orbits.push(NamedCurve { name: p.name.to_string(), points: points.collect() });
-        radii.push(NamedValue { name: p.name.to_string(), value: p.elements.a });
+        orbits.push(NamedCurve {
+            name: p.name.to_string(),
+            points: points.collect(),
+        });
+        radii.push(NamedValue {
+            name: p.name.to_string(),
+            value: p.elements.a,
+        });
     }
     let epochs = chain.node_epochs(x);
     let label = |j: usize| format!("{}{}", &chain.planets[j].name[..1], j);
     let encounters: Vec<Marker> = (0..epochs.len())
         .map(|j| {
             let s = chain.planets[j].state_at(epochs[j]);
-            Marker { label: label(j), position: [s.r[0], s.r[1]] }
+            Marker {
+                label: label(j),
+                position: [s.r[0], s.r[1]],
+            }
         })
         .collect();
     let xy = TrajectoryFigure {
@@ -39,7 +54,10 @@ pub fn write_solution_figures(chain: &Chain, x: &[f64], dir: &Path, name: &str, 
         size: (900, 800),
         star_name: "star".into(),
         planet_orbits: orbits,
-        legs: legs.iter().map(|leg| leg.iter().map(|(_, s)| [s[0], s[1]]).collect()).collect(),
+        legs: legs
+            .iter()
+            .map(|leg| leg.iter().map(|(_, s)| [s[0], s[1]]).collect())
+            .collect(),
         encounters,
         impulses: vec![],
     };
@@ -48,10 +66,23 @@ pub fn write_solution_figures(chain: &Chain, x: &[f64], dir: &Path, name: &str, 
         title: title.to_string(),
         size: (900, 500),
         time_unit: "days".into(),
-        legs: legs.iter().map(|leg| leg.iter().map(|(t, s)| [u.nd_to_days(*t), s.fixed_rows::<3>(0).norm()]).collect()).collect(),
+        legs: legs
+            .iter()
+            .map(|leg| {
+                leg.iter()
+                    .map(|(t, s)| [u.nd_to_days(*t), s.fixed_rows::<3>(0).norm()])
+                    .collect()
+            })
+            .collect(),
         planet_radii: radii,
         encounters: (0..epochs.len())
-            .map(|j| Marker { label: label(j), position: [u.nd_to_days(epochs[j]), chain.planets[j].state_at(epochs[j]).r.norm()] })
+            .map(|j| Marker {
+                label: label(j),
+                position: [
+                    u.nd_to_days(epochs[j]),
+                    chain.planets[j].state_at(epochs[j]).r.norm(),
+                ],
+            })
             .collect(),
     };
     figure::radius_vs_time(dir.join(format!("{name}_r")), &rt)?;

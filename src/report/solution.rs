@@ -137,7 +137,9 @@ impl SolutionReport {
         let u = chain.system.units();
         let beta = x[l.beta()];
         let epochs = chain.node_epochs(x);
-        let vkm = |s: usize| -> nalgebra::Vector3<f64> { nalgebra::Vector3::new(x[s + 1], x[s + 2], x[s + 3]) * (x[s] * u.velocity_km_s()) };
+        let vkm = |s: usize| -> nalgebra::Vector3<f64> {
+            nalgebra::Vector3::new(x[s + 1], x[s + 2], x[s + 3]) * (x[s] * u.velocity_km_s())
+        };
         let n_legs = chain.n_legs();
         let nodes = (0..=n_legs)
             .map(|j| {
@@ -156,10 +158,13 @@ impl SolutionReport {
                     v_inf_in_magnitude_km_s: vin.map(|v| v.norm()),
                     v_inf_out_magnitude_km_s: vout.map(|v| v.norm()),
                     turning_angle_deg: match (intermediate, vin, vout) {
-                        (true, Some(a), Some(b)) if a.norm() > 0.0 && b.norm() > 0.0 => Some(angle_between(&a, &b).to_degrees()),
+                        (true, Some(a), Some(b)) if a.norm() > 0.0 && b.norm() > 0.0 => {
+                            Some(angle_between(&a, &b).to_degrees())
+                        }
                         _ => None,
                     },
-                    max_turning_angle_deg: intermediate.then(|| flyby::max_turning_angle(&body, x[l.v_in(j)]).to_degrees()),
+                    max_turning_angle_deg: intermediate
+                        .then(|| flyby::max_turning_angle(&body, x[l.v_in(j)]).to_degrees()),
                     r_p_min_km: body.rp_over_mu * u.mu_to_nd(planet.mu_km3_s2) * u.length_km(),
                 }
             })
@@ -186,10 +191,18 @@ impl SolutionReport {
             .collect();
         let known_sails = KNOWN_SAILS
             .iter()
-            .filter(|s| s.system == chain.system.name || (chain.system.name == "simple" && s.system == "solar"))
+            .filter(|s| {
+                s.system == chain.system.name
+                    || (chain.system.name == "simple" && s.system == "solar")
+            })
             .map(|s| {
                 let b = sail::beta_from_area_to_mass(&chain.system, s.area_m2 / s.mass_kg);
-                SailComparison { name: s.name.to_string(), beta: b, ratio_to_needed: b / beta.max(1e-300), sufficient: b >= beta }
+                SailComparison {
+                    name: s.name.to_string(),
+                    beta: b,
+                    ratio_to_needed: b / beta.max(1e-300),
+                    sufficient: b >= beta,
+                }
             })
             .collect();
         SolutionReport {
@@ -197,14 +210,22 @@ impl SolutionReport {
             sequence: chain.planets.iter().map(|p| p.name.to_string()).collect(),
             beta,
             area_to_mass_m2_kg: sail::area_to_mass_from_beta(&chain.system, beta),
-            characteristic_acceleration_mm_s2: sail::characteristic_acceleration_mm_s2(&chain.system, beta),
+            characteristic_acceleration_mm_s2: sail::characteristic_acceleration_mm_s2(
+                &chain.system,
+                beta,
+            ),
             known_sails,
             total_time_days: u.nd_to_days((0..n_legs).map(|k| x[l.duration(k)]).sum()),
             t_max_days: u.nd_to_days(chain.t_max),
             nodes,
             legs,
             validation: t.validation.clone(),
-            solver: SolverReport { status: t.status.clone(), iterations: t.iterations, wall_time_s: t.wall_time_s, trials: ms.trials.clone() },
+            solver: SolverReport {
+                status: t.status.clone(),
+                iterations: t.iterations,
+                wall_time_s: t.wall_time_s,
+                trials: ms.trials.clone(),
+            },
             config: cfg.clone(),
             decision_vector: x.clone(),
         }

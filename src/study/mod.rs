@@ -198,7 +198,13 @@ fn fmt_v(v: f64) -> String {
 impl StudyConfig {
     /// Parse a study file.
     pub fn from_toml(text: &str) -> Result<Self> {
-        let cfg: StudyConfig = toml::from_str(text).map_err(|e| Error::invalid("study file", e.message(), "a valid study TOML (see `sailcycler study --help`)"))?;
+        let cfg: StudyConfig = toml::from_str(text).map_err(|e| {
+            Error::invalid(
+                "study file",
+                e.message(),
+                "a valid study TOML (see `sailcycler study --help`)",
+            )
+        })?;
         cfg.cells()?;
         Ok(cfg)
     }
@@ -206,7 +212,11 @@ impl StudyConfig {
     fn two_planets(&self) -> Result<(&str, &str)> {
         match self.study.planets.as_slice() {
             [a, b] if a != b => Ok((a, b)),
-            p => Err(Error::invalid("study.planets", format!("{p:?}"), "two different planet names [A, B]")),
+            p => Err(Error::invalid(
+                "study.planets",
+                format!("{p:?}"),
+                "two different planet names [A, B]",
+            )),
         }
     }
 
@@ -226,44 +236,128 @@ impl StudyConfig {
         let mut cells = Vec::new();
         match s.kind {
             StudyKind::SelfCycler => {
-                let planet = s.planet.clone().ok_or_else(|| Error::invalid("study.planet", "missing", "a planet name"))?;
+                let planet = s
+                    .planet
+                    .clone()
+                    .ok_or_else(|| Error::invalid("study.planet", "missing", "a planet name"))?;
                 if s.n_legs.is_empty() || s.vinf_lower_km_s.is_empty() || s.n_legs.contains(&0) {
-                    return Err(Error::invalid("study.n_legs / study.vinf_lower_km_s", "empty or 0", "non-empty lists, n_legs ≥ 1"));
+                    return Err(Error::invalid(
+                        "study.n_legs / study.vinf_lower_km_s",
+                        "empty or 0",
+                        "non-empty lists, n_legs ≥ 1",
+                    ));
                 }
                 for (i, &n) in s.n_legs.iter().enumerate() {
                     for (j, &v) in s.vinf_lower_km_s.iter().enumerate() {
-                        let mut p = base(vec![planet.clone(); n + 1], TimeSpec { orbital_periods: Some(1.0), ..TimeSpec::default() });
-                        p.vinf.insert(planet.clone(), VinfBounds { lower_km_s: v, upper_km_s: None });
-                        cells.push(CellSpec { key: format!("n{n}_v{}", fmt_v(v)), index: (i, j), axes: (n as f64, v), problem: p, deps: vec![] });
+                        let mut p = base(
+                            vec![planet.clone(); n + 1],
+                            TimeSpec {
+                                orbital_periods: Some(1.0),
+                                ..TimeSpec::default()
+                            },
+                        );
+                        p.vinf.insert(
+                            planet.clone(),
+                            VinfBounds {
+                                lower_km_s: v,
+                                upper_km_s: None,
+                            },
+                        );
+                        cells.push(CellSpec {
+                            key: format!("n{n}_v{}", fmt_v(v)),
+                            index: (i, j),
+                            axes: (n as f64, v),
+                            problem: p,
+                            deps: vec![],
+                        });
                     }
                 }
             }
             StudyKind::Extension => {
                 let (a, b) = self.two_planets()?;
-                let n_max = s.n_pairs_max.filter(|&n| n >= 2).ok_or_else(|| Error::invalid("study.n_pairs_max", format!("{:?}", s.n_pairs_max), "an integer ≥ 2"))?;
+                let n_max = s.n_pairs_max.filter(|&n| n >= 2).ok_or_else(|| {
+                    Error::invalid(
+                        "study.n_pairs_max",
+                        format!("{:?}", s.n_pairs_max),
+                        "an integer ≥ 2",
+                    )
+                })?;
                 for n in 2..=n_max {
-                    let mut p = base(pair_sequence(a, b, n), TimeSpec { synodic_periods: Some(n as f64), ..TimeSpec::default() });
+                    let mut p = base(
+                        pair_sequence(a, b, n),
+                        TimeSpec {
+                            synodic_periods: Some(n as f64),
+                            ..TimeSpec::default()
+                        },
+                    );
                     for planet in [a, b] {
-                        p.vinf.insert(planet.to_string(), VinfBounds { lower_km_s: 0.0, upper_km_s: Some(0.0) });
+                        p.vinf.insert(
+                            planet.to_string(),
+                            VinfBounds {
+                                lower_km_s: 0.0,
+                                upper_km_s: Some(0.0),
+                            },
+                        );
                     }
-                    let deps = if n > 2 { vec![format!("p{}", n - 1)] } else { vec![] };
-                    cells.push(CellSpec { key: format!("p{n}"), index: (n - 2, 0), axes: (n as f64, 0.0), problem: p, deps });
+                    let deps = if n > 2 {
+                        vec![format!("p{}", n - 1)]
+                    } else {
+                        vec![]
+                    };
+                    cells.push(CellSpec {
+                        key: format!("p{n}"),
+                        index: (n - 2, 0),
+                        axes: (n as f64, 0.0),
+                        problem: p,
+                        deps,
+                    });
                 }
             }
             StudyKind::Continuation => {
                 let (a, b) = self.two_planets()?;
-                let n = s.n_pairs.filter(|&n| n >= 1).ok_or_else(|| Error::invalid("study.n_pairs", format!("{:?}", s.n_pairs), "an integer ≥ 1"))?;
+                let n = s.n_pairs.filter(|&n| n >= 1).ok_or_else(|| {
+                    Error::invalid(
+                        "study.n_pairs",
+                        format!("{:?}", s.n_pairs),
+                        "an integer ≥ 1",
+                    )
+                })?;
                 let (va, vb) = (&s.vinf_upper_a_km_s, &s.vinf_upper_b_km_s);
-                let increasing = |v: &[f64]| !v.is_empty() && v.windows(2).all(|w| w[0] < w[1]) && v[0] >= 0.0;
+                let increasing =
+                    |v: &[f64]| !v.is_empty() && v.windows(2).all(|w| w[0] < w[1]) && v[0] >= 0.0;
                 if !increasing(va) || !increasing(vb) {
-                    return Err(Error::invalid("study.vinf_upper_a_km_s / vinf_upper_b_km_s", "", "non-empty, strictly increasing lists of bounds ≥ 0 km/s"));
+                    return Err(Error::invalid(
+                        "study.vinf_upper_a_km_s / vinf_upper_b_km_s",
+                        "",
+                        "non-empty, strictly increasing lists of bounds ≥ 0 km/s",
+                    ));
                 }
-                let mut order: Vec<(usize, usize)> = (0..va.len()).flat_map(|i| (0..vb.len()).map(move |j| (i, j))).collect();
+                let mut order: Vec<(usize, usize)> = (0..va.len())
+                    .flat_map(|i| (0..vb.len()).map(move |j| (i, j)))
+                    .collect();
                 order.sort_by_key(|&(i, j)| (i + j, i));
                 for (i, j) in order {
-                    let mut p = base(pair_sequence(a, b, n), TimeSpec { synodic_periods: Some(n as f64), ..TimeSpec::default() });
-                    p.vinf.insert(a.to_string(), VinfBounds { lower_km_s: 0.0, upper_km_s: Some(va[i]) });
-                    p.vinf.insert(b.to_string(), VinfBounds { lower_km_s: 0.0, upper_km_s: Some(vb[j]) });
+                    let mut p = base(
+                        pair_sequence(a, b, n),
+                        TimeSpec {
+                            synodic_periods: Some(n as f64),
+                            ..TimeSpec::default()
+                        },
+                    );
+                    p.vinf.insert(
+                        a.to_string(),
+                        VinfBounds {
+                            lower_km_s: 0.0,
+                            upper_km_s: Some(va[i]),
+                        },
+                    );
+                    p.vinf.insert(
+                        b.to_string(),
+                        VinfBounds {
+                            lower_km_s: 0.0,
+                            upper_km_s: Some(vb[j]),
+                        },
+                    );
                     let mut deps = vec![];
                     if i > 0 {
                         deps.push(format!("a{}_b{j}", i - 1));
@@ -271,12 +365,20 @@ impl StudyConfig {
                     if j > 0 {
                         deps.push(format!("a{i}_b{}", j - 1));
                     }
-                    cells.push(CellSpec { key: format!("a{i}_b{j}"), index: (i, j), axes: (va[i], vb[j]), problem: p, deps });
+                    cells.push(CellSpec {
+                        key: format!("a{i}_b{j}"),
+                        index: (i, j),
+                        axes: (va[i], vb[j]),
+                        problem: p,
+                        deps,
+                    });
                 }
             }
         }
         for c in &cells {
-            c.problem.to_chain().map_err(|e| Error::invalid(format!("cell {}", c.key), e, "a valid problem"))?;
+            c.problem
+                .to_chain()
+                .map_err(|e| Error::invalid(format!("cell {}", c.key), e, "a valid problem"))?;
         }
         Ok(cells)
     }
@@ -296,7 +398,10 @@ impl std::str::FromStr for Shard {
     fn from_str(s: &str) -> Result<Self> {
         let bad = || Error::invalid("--shard", s, "I/N with 1 ≤ I ≤ N, e.g. 2/8");
         let (a, b) = s.split_once('/').ok_or_else(bad)?;
-        let (index, count): (usize, usize) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+        let (index, count): (usize, usize) = (
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        );
         if index == 0 || index > count {
             return Err(bad());
         }
@@ -327,9 +432,23 @@ pub fn read_cell(out: &Path, key: &str) -> Option<CellResult> {
 /// Map the best solution of a dependency into a cell's layout: identical structure is
 /// copied and clamped into the new bounds; a longer chain (extension) keeps every shared
 /// leg and boundary and takes the new legs from the seeded default guess.
-pub fn map_warm_start(from: &Chain, x: &[f64], to: &Chain, cfg: &ProblemConfig, key: &str) -> Vec<f64> {
+pub fn map_warm_start(
+    from: &Chain,
+    x: &[f64],
+    to: &Chain,
+    cfg: &ProblemConfig,
+    key: &str,
+) -> Vec<f64> {
     let (lf, lt) = (from.layout(), to.layout());
-    let mut y = if lf == lt { x.to_vec() } else { default_guess(to, &cfg.guess, &mut multistart::trial_rng(cfg.guess.seed, key, usize::MAX)) };
+    let mut y = if lf == lt {
+        x.to_vec()
+    } else {
+        default_guess(
+            to,
+            &cfg.guess,
+            &mut multistart::trial_rng(cfg.guess.seed, key, usize::MAX),
+        )
+    };
     if lf != lt && lf.n_seg == lt.n_seg {
         y[lt.beta()] = x[lf.beta()];
         y[lt.t0()] = x[lf.t0()];
@@ -357,17 +476,34 @@ pub fn map_warm_start(from: &Chain, x: &[f64], to: &Chain, cfg: &ProblemConfig, 
 
 /// Solve one cell: multi-start from its dependencies' solutions (or default guesses), then
 /// keep feasible dependency solutions as candidates.
-pub fn solve_cell(cfg: &StudyConfig, cell: &CellSpec, out: &Path, all: &[CellSpec]) -> Result<CellResult> {
+pub fn solve_cell(
+    cfg: &StudyConfig,
+    cell: &CellSpec,
+    out: &Path,
+    all: &[CellSpec],
+) -> Result<CellResult> {
     let started = std::time::Instant::now();
     let chain = cell.problem.to_chain()?;
     let mut warm = Vec::new();
     let mut neighbours = Vec::new();
     if let (true, Some(path)) = (cell.deps.is_empty(), &cfg.study.initial_solution) {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.display().to_string(), source })?;
-        let r: CellResult = serde_json::from_str(&text).map_err(|e| Error::invalid("study.initial_solution", e, "a cell result file"))?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let r: CellResult = serde_json::from_str(&text)
+            .map_err(|e| Error::invalid("study.initial_solution", e, "a cell result file"))?;
         match r.x {
-            Some(x) if x.len() == chain.layout().len() => warm.push(map_warm_start(&chain, &x, &chain, &cell.problem, &cell.key)),
-            _ => return Err(Error::invalid("study.initial_solution", path.display(), "a feasible cell of the same chain structure")),
+            Some(x) if x.len() == chain.layout().len() => {
+                warm.push(map_warm_start(&chain, &x, &chain, &cell.problem, &cell.key))
+            }
+            _ => {
+                return Err(Error::invalid(
+                    "study.initial_solution",
+                    path.display(),
+                    "a feasible cell of the same chain structure",
+                ))
+            }
         }
     }
     for dep in &cell.deps {
@@ -382,7 +518,14 @@ pub fn solve_cell(cfg: &StudyConfig, cell: &CellSpec, out: &Path, all: &[CellSpe
             }
         }
     }
-    let ms = multistart::run_cell(&chain, &cell.problem, &cell.key, &warm, cfg.study.trials, &cfg.study.perturbation)?;
+    let ms = multistart::run_cell(
+        &chain,
+        &cell.problem,
+        &cell.key,
+        &warm,
+        cfg.study.trials,
+        &cfg.study.perturbation,
+    )?;
     let trials: Vec<TrialSummary> = ms.trials.iter().map(TrialSummary::from).collect();
     let feasible_trials = trials.iter().filter(|t| t.feasible).count();
     let solver_beta = ms.best_trial().map(|t| t.beta);
@@ -394,7 +537,9 @@ pub fn solve_cell(cfg: &StudyConfig, cell: &CellSpec, out: &Path, all: &[CellSpe
         solver_beta,
         source: ms.best.map_or("none".into(), |b| format!("trial {b}")),
         status: ms.best_trial().unwrap_or(&ms.trials[0]).status.clone(),
-        max_violation: ms.best_trial().and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
+        max_violation: ms
+            .best_trial()
+            .and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
         feasible_trials,
         wall_time_s: 0.0,
         trials,
@@ -402,7 +547,12 @@ pub fn solve_cell(cfg: &StudyConfig, cell: &CellSpec, out: &Path, all: &[CellSpe
     };
     // neighbours' solutions are feasible for the relaxed bounds: keep them as candidates
     for (key, x) in neighbours {
-        let v = validate(&chain, &x, cell.problem.integrator.validation_tol, cell.problem.integrator.feasibility_tol)?;
+        let v = validate(
+            &chain,
+            &x,
+            cell.problem.integrator.validation_tol,
+            cell.problem.integrator.feasibility_tol,
+        )?;
         let beta = x[chain.layout().beta()];
         if v.feasible && result.beta.is_none_or(|b| beta < b) {
             result.beta = Some(beta);
@@ -419,10 +569,25 @@ pub fn solve_cell(cfg: &StudyConfig, cell: &CellSpec, out: &Path, all: &[CellSpe
 /// Run (or resume) a study into `out`: cells of this shard without a result file are
 /// solved in dependency order and written atomically as they finish; `progress` is called
 /// after each cell with (cells done in this shard, cells in this shard, the result).
-pub fn run_study(cfg: &StudyConfig, out: &Path, shard: Shard, mut progress: impl FnMut(usize, usize, &CellResult)) -> Result<Vec<CellResult>> {
+pub fn run_study(
+    cfg: &StudyConfig,
+    out: &Path,
+    shard: Shard,
+    mut progress: impl FnMut(usize, usize, &CellResult),
+) -> Result<Vec<CellResult>> {
     let cells = cfg.cells()?;
-    write_atomic(&out.join("study.toml"), toml::to_string(cfg).map_err(|e| Error::invalid("study", e, "serialisable"))?.as_bytes())?;
-    let mine: Vec<&CellSpec> = cells.iter().enumerate().filter(|(n, _)| shard.owns(*n)).map(|(_, c)| c).collect();
+    write_atomic(
+        &out.join("study.toml"),
+        toml::to_string(cfg)
+            .map_err(|e| Error::invalid("study", e, "serialisable"))?
+            .as_bytes(),
+    )?;
+    let mine: Vec<&CellSpec> = cells
+        .iter()
+        .enumerate()
+        .filter(|(n, _)| shard.owns(*n))
+        .map(|(_, c)| c)
+        .collect();
     let total = mine.len();
     let mut results = Vec::new();
     let mut done = 0;

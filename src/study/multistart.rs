@@ -20,16 +20,27 @@ use rayon::prelude::*;
 
 /// FNV-1a hash of a cell key (stable across platforms and runs).
 pub fn key_hash(key: &str) -> u64 {
-    key.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+    key.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 /// The seeded generator of trial `trial` of cell `key`.
 pub fn trial_rng(seed: u64, key: &str, trial: usize) -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(seed ^ key_hash(key) ^ (trial as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15))
+    ChaCha8Rng::seed_from_u64(
+        seed ^ key_hash(key) ^ (trial as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+    )
 }
 
 /// Starting points of the trials of one cell.
-pub fn trial_starts(chain: &Chain, cfg: &ProblemConfig, key: &str, warm: &[Vec<f64>], trials: usize, sizes: &PerturbationSizes) -> Vec<Vec<f64>> {
+pub fn trial_starts(
+    chain: &Chain,
+    cfg: &ProblemConfig,
+    key: &str,
+    warm: &[Vec<f64>],
+    trials: usize,
+    sizes: &PerturbationSizes,
+) -> Vec<Vec<f64>> {
     (0..trials)
         .map(|i| {
             let mut rng = trial_rng(cfg.guess.seed, key, i);
@@ -45,7 +56,14 @@ pub fn trial_starts(chain: &Chain, cfg: &ProblemConfig, key: &str, warm: &[Vec<f
 }
 
 /// Run the trials of one cell in parallel and pick the best validated-feasible one.
-pub fn run_cell(chain: &Chain, cfg: &ProblemConfig, key: &str, warm: &[Vec<f64>], trials: usize, sizes: &PerturbationSizes) -> Result<MultiStart> {
+pub fn run_cell(
+    chain: &Chain,
+    cfg: &ProblemConfig,
+    key: &str,
+    warm: &[Vec<f64>],
+    trials: usize,
+    sizes: &PerturbationSizes,
+) -> Result<MultiStart> {
     let starts = trial_starts(chain, cfg, key, warm, trials, sizes);
     let outcomes = starts
         .into_par_iter()

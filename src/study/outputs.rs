@@ -36,14 +36,26 @@ pub struct StudySummary {
 fn machine() -> String {
     let model = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
         .unwrap_or_else(|| "unknown CPU".into());
-    format!("{} × {}", std::thread::available_parallelism().map_or(1, |n| n.get()), model)
+    format!(
+        "{} × {}",
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        model
+    )
 }
 
 /// Load every finished cell of the study in `out`.
 pub fn load_results(cfg: &StudyConfig, out: &Path) -> Result<Vec<CellResult>> {
-    Ok(cfg.cells()?.iter().filter_map(|c| read_cell(out, &c.key)).collect())
+    Ok(cfg
+        .cells()?
+        .iter()
+        .filter_map(|c| read_cell(out, &c.key))
+        .collect())
 }
 
 /// Write `grid.csv`, `summary.json` and the figures from the cell files in `out`.
@@ -69,14 +81,20 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
             opt(r.solver_beta),
             r.status,
             r.source,
-            r.max_violation.map_or(String::new(), |v| format!("{v:.2e}")),
+            r.max_violation
+                .map_or(String::new(), |v| format!("{v:.2e}")),
             r.feasible_trials,
             r.trials.len(),
             r.wall_time_s
         ));
     }
     write_atomic(&out.join("grid.csv"), csv.as_bytes())?;
-    let beta_at = |i: usize, j: usize| results.iter().find(|r| r.index == (i, j)).and_then(|r| r.beta);
+    let beta_at = |i: usize, j: usize| {
+        results
+            .iter()
+            .find(|r| r.index == (i, j))
+            .and_then(|r| r.beta)
+    };
     let mut violations = 0;
     if cfg.study.kind == StudyKind::Continuation {
         for r in &results {
@@ -97,7 +115,10 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
         finished: results.len(),
         feasible: results.iter().filter(|r| r.beta.is_some()).count(),
         total_cell_time_s: results.iter().map(|r| r.wall_time_s).sum(),
-        solver_worse_than_neighbour: results.iter().filter(|r| r.source.starts_with("neighbour")).count(),
+        solver_worse_than_neighbour: results
+            .iter()
+            .filter(|r| r.source.starts_with("neighbour"))
+            .count(),
         monotonicity_violations: violations,
         machine: machine(),
     };
@@ -112,26 +133,57 @@ fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult]) -> Resul
     let s = &cfg.study;
     let cells = cfg.cells()?;
     let fig_dir = out.join("figures");
-    std::fs::create_dir_all(&fig_dir).map_err(|source| Error::Io { path: fig_dir.display().to_string(), source })?;
+    std::fs::create_dir_all(&fig_dir).map_err(|source| Error::Io {
+        path: fig_dir.display().to_string(),
+        source,
+    })?;
     match s.kind {
         StudyKind::SelfCycler | StudyKind::Continuation => {
             let (xs, ys, xname, xunit, yname, yunit) = if s.kind == StudyKind::SelfCycler {
                 let p = s.planet.clone().unwrap_or_default();
-                (s.vinf_lower_km_s.clone(), s.n_legs.iter().map(|&n| n as f64).collect::<Vec<_>>(), format!("v∞ lower bound at {p}"), "km/s", "revisits per period Nℓ".to_string(), "")
+                (
+                    s.vinf_lower_km_s.clone(),
+                    s.n_legs.iter().map(|&n| n as f64).collect::<Vec<_>>(),
+                    format!("v∞ lower bound at {p}"),
+                    "km/s",
+                    "revisits per period Nℓ".to_string(),
+                    "",
+                )
             } else {
-                (s.vinf_upper_a_km_s.clone(), s.vinf_upper_b_km_s.clone(), format!("v∞ upper bound at {}", s.planets[0]), "km/s", format!("v∞ upper bound at {}", s.planets[1]), "km/s")
+                (
+                    s.vinf_upper_a_km_s.clone(),
+                    s.vinf_upper_b_km_s.clone(),
+                    format!("v∞ upper bound at {}", s.planets[0]),
+                    "km/s",
+                    format!("v∞ upper bound at {}", s.planets[1]),
+                    "km/s",
+                )
             };
             // heatmap values[row j][col i]: self-cycler rows = n_legs (index.0), cols = v (index.1)
             let value = |col: usize, row: usize| {
-                let idx = if s.kind == StudyKind::SelfCycler { (row, col) } else { (col, row) };
+                let idx = if s.kind == StudyKind::SelfCycler {
+                    (row, col)
+                } else {
+                    (col, row)
+                };
                 results.iter().find(|r| r.index == idx).and_then(|r| r.beta)
             };
-            let values = (0..ys.len()).map(|row| (0..xs.len()).map(|col| value(col, row)).collect()).collect();
+            let values = (0..ys.len())
+                .map(|row| (0..xs.len()).map(|col| value(col, row)).collect())
+                .collect();
             let hm = HeatmapFigure {
                 title: format!("{}: minimum β", s.name),
                 size: (900, 700),
-                x: HeatmapAxis { name: xname, unit: xunit.into(), values: xs },
-                y: HeatmapAxis { name: yname, unit: yunit.into(), values: ys },
+                x: HeatmapAxis {
+                    name: xname,
+                    unit: xunit.into(),
+                    values: xs,
+                },
+                y: HeatmapAxis {
+                    name: yname,
+                    unit: yunit.into(),
+                    values: ys,
+                },
                 values,
                 colorbar_label: "β".into(),
                 value_range: None,
@@ -140,8 +192,13 @@ fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult]) -> Resul
             };
             figure::heatmap(fig_dir.join("beta_heatmap"), &hm)?;
             // example trajectories: the lowest and the highest feasible β
-            let mut feasible: Vec<&CellResult> = results.iter().filter(|r| r.beta.is_some()).collect();
-            feasible.sort_by(|a, b| a.beta.partial_cmp(&b.beta).unwrap_or(std::cmp::Ordering::Equal));
+            let mut feasible: Vec<&CellResult> =
+                results.iter().filter(|r| r.beta.is_some()).collect();
+            feasible.sort_by(|a, b| {
+                a.beta
+                    .partial_cmp(&b.beta)
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
             let mut chosen: Vec<&CellResult> = feasible.iter().take(1).copied().collect();
             if let Some(last) = feasible.last() {
                 if chosen.first().is_none_or(|c| c.key != last.key) {
@@ -153,7 +210,10 @@ fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult]) -> Resul
             }
         }
         StudyKind::Extension => {
-            let points: Vec<[f64; 2]> = results.iter().filter_map(|r| r.beta.map(|b| [r.axes.0, b])).collect();
+            let points: Vec<[f64; 2]> = results
+                .iter()
+                .filter_map(|r| r.beta.map(|b| [r.axes.0, b]))
+                .collect();
             if points.len() >= 2 {
                 figure::line_plot(
                     fig_dir.join("beta_vs_n_pairs"),
@@ -162,7 +222,10 @@ fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult]) -> Resul
                         size: (800, 500),
                         x_label: "synodic periods n_pairs".into(),
                         y_label: "minimum β".into(),
-                        series: vec![Series { name: "β".into(), points }],
+                        series: vec![Series {
+                            name: "β".into(),
+                            points,
+                        }],
                         log_y: false,
                     },
                 )?;
@@ -176,21 +239,42 @@ fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult]) -> Resul
 }
 
 fn cell_figure(cells: &[super::CellSpec], r: &CellResult, dir: &Path, name: &str) -> Result<()> {
-    let (Some(spec), Some(x), Some(beta)) = (cells.iter().find(|c| c.key == r.key), &r.x, r.beta) else {
+    let (Some(spec), Some(x), Some(beta)) = (cells.iter().find(|c| c.key == r.key), &r.x, r.beta)
+    else {
         return Ok(());
     };
     let chain = spec.problem.to_chain()?;
-    write_solution_figures(&chain, x, dir, &format!("cell_{}", r.key), &format!("{name}, cell {}: β = {beta:.5}", r.key))
+    write_solution_figures(
+        &chain,
+        x,
+        dir,
+        &format!("cell_{}", r.key),
+        &format!("{name}, cell {}: β = {beta:.5}", r.key),
+    )
 }
 
 /// Merge the cell files of shard directories into `out` (copies every cell file not yet
 /// in `out`; the study configs must be identical) and write the outputs.
-pub fn merge(cfg: &StudyConfig, shards: &[&Path], out: &Path, figures: bool) -> Result<StudySummary> {
+pub fn merge(
+    cfg: &StudyConfig,
+    shards: &[&Path],
+    out: &Path,
+    figures: bool,
+) -> Result<StudySummary> {
     for dir in shards {
-        let text = std::fs::read_to_string(dir.join("study.toml")).map_err(|source| Error::Io { path: dir.join("study.toml").display().to_string(), source })?;
-        let other: StudyConfig = toml::from_str(&text).map_err(|e| Error::invalid("study.toml", e.message(), "the same study in every shard"))?;
+        let text = std::fs::read_to_string(dir.join("study.toml")).map_err(|source| Error::Io {
+            path: dir.join("study.toml").display().to_string(),
+            source,
+        })?;
+        let other: StudyConfig = toml::from_str(&text).map_err(|e| {
+            Error::invalid("study.toml", e.message(), "the same study in every shard")
+        })?;
         if &other != cfg {
-            return Err(Error::invalid(format!("{}/study.toml", dir.display()), "a different study", "the same study file in every shard"));
+            return Err(Error::invalid(
+                format!("{}/study.toml", dir.display()),
+                "a different study",
+                "the same study file in every shard",
+            ));
         }
         for cell in cfg.cells()? {
             if read_cell(out, &cell.key).is_none() {
@@ -200,6 +284,11 @@ pub fn merge(cfg: &StudyConfig, shards: &[&Path], out: &Path, figures: bool) -> 
             }
         }
     }
-    write_atomic(&out.join("study.toml"), toml::to_string(cfg).map_err(|e| Error::invalid("study", e, "serialisable"))?.as_bytes())?;
+    write_atomic(
+        &out.join("study.toml"),
+        toml::to_string(cfg)
+            .map_err(|e| Error::invalid("study", e, "serialisable"))?
+            .as_bytes(),
+    )?;
     write_outputs(cfg, out, figures)
 }

@@ -113,7 +113,11 @@ impl Elements {
 /// Iterates on the full (dual) value; the derivative parts converge together with the real
 /// part, so `dE/dM = 1/(1 − e cos E)` comes out exactly.
 pub fn solve_kepler<D: Scalar>(m: D, e: f64) -> D {
-    let mut ecc = if e < 0.8 { m } else { c::<D>(std::f64::consts::PI) + m * 0.0 };
+    let mut ecc = if e < 0.8 {
+        m
+    } else {
+        c::<D>(std::f64::consts::PI) + m * 0.0
+    };
     for _ in 0..50 {
         let (s, co) = ecc.sin_cos();
         let step = (ecc - s * e - m) / (-co * e + 1.0);

@@ -9,9 +9,9 @@ pub mod ephemeris;
 pub mod sail;
 
 use crate::error::{Error, Result};
+use crate::scalar::Scalar;
 use crate::units::Units;
 use ephemeris::{BodyState, Elements};
-use crate::scalar::Scalar;
 
 /// A planet: gravitational parameter, radius and Keplerian orbit.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -56,7 +56,14 @@ pub struct StarSystem {
 pub const SYSTEM_NAMES: [&str; 3] = ["simple", "solar", "altaira"];
 
 fn circular(a: f64, nu0: f64) -> Elements {
-    Elements { a, e: 0.0, i: 0.0, raan: 0.0, argp: 0.0, nu0 }
+    Elements {
+        a,
+        e: 0.0,
+        i: 0.0,
+        raan: 0.0,
+        argp: 0.0,
+        nu0,
+    }
 }
 
 impl StarSystem {
@@ -71,8 +78,18 @@ impl StarSystem {
                 pressure_n_m2: 4.5600e-6,
                 calendar_epoch: Some((2000, 1, 1)),
                 planets: vec![
-                    Planet { name: "Earth", mu_km3_s2: earth_mu, radius_km: 6378.0, elements: circular(1.0, -5.07716e-02) },
-                    Planet { name: "Mars", mu_km3_s2: mars_mu, radius_km: 3397.0, elements: circular(1.5206, -1.07259) },
+                    Planet {
+                        name: "Earth",
+                        mu_km3_s2: earth_mu,
+                        radius_km: 6378.0,
+                        elements: circular(1.0, -5.07716e-02),
+                    },
+                    Planet {
+                        name: "Mars",
+                        mu_km3_s2: mars_mu,
+                        radius_km: 3397.0,
+                        elements: circular(1.5206, -1.07259),
+                    },
                 ],
             },
             "solar" => StarSystem {
@@ -85,19 +102,40 @@ impl StarSystem {
                         name: "Venus",
                         mu_km3_s2: 3.24859e5,
                         radius_km: 6052.0,
-                        elements: Elements { a: 0.723337, e: 0.00676604, i: 0.0592447, raan: 1.33706, argp: 0.959853, nu0: 2.54619 },
+                        elements: Elements {
+                            a: 0.723337,
+                            e: 0.00676604,
+                            i: 0.0592447,
+                            raan: 1.33706,
+                            argp: 0.959853,
+                            nu0: 2.54619,
+                        },
                     },
                     Planet {
                         name: "Earth",
                         mu_km3_s2: earth_mu,
                         radius_km: 6378.0,
-                        elements: Elements { a: 1.0, e: 1.66998e-02, i: -5.90174e-05, raan: 0.0, argp: 1.79807, nu0: -5.07716e-02 },
+                        elements: Elements {
+                            a: 1.0,
+                            e: 1.66998e-02,
+                            i: -5.90174e-05,
+                            raan: 0.0,
+                            argp: 1.79807,
+                            nu0: -5.07716e-02,
+                        },
                     },
                     Planet {
                         name: "Mars",
                         mu_km3_s2: mars_mu,
                         radius_km: 3397.0,
-                        elements: Elements { a: 1.52372, e: 0.0934146, i: 0.0322463, raan: 0.863649, argp: -1.27953, nu0: -1.07259 },
+                        elements: Elements {
+                            a: 1.52372,
+                            e: 0.0934146,
+                            i: 0.0322463,
+                            raan: 0.863649,
+                            argp: -1.27953,
+                            nu0: -1.07259,
+                        },
                     },
                 ],
             },
@@ -111,18 +149,36 @@ impl StarSystem {
                         name: "Yavin",
                         mu_km3_s2: 6.36304e6,
                         radius_km: 18013.2,
-                        elements: Elements { a: 0.859158, e: 0.05, i: 0.0523599, raan: 1.92857, argp: 2.58544, nu0: 2.75018 },
+                        elements: Elements {
+                            a: 0.859158,
+                            e: 0.05,
+                            i: 0.0523599,
+                            raan: 1.92857,
+                            argp: 2.58544,
+                            nu0: 2.75018,
+                        },
                     },
                     Planet {
                         name: "Eden",
                         mu_km3_s2: 4.43854e5,
                         radius_km: 6697.4,
-                        elements: Elements { a: 1.2, e: 0.007, i: 0.0174533, raan: 1.87574, argp: 6.21700, nu0: 0.916850 },
+                        elements: Elements {
+                            a: 1.2,
+                            e: 0.007,
+                            i: 0.0174533,
+                            raan: 1.87574,
+                            argp: 6.21700,
+                            nu0: 0.916850,
+                        },
                     },
                 ],
             },
             other => {
-                return Err(Error::Unknown { kind: "system", name: other.to_string(), known: SYSTEM_NAMES.join(", ") })
+                return Err(Error::Unknown {
+                    kind: "system",
+                    name: other.to_string(),
+                    known: SYSTEM_NAMES.join(", "),
+                })
             }
         };
         Ok(sys)
@@ -135,11 +191,19 @@ impl StarSystem {
 
     /// The planet called `name` (case-insensitive).
     pub fn planet(&self, name: &str) -> Result<&Planet> {
-        self.planets.iter().find(|p| p.name.eq_ignore_ascii_case(name)).ok_or_else(|| Error::Unknown {
-            kind: "planet",
-            name: format!("{name} (in system `{}`)", self.name),
-            known: self.planets.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
-        })
+        self.planets
+            .iter()
+            .find(|p| p.name.eq_ignore_ascii_case(name))
+            .ok_or_else(|| Error::Unknown {
+                kind: "planet",
+                name: format!("{name} (in system `{}`)", self.name),
+                known: self
+                    .planets
+                    .iter()
+                    .map(|p| p.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
     }
 
     /// Synodic period `1/|1/T_A − 1/T_B|` of two planets [TU].
@@ -147,7 +211,11 @@ impl StarSystem {
         let ta = self.planet(a)?.period();
         let tb = self.planet(b)?.period();
         if (1.0 / ta - 1.0 / tb).abs() < 1e-15 {
-            return Err(Error::invalid("planets", format!("{a}, {b}"), "two planets with different periods"));
+            return Err(Error::invalid(
+                "planets",
+                format!("{a}, {b}"),
+                "two planets with different periods",
+            ));
         }
         Ok(1.0 / (1.0 / ta - 1.0 / tb).abs())
     }
@@ -175,7 +243,10 @@ mod tests {
         // a = 1.5206 is the rounded resonance value (15/8)^(2/3) = 1.52048…
         assert!((15.0 * te / (8.0 * tm) - 1.0).abs() < 2e-4);
         let syn = s.synodic_period("Earth", "Mars").unwrap();
-        assert!((7.0 * syn / (15.0 * te) - 1.0).abs() < 5e-4, "7 synodic periods = 15 years");
+        assert!(
+            (7.0 * syn / (15.0 * te) - 1.0).abs() < 5e-4,
+            "7 synodic periods = 15 years"
+        );
     }
 
     #[test]
@@ -199,6 +270,9 @@ mod tests {
         let s = StarSystem::by_name("solar").unwrap();
         let d = s.calendar_date(s.units().days_to_nd(31.0)).unwrap();
         assert!(d.starts_with("2000-02-01"), "{d}");
-        assert!(StarSystem::by_name("altaira").unwrap().calendar_date(1.0).is_none());
+        assert!(StarSystem::by_name("altaira")
+            .unwrap()
+            .calendar_date(1.0)
+            .is_none());
     }
 }

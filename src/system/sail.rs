@@ -24,10 +24,30 @@ pub struct KnownSail {
 
 /// Sails of spec §7.
 pub const KNOWN_SAILS: [KnownSail; 4] = [
-    KnownSail { name: "IKAROS", system: "solar", area_m2: 196.0, mass_kg: 307.0 },
-    KnownSail { name: "NEA Scout", system: "solar", area_m2: 86.0, mass_kg: 14.0 },
-    KnownSail { name: "LightSail 2", system: "solar", area_m2: 32.0, mass_kg: 4.93 },
-    KnownSail { name: "GTOC 13", system: "altaira", area_m2: 15000.0, mass_kg: 500.0 },
+    KnownSail {
+        name: "IKAROS",
+        system: "solar",
+        area_m2: 196.0,
+        mass_kg: 307.0,
+    },
+    KnownSail {
+        name: "NEA Scout",
+        system: "solar",
+        area_m2: 86.0,
+        mass_kg: 14.0,
+    },
+    KnownSail {
+        name: "LightSail 2",
+        system: "solar",
+        area_m2: 32.0,
+        mass_kg: 4.93,
+    },
+    KnownSail {
+        name: "GTOC 13",
+        system: "altaira",
+        area_m2: 15000.0,
+        mass_kg: 500.0,
+    },
 ];
 
 /// The star's gravity at r0 = 1 AU, `μ*/r0²`, in m/s².

@@ -1,0 +1,156 @@
+//! Criterion benchmarks of the multi-leg NLP (spec §6); figures and the linear fit in
+//! `benches/NLP.md`.
+//!
+//! * `nlp_eval/{constraints,jacobian}/<n_pairs>`: one constraint evaluation
+//!   (`Chain::constraints`, f64) and one constraint + sparse Jacobian evaluation
+//!   (`Chain::jacobian_values`, what IPOPT's `eval_jac_g` costs) for simple-model Earth–Mars
+//!   chains `(E, M)^n E`, n = 2 … 7 pairs (2n legs), n_seg = 10, cut 0.5, T_max = n synodic
+//!   periods, no v∞ bounds (so every intermediate node carries flyby rows), integrator
+//!   tolerance 1e-12 (the default), at a fixed seeded point inside the variable bounds.
+//! * `nlp_solve/stopover_trial0`: wall time of one solve of the 2-pair… stop-over example
+//!   (`examples/earth_mars_stopover.toml`), its trial 0 from the default guess: all
+//!   proximal IPOPT rounds plus the independent validation (`nlp::solve::solve_from`),
+//!   10 samples of one solve each.
+//! * `nlp_solve/stopover_multistart` (only with `SAILCYCLER_BENCH_MULTISTART=1`, ~10 min):
+//!   the whole 4-trial multi-start as `sailcycler solve` runs it.
+//!
+//! ```text
+//! cargo bench --bench nlp
+//! cargo bench --bench nlp -- nlp_eval        # evaluations only (~1 min)
+//! ```
+
+use criterion::{
+    criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode, Throughput,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sailcycler::chain::Chain;
+use sailcycler::config::ProblemConfig;
+use sailcycler::nlp::guess::default_guess;
+use sailcycler::nlp::solve::{multi_start_default, solve_from};
+use std::hint::black_box;
+use std::time::Duration;
+
+/// The Earth–Mars chain `(E, M)^n E` of the simple model.
+fn earth_mars_chain(n_pairs: usize) -> Chain {
+    let mut seq: Vec<String> = Vec::new();
+    for _ in 0..n_pairs {
+        seq.push("\"Earth\"".into());
+        seq.push("\"Mars\"".into());
+    }
+    seq.push("\"Earth\"".into());
+    let text = format!(
+        "system = \"simple\"\nsequence = [{}]\nn_seg = 10\ncut = 0.5\nt_max = {{ synodic_periods = {n_pairs} }}\n",
+        seq.join(", ")
+    );
+    ProblemConfig::from_toml(&text).unwrap().to_chain().unwrap()
+}
+
+/// A fixed seeded point strictly inside the variable bounds: β ∈ [0.01, 0.1], t0 in its
+/// window, cones in [0.1, 1.4], clocks in [−3, 3], durations 70–95 % of T_max/N, logits in
+/// ±0.5, excess speeds 0.01–0.2 VU (0.3–6 km/s) with unit directions.
+fn seeded_point(chain: &Chain, seed: u64) -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let l = chain.layout();
+    let mut x = vec![0.0; l.len()];
+    x[l.beta()] = rng.random_range(0.01..0.1);
+    x[l.t0()] = rng.random_range(chain.t0_window.0..chain.t0_window.1);
+    for k in 0..chain.n_legs() {
+        for i in 0..chain.shape.n_seg {
+            x[l.cone(k, i)] = rng.random_range(0.1..1.4);
+            x[l.clock(k, i)] = rng.random_range(-3.0..3.0);
+        }
+        x[l.duration(k)] = chain.t_max / chain.n_legs() as f64 * rng.random_range(0.7..0.95);
+        for i in 0..chain.shape.n_seg - 1 {
+            x[l.logit(k, i)] = rng.random_range(-0.5..0.5);
+        }
+        for s in [l.v_out(k), l.v_in(k + 1)] {
+            x[s] = rng.random_range(0.01..0.2);
+            let z: f64 = rng.random_range(-1.0..1.0);
+            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let r = (1.0 - z * z).sqrt();
+            x[s + 1..s + 4].copy_from_slice(&[r * phi.cos(), r * phi.sin(), z]);
+        }
+    }
+    let (lo, hi) = chain.variable_bounds();
+    assert!(
+        x.iter()
+            .zip(lo.iter().zip(&hi))
+            .all(|(v, (a, b))| a < v && v < b),
+        "point outside the bounds"
+    );
+    x
+}
+
+fn eval_benches(c: &mut Criterion) {
+    let mut g = c.benchmark_group("nlp_eval");
+    g.warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(4));
+    for n_pairs in 2..=7 {
+        let chain = earth_mars_chain(n_pairs);
+        let x = seeded_point(&chain, 7);
+        let nnz = chain.jacobian_structure().len();
+        g.throughput(Throughput::Elements(chain.n_legs() as u64));
+        g.bench_with_input(BenchmarkId::new("constraints", n_pairs), &x, |b, x| {
+            b.iter(|| chain.constraints(black_box(x), &chain.tol).unwrap())
+        });
+        let mut vals = vec![0.0; nnz];
+        let mut work = Vec::new();
+        g.bench_with_input(BenchmarkId::new("jacobian", n_pairs), &x, |b, x| {
+            b.iter(|| {
+                chain
+                    .jacobian_values(black_box(x), &mut vals, &mut work)
+                    .unwrap()
+            })
+        });
+        eprintln!(
+            "n_pairs {n_pairs}: {} legs, {} variables, {} constraints, {} Jacobian nonzeros",
+            chain.n_legs(),
+            chain.layout().len(),
+            chain.rows().len(),
+            nnz
+        );
+    }
+    g.finish();
+}
+
+fn stopover() -> (ProblemConfig, Chain) {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/earth_mars_stopover.toml"
+    );
+    let cfg = ProblemConfig::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let chain = cfg.to_chain().unwrap();
+    (cfg, chain)
+}
+
+fn solve_benches(c: &mut Criterion) {
+    let (cfg, chain) = stopover();
+    let mut g = c.benchmark_group("nlp_solve");
+    g.sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(1))
+        .measurement_time(Duration::from_secs(60));
+    g.bench_function("stopover_trial0", |b| {
+        b.iter(|| {
+            let mut rng = ChaCha8Rng::seed_from_u64(cfg.guess.seed);
+            let start = default_guess(&chain, &cfg.guess, &mut rng);
+            let t = solve_from(&chain, start, 0, &cfg.solver, &cfg.integrator).unwrap();
+            assert!(t.is_feasible(), "trial 0: {}", t.status);
+            t.beta
+        })
+    });
+    if std::env::var_os("SAILCYCLER_BENCH_MULTISTART").is_some() {
+        g.bench_function("stopover_multistart", |b| {
+            b.iter(|| {
+                let ms = multi_start_default(&chain, &cfg).unwrap();
+                assert!(ms.best.is_some());
+                ms.best_trial().unwrap().beta
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(nlp, eval_benches, solve_benches);
+criterion_main!(nlp);

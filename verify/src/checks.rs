@@ -1,0 +1,265 @@
+//! The families of checks. Each function runs one family over its cases and records every
+//! block of every case in the [`Table`]; add a new family (flyby gradients, whole-NLP
+//! Jacobian, Kepler STM, …) as one more function here and one call in `main`.
+
+use crate::jacobian::{jacobian_ad_dyn, jacobian_fd_dyn};
+use crate::table::Table;
+use nalgebra::{SVector, Vector3, Vector6};
+use num_dual::Dual64;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sailcycler::check::{
+    block_error, check_rhs, jacobian_ad, jacobian_fd, BlockCheck, GridLeg, Thresholds,
+};
+use sailcycler::dynamics::SailControl;
+use sailcycler::leg::grid;
+use sailcycler::propagate::Tolerances;
+use sailcycler::system::{StarSystem, SYSTEM_NAMES};
+use sailcycler::Result;
+
+/// Thresholds of blocks given by exact closed-form expressions (the softmax grid, the
+/// ephemeris derivatives): the same as the RHS Jacobians', [`Thresholds::RHS`].
+pub const EXACT: Thresholds = Thresholds::RHS;
+
+/// Relative FD step of the leg checks (central differences, integrator at the check
+/// tolerance), as in the test-suite.
+pub const LEG_FD_STEP: f64 = 1e-5;
+
+/// Relative FD step of the softmax-grid and ephemeris checks (smooth closed forms).
+pub const SMOOTH_FD_STEP: f64 = 1e-6;
+
+/// A random state near the ecliptic between 0.4 and 2 AU with a velocity that is never
+/// radial (a tangential part of 0.3–1.3 VU plus an arbitrary perturbation), so the sail
+/// frame is defined.
+pub fn random_state(rng: &mut ChaCha8Rng) -> Vector6<f64> {
+    let rho = rng.random_range(0.4..2.0);
+    let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+    let z = rng.random_range(-0.3..0.3);
+    let r = Vector3::new(rho * th.cos(), rho * th.sin(), z);
+    let tangential = Vector3::new(-th.sin(), th.cos(), 0.0) * rng.random_range(0.3..1.3);
+    let noise = Vector3::new(
+        rng.random_range(-0.3..0.3),
+        rng.random_range(-0.3..0.3),
+        rng.random_range(-0.3..0.3),
+    );
+    let v = tangential + noise;
+    Vector6::new(r[0], r[1], r[2], v[0], v[1], v[2])
+}
+
+/// Random controls: cone in [0, π/2], clock in [−π, π], β in [0, 0.2].
+pub fn random_control(rng: &mut ChaCha8Rng) -> SailControl<f64> {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    SailControl {
+        cone: rng.random_range(0.0..=FRAC_PI_2),
+        clock: rng.random_range(-PI..PI),
+        beta: rng.random_range(0.0..0.2),
+    }
+}
+
+/// RHS Jacobians `∂f/∂x`, `∂f/∂(cone, clock, β)` at `cases` random states and controls.
+pub fn rhs(table: &mut Table, cases: usize, seed: u64) -> Result<()> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for k in 0..cases {
+        let x = random_state(&mut rng);
+        let u = random_control(&mut rng);
+        for b in check_rhs(&x, &u)? {
+            table.add(
+                "rhs",
+                &format!("state {k}: x = {:?}, u = {u:?}", x.as_slice()),
+                &b,
+                Thresholds::RHS,
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Every leg block (`GridLeg::check` and `GridLeg::check_node_times`) on the benchmark leg
+/// and on `legs` random legs `GridLeg::random(seed + k, n_seg)`, all at integrator
+/// tolerance `tol` (analytic, AD and FD alike).
+pub fn legs(
+    table: &mut Table,
+    legs: usize,
+    seed: u64,
+    n_seg: usize,
+    tol: &Tolerances,
+) -> Result<()> {
+    let mut cases = vec![("benchmark leg".to_string(), GridLeg::benchmark())];
+    for k in 0..legs as u64 {
+        cases.push((
+            format!("GridLeg::random({}, {n_seg})", seed + k),
+            GridLeg::random(seed + k, n_seg)?,
+        ));
+    }
+    for (label, leg) in &cases {
+        let label = format!("{label}, cut {}", leg.shape.cut);
+        for b in leg.check(tol, tol, LEG_FD_STEP)? {
+            table.add("leg", &label, &b, Thresholds::PROPAGATED);
+        }
+        table.add(
+            "leg",
+            &label,
+            &leg.check_node_times(tol, LEG_FD_STEP)?,
+            Thresholds::PROPAGATED,
+        );
+    }
+    Ok(())
+}
+
+/// Column-major copy of a row-major table.
+fn column_major(rows: &[Vec<f64>]) -> Vec<f64> {
+    let ncol = rows.first().map_or(0, Vec::len);
+    (0..ncol)
+        .flat_map(|j| rows.iter().map(move |r| r[j]))
+        .collect()
+}
+
+fn block(name: &str, analytic: &[f64], ad: &[f64], fd: &[f64]) -> BlockCheck {
+    let (abs_ad, rel_ad) = block_error(analytic, ad);
+    let (abs_fd, rel_fd) = block_error(analytic, fd);
+    BlockCheck {
+        name: name.to_string(),
+        abs_ad,
+        rel_ad,
+        abs_fd,
+        rel_fd,
+    }
+}
+
+/// The softmax grid at `cases` random `(t_s, T, w)` with `n = 1 … n_max` segments:
+/// `∂t_i/∂T = S_i` ([`grid::partial_sums`]) and `∂t_i/∂w_j`
+/// ([`grid::node_time_logit_jacobian`]) against AD and FD of [`grid::node_times`], and the
+/// O(n) chain rule [`grid::chain_to_grid`] against the explicit sums
+/// `Σ_i g_i ∂t_i/∂(T, w_j)` over the AD / FD node-time Jacobians, for random `g_i`.
+pub fn softmax_grid(table: &mut Table, cases: usize, seed: u64, n_max: usize) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for k in 0..cases {
+        let n = 1 + k % n_max.max(1);
+        let t_s = rng.random_range(-10.0..10.0);
+        let duration = rng.random_range(0.1..10.0);
+        let w: Vec<f64> = (0..n).map(|_| rng.random_range(-3.0..3.0)).collect();
+        let g: Vec<f64> = (0..=n).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let label = format!("case {k}: n = {n}, t_s = {t_s}, T = {duration}, w = {w:?}");
+        // parameters p = [t_s, T, w_0 … w_{n−1}] → node times t_0 … t_n
+        let p: Vec<f64> = [t_s, duration]
+            .into_iter()
+            .chain(w.iter().copied())
+            .collect();
+        let ad = jacobian_ad_dyn(&p, |q| grid::node_times(q[0], q[1], &q[2..]));
+        let fd = jacobian_fd_dyn(&p, SMOOTH_FD_STEP, |q| {
+            grid::node_times(q[0], q[1], &q[2..])
+        });
+        let m = n + 1;
+        let sigma = grid::softmax(&w);
+        let d_t = grid::partial_sums(&sigma);
+        let d_w = column_major(&grid::node_time_logit_jacobian(duration, &sigma));
+        table.add(
+            "grid",
+            &label,
+            &block("∂t_i/∂T", &d_t, &ad[m..2 * m], &fd[m..2 * m]),
+            EXACT,
+        );
+        table.add(
+            "grid",
+            &label,
+            &block("∂t_i/∂w_j", &d_w, &ad[2 * m..], &fd[2 * m..]),
+            EXACT,
+        );
+        // chain rule: reference ∂y/∂p_k = Σ_i g_i ∂t_i/∂p_k with y = Σ_i g_i t_i
+        let (_, c_t, c_w) = grid::chain_to_grid(duration, &sigma, &g);
+        let chained: Vec<f64> = std::iter::once(c_t).chain(c_w).collect();
+        let contract = |jac: &[f64]| -> Vec<f64> {
+            (1..p.len())
+                .map(|col| {
+                    jac[col * m..(col + 1) * m]
+                        .iter()
+                        .zip(&g)
+                        .map(|(a, b)| a * b)
+                        .sum()
+                })
+                .collect()
+        };
+        table.add(
+            "grid",
+            &label,
+            &block(
+                "chain_to_grid (T, w)",
+                &chained,
+                &contract(&ad),
+                &contract(&fd),
+            ),
+            EXACT,
+        );
+    }
+}
+
+/// Ephemerides of every planet of every built-in system at `cases` random times in
+/// [−30, 30] TU: velocity against d/dt of the position and acceleration against d/dt of
+/// the velocity, by AD and by FD of `Planet::state_at`.
+pub fn ephemerides(table: &mut Table, cases: usize, seed: u64) -> Result<()> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for name in SYSTEM_NAMES {
+        let system = StarSystem::by_name(name)?;
+        for planet in &system.planets {
+            for _ in 0..cases {
+                let t = rng.random_range(-30.0..30.0);
+                let label = format!("{name} {} at t = {t} TU", planet.name);
+                let s = planet.state_at(t);
+                let pos =
+                    |q: &[Dual64]| -> Result<SVector<Dual64, 3>> { Ok(planet.state_at(q[0]).r) };
+                let vel =
+                    |q: &[Dual64]| -> Result<SVector<Dual64, 3>> { Ok(planet.state_at(q[0]).v) };
+                let pos_fd = |q: &[f64]| -> Result<SVector<f64, 3>> { Ok(planet.state_at(q[0]).r) };
+                let vel_fd = |q: &[f64]| -> Result<SVector<f64, 3>> { Ok(planet.state_at(q[0]).v) };
+                let ad_v = jacobian_ad(&[t], pos)?;
+                let fd_v = jacobian_fd(&[t], SMOOTH_FD_STEP, pos_fd)?;
+                let ad_a = jacobian_ad(&[t], vel)?;
+                let fd_a = jacobian_fd(&[t], SMOOTH_FD_STEP, vel_fd)?;
+                table.add(
+                    "ephemeris",
+                    &label,
+                    &block("v = dr/dt", s.v.as_slice(), &ad_v, &fd_v),
+                    EXACT,
+                );
+                table.add(
+                    "ephemeris",
+                    &label,
+                    &block("a = dv/dt", s.a.as_slice(), &ad_a, &fd_a),
+                    EXACT,
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The whole-NLP constraint Jacobian (`Chain::jacobian_values`, scattered to dense) vs AD
+/// and FD of the generic constraint vector, per variable group, on seeded random points of
+/// three chains: simple Earth–Mars–Earth (flyby at Mars), a solar Earth self-cycler, and an
+/// altaira Eden–Yavin–Eden stop-over (flyby rows left out).
+pub fn nlp(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> Result<()> {
+    let problems = [
+        ("simple E-M-E", "system = \"simple\"\nsequence = [\"Earth\", \"Mars\", \"Earth\"]\nn_seg = 4\ncut = 0.5\nt_max = { synodic_periods = 2 }"),
+        ("solar E-E-E-E", "system = \"solar\"\nsequence = [\"Earth\", \"Earth\", \"Earth\", \"Earth\"]\nn_seg = 3\ncut = 0.34\nt_max = { orbital_periods = 1 }"),
+        (
+            "altaira Eden-Yavin-Eden stop-over",
+            "system = \"altaira\"\nsequence = [\"Eden\", \"Yavin\", \"Eden\"]\nn_seg = 3\ncut = 0.7\nt_max = { synodic_periods = 1 }\n[vinf.Yavin]\nupper_km_s = 0.0",
+        ),
+    ];
+    for (name, text) in problems {
+        let mut chain = sailcycler::config::ProblemConfig::from_toml(text)?.to_chain()?;
+        chain.tol = *tol;
+        for k in 0..cases.min(5) as u64 {
+            let x = sailcycler::check::random_chain_point(&chain, seed + k);
+            for b in sailcycler::check::check_chain(&chain, &x, LEG_FD_STEP * 0.1)? {
+                table.add(
+                    "nlp",
+                    &format!("{name}, point {}", seed + k),
+                    &b,
+                    Thresholds::PROPAGATED,
+                );
+            }
+        }
+    }
+    Ok(())
+}
