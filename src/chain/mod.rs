@@ -77,6 +77,19 @@ pub struct LegVars<D> {
     pub duration: D,
 }
 
+impl<D: Scalar> LegVars<D> {
+    /// The leg input for the propagators, with the global β.
+    pub fn input(&self, beta: D) -> LegInput<'_, D> {
+        LegInput {
+            x0: self.x0,
+            x1: self.x1,
+            times: &self.times,
+            controls: &self.controls,
+            beta,
+        }
+    }
+}
+
 impl Chain {
     /// Number of legs N.
     pub fn n_legs(&self) -> usize {
@@ -203,33 +216,35 @@ impl Chain {
         let mut g = vec![D::from(0.0); rows.len()];
         for k in 0..n_legs {
             let lv = self.leg_vars(x, k);
-            let inp = LegInput {
-                x0: lv.x0,
-                x1: lv.x1,
-                times: &lv.times,
-                controls: &lv.controls,
-                beta: x[l.beta()],
-            };
+            let inp = lv.input(x[l.beta()]);
             let mc = mismatch(&self.shape, &inp, tol)?;
             for d in 0..6 {
                 g[rows.mismatch(k) + d] = mc[d];
             }
         }
+        self.node_rows(x, &mut g);
+        Ok(g)
+    }
+
+    /// The rows that do not need a propagation — flybys, direction norms, total time —
+    /// written into `g`.
+    fn node_rows<D: Scalar>(&self, x: &[D], g: &mut [D]) {
+        let rows = self.rows();
+        let l = self.layout();
         for &j in &rows.flyby_nodes {
             let f = self.flyby_vars(x, j);
             g[rows.flyby_equality(j)] = flyby::energy_equality(&f);
             g[rows.flyby_inequality(j)] = flyby::turning_inequality(&self.bodies[j], &f);
         }
-        for j in 0..n_legs {
-            let o = l.v_out(j);
-            g[rows.norm_out(j)] =
-                flyby::direction_norm(&Vector3::new(x[o + 1], x[o + 2], x[o + 3]));
-            let i = l.v_in(j + 1);
-            g[rows.norm_in(j + 1)] =
-                flyby::direction_norm(&Vector3::new(x[i + 1], x[i + 2], x[i + 3]));
+        for j in 0..self.n_legs() {
+            for (row, s) in [
+                (rows.norm_out(j), l.v_out(j)),
+                (rows.norm_in(j + 1), l.v_in(j + 1)),
+            ] {
+                g[row] = flyby::direction_norm(&Vector3::new(x[s + 1], x[s + 2], x[s + 3]));
+            }
         }
-        g[rows.total_time()] = (0..n_legs).map(|k| x[l.duration(k)]).sum();
-        Ok(g)
+        g[rows.total_time()] = (0..self.n_legs()).map(|k| x[l.duration(k)]).sum();
     }
 
     /// Columns on which the mismatch of leg `k` depends, in the order of the values written
@@ -296,13 +311,7 @@ impl Chain {
         };
         for (k, jac) in work.iter_mut().enumerate() {
             let lv = self.leg_vars(x, k);
-            let inp = LegInput {
-                x0: lv.x0,
-                x1: lv.x1,
-                times: &lv.times,
-                controls: &lv.controls,
-                beta: x[l.beta()],
-            };
+            let inp = lv.input(x[l.beta()]);
             jac.evaluate(&self.shape, &inp, &self.tol)?;
             for d in 0..6 {
                 g[rows.mismatch(k) + d] = jac.mc[d];
@@ -340,10 +349,9 @@ impl Chain {
                 }
             }
         }
+        self.node_rows(x, &mut g);
         for &j in &rows.flyby_nodes {
             let f = self.flyby_vars(x, j);
-            g[rows.flyby_equality(j)] = flyby::energy_equality(&f);
-            g[rows.flyby_inequality(j)] = flyby::turning_inequality(&self.bodies[j], &f);
             for grad in [
                 flyby::energy_equality_gradient(&f),
                 flyby::turning_inequality_gradient(&self.bodies[j], &f),
@@ -359,18 +367,9 @@ impl Chain {
                     p += 1;
                 }
             }
-            let o = l.v_out(j);
-            g[rows.norm_out(j)] =
-                flyby::direction_norm(&Vector3::new(x[o + 1], x[o + 2], x[o + 3]));
-            let i = l.v_in(j + 1);
-            g[rows.norm_in(j + 1)] =
-                flyby::direction_norm(&Vector3::new(x[i + 1], x[i + 2], x[i + 3]));
         }
-        for k in 0..n_legs {
-            vals[p] = 1.0;
-            p += 1;
-            g[rows.total_time()] += x[l.duration(k)];
-        }
+        vals[p..p + n_legs].fill(1.0);
+        p += n_legs;
         debug_assert_eq!(p, vals.len());
         Ok(g)
     }
@@ -463,13 +462,7 @@ impl Chain {
         (0..self.n_legs())
             .map(|k| {
                 let lv = self.leg_vars(x, k);
-                let inp = LegInput {
-                    x0: lv.x0,
-                    x1: lv.x1,
-                    times: &lv.times,
-                    controls: &lv.controls,
-                    beta: x[self.layout().beta()],
-                };
+                let inp = lv.input(x[self.layout().beta()]);
                 let (mut fwd, bck) = crate::leg::sample(&self.shape, &inp, per_segment, tol)?;
                 fwd.extend(bck);
                 Ok(fwd)
