@@ -7,7 +7,7 @@
 //!   chains `(E, M)^n E`, n = 2 … 7 pairs (2n legs), n_seg = 10, cut 0.5, T_max = n synodic
 //!   periods, no v∞ bounds (so every intermediate node carries flyby rows), integrator
 //!   tolerance 1e-12 (the default), at a fixed seeded point inside the variable bounds.
-//! * `nlp_solve/stopover_trial0`: wall time of one solve of the 2-pair… stop-over example
+//! * `nlp_solve/stopover_trial0`: wall time of one solve of the 2-leg (E, M, E) stop-over example
 //!   (`examples/earth_mars_stopover.toml`), its trial 0 from the default guess: all
 //!   proximal IPOPT rounds plus the independent validation (`nlp::solve::solve_from`),
 //!   10 samples of one solve each.

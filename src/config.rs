@@ -247,7 +247,17 @@ impl ProblemConfig {
         let planets = self
             .sequence
             .iter()
-            .map(|n| system.planet(n).cloned())
+            .enumerate()
+            .map(|(i, n)| {
+                system.planet(n).cloned().map_err(|_| {
+                    let known: Vec<&str> = system.planets.iter().map(|p| p.name).collect();
+                    Error::invalid(
+                        format!("sequence[{i}]"),
+                        n,
+                        format!("a planet of system `{}`: {}", system.name, known.join(", ")),
+                    )
+                })
+            })
             .collect::<Result<Vec<_>>>()?;
         let shape = LegShape::new(self.n_seg, self.cut)?;
         for name in self.vinf.keys() {
@@ -297,11 +307,12 @@ impl ProblemConfig {
             t.orbital_periods.unwrap_or_default() * first.period()
         };
         if !(t_max > 0.0 && t_max.is_finite()) {
-            return Err(Error::invalid(
-                "t_max",
-                format!("{t:?}"),
-                "a positive, finite time",
-            ));
+            let (field, value) = match (t.days, t.synodic_periods, t.orbital_periods) {
+                (Some(d), _, _) => ("t_max.days", d),
+                (_, Some(s), _) => ("t_max.synodic_periods", s),
+                (_, _, o) => ("t_max.orbital_periods", o.unwrap_or_default()),
+            };
+            return Err(Error::invalid(field, value, "a positive, finite time"));
         }
         let mut speed_bounds = Vec::new();
         let mut bodies = Vec::new();
@@ -317,7 +328,10 @@ impl ProblemConfig {
             {
                 return Err(Error::invalid(
                     format!("vinf.{}", p.name),
-                    format!("lower {} km/s, upper {:?} km/s", b.lower_km_s, b.upper_km_s),
+                    match b.upper_km_s {
+                        Some(up) => format!("lower_km_s = {}, upper_km_s = {up}", b.lower_km_s),
+                        None => format!("lower_km_s = {} (no upper bound)", b.lower_km_s),
+                    },
                     "0 ≤ lower_km_s ≤ upper_km_s",
                 ));
             }
@@ -393,7 +407,17 @@ fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
     match span {
         Some(s) => {
             let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
-            format!(" (line {line})")
+            // quote the line when the error points into it (a key or a value): it names the field
+            let one_line = !text.get(s.clone()).unwrap_or("\n").contains('\n');
+            match text
+                .lines()
+                .nth(line - 1)
+                .map(str::trim)
+                .filter(|l| one_line && !l.is_empty())
+            {
+                Some(src) => format!(" (line {line}: `{src}`)"),
+                None => format!(" (line {line})"),
+            }
         }
         None => String::new(),
     }

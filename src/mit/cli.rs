@@ -29,7 +29,10 @@ pub fn ballistic_warm_start(p: &MitProblem, r: &Reference) -> Result<Vec<f64>> {
         .iter()
         .enumerate()
         .all(|(j, pl)| pl.name == if j % 2 == 0 { "Earth" } else { "Mars" });
-    if ch.system.name != "simple" || !alternating || p.n_legs() % 2 != 0 || p.n_legs() > 2 * N_PAIRS
+    if ch.system.name != "simple"
+        || !alternating
+        || !p.n_legs().is_multiple_of(2)
+        || p.n_legs() > 2 * N_PAIRS
     {
         return Err(Error::invalid(
             "warm_start",

@@ -26,8 +26,11 @@
 //!
 //! # Convergence (stated criterion)
 //! Converged when the current iterate has max constraint violation ≤ `feas_tol` and the
-//! model predicts no further merit decrease: `pred ≤ opt_tol · max(1, φ)`, or the trust
-//! radius fell below `min_radius` at a feasible point. If the model is stationary but the
+//! model predicts no further merit decrease, `pred ≤ opt_tol · max(1, φ)`, with a trust
+//! radius of at least `confirm_radius` (a small `pred` found inside a smaller region is
+//! re-checked once from the same point with `Δ = confirm_radius`; only if that step is
+//! rejected and the region shrinks back without any accepted step is the point accepted),
+//! or the trust radius fell below `min_radius` at a feasible point. If the model is stationary but the
 //! iterate is infeasible, μ is multiplied by 10 (up to `max_penalty`) and the iteration
 //! goes on. Otherwise the run stops at `max_iter` (not converged).
 
@@ -44,7 +47,7 @@ pub const ETA_ACCEPT: f64 = 0.1;
 /// Shrink the trust region (after accepting) below this ρ.
 pub const ETA_SHRINK: f64 = 0.25;
 /// Grow the trust region above this ρ.
-pub const ETA_GROW: f64 = 0.75;
+pub const ETA_GROW: f64 = 0.3;
 
 /// Excess velocities above their cap are projected to this fraction of it (strictly inside
 /// the cone, so the interior-point subproblem starts from an interior-feasible point).
@@ -61,6 +64,8 @@ pub struct ScpSettings {
     pub radius: f64,
     /// Largest trust radius.
     pub max_radius: f64,
+    /// Trust radius at which a small predicted reduction is confirmed before convergence.
+    pub confirm_radius: f64,
     /// Smallest trust radius before stopping.
     pub min_radius: f64,
     /// Feasibility tolerance (max violation, AU / VU / dimensionless).
@@ -74,14 +79,15 @@ pub struct ScpSettings {
 impl Default for ScpSettings {
     fn default() -> Self {
         Self {
-            penalty: 100.0,
+            penalty: 1.0,
             max_penalty: 1e6,
             radius: 0.1,
+            confirm_radius: 0.01,
             max_radius: 10.0,
             min_radius: 1e-10,
             feas_tol: 1e-10,
             opt_tol: 1e-6,
-            max_iter: 300,
+            max_iter: 3000,
         }
     }
 }
@@ -303,7 +309,11 @@ pub fn project(p: &MitProblem, x: &[f64]) -> Vec<f64> {
         let n = vec3(&x, col).norm();
         if n > up {
             for xi in &mut x[col..col + 3] {
-                *xi *= if n > 0.0 { PROJECTION_MARGIN * up / n } else { 0.0 };
+                *xi *= if n > 0.0 {
+                    PROJECTION_MARGIN * up / n
+                } else {
+                    0.0
+                };
             }
         }
     }
@@ -325,6 +335,7 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
     let mut history = Vec::new();
     let mut phi = merit(p, &x, mu)?;
     let mut converged = false;
+    let mut confirming = false;
     let mut message = format!(
         "maximum number of iterations ({}) reached",
         settings.max_iter
@@ -348,6 +359,13 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
         };
         if ok_status && pred <= settings.opt_tol * phi.max(1.0) {
             history.push(rec);
+            if radius < settings.confirm_radius && !confirming {
+                // a small model decrease inside a small trust region proves nothing: retry
+                // from the same point with the confirmation radius
+                radius = settings.confirm_radius;
+                confirming = true;
+                continue;
+            }
             if violation <= settings.feas_tol {
                 converged = true;
                 message = format!(
@@ -382,6 +400,7 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
                 let rho = (phi - pt) / pred;
                 rec.actual = phi - pt;
                 rec.accepted = true;
+                confirming = false;
                 x = trial;
                 phi = pt;
                 if rho > ETA_GROW && step_norm >= 0.9 * radius {

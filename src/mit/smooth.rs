@@ -7,6 +7,8 @@
 //! The smoothed optimum bounds the ℓ1 optimum: `J_s − nε ≤ J* ≤ J_s`, so with
 //! `nε ≪ 1% J*` both answers must agree within 1%. The Jacobian is the STM Jacobian of
 //! [`MitProblem::linearise`] on its structural pattern; the Hessian is limited-memory.
+//! IPOPT runs without NLP scaling and with a monotone barrier from μ = 1e-9, so that a
+//! start at the SCP answer is not pushed away from it.
 
 use super::{vec3, MitProblem};
 use crate::error::Result;
@@ -102,13 +104,8 @@ impl NlpProblem for SmoothMit<'_> {
         }
     }
     fn constraint_bounds(&self, g_l: &mut [f64], g_u: &mut [f64]) {
-        for r in 0..self.n_eq {
-            g_l[r] = 0.0;
-            g_u[r] = 0.0;
-        }
-        for r in self.n_eq..self.n_eq + self.n_ineq {
-            g_u[r] = 0.0;
-        }
+        g_l[..self.n_eq].fill(0.0);
+        g_u[..self.n_eq + self.n_ineq].fill(0.0);
         let row_t = self.n_eq + self.n_ineq;
         g_u[row_t] = self.problem.chain.t_max;
         for (m, (_, up)) in self.problem.speed_upper_bounds().iter().enumerate() {
@@ -181,29 +178,40 @@ impl NlpProblem for SmoothMit<'_> {
     }
 }
 
-/// Solve the smooth NLP from `x0` with IPOPT.
+/// Solve the smooth NLP from `x0` with IPOPT, by continuation in ε: `ε_j = 100ε, 10ε, ε`,
+/// each solve warm-started from the previous one (`max_iter` per solve).
 pub fn solve(problem: &MitProblem, x0: &[f64], eps: f64, max_iter: u32) -> Result<SmoothResult> {
-    let mut nlp = SmoothMit::new(problem, x0, eps)?;
     let options = IpoptOptions {
         tol: 1e-9,
-        acceptable_tol: 1e-6,
+        acceptable_tol: 1e-7,
         max_iter,
-        mu_strategy: "adaptive".into(),
+        mu_strategy: "monotone".into(),
+        nlp_scaling_method: "none".into(),
         ..IpoptOptions::default()
     }
     .with("constr_viol_tol", 1e-10)
     .with("acceptable_constr_viol_tol", 1e-9)
+    .with("limited_memory_max_history", 50)
     .with("bound_push", 1e-10)
     .with("bound_frac", 1e-10)
-    .with("mu_init", 1e-8);
-    let sol = ipopt::solve(&mut nlp, &options)?;
-    let violation = problem.max_violation(&sol.x)?;
+    .with("mu_init", 1e-9);
+    let mut x = x0.to_vec();
+    let mut status = String::new();
+    let mut iterations = 0;
+    for factor in [100.0, 10.0, 1.0] {
+        let mut nlp = SmoothMit::new(problem, &x, factor * eps)?;
+        let sol = ipopt::solve(&mut nlp, &options)?;
+        status = sol.status.name().to_string();
+        iterations += sol.iterations;
+        x = sol.x;
+    }
+    let violation = problem.max_violation(&x)?;
     Ok(SmoothResult {
-        status: sol.status.name().to_string(),
-        iterations: sol.iterations,
-        objective: problem.objective(&sol.x),
+        status,
+        iterations,
+        objective: problem.objective(&x),
         violation,
         eps,
-        x: sol.x,
+        x,
     })
 }
