@@ -47,7 +47,7 @@ pub const ETA_ACCEPT: f64 = 0.1;
 /// Shrink the trust region (after accepting) below this ρ.
 pub const ETA_SHRINK: f64 = 0.25;
 /// Grow the trust region above this ρ.
-pub const ETA_GROW: f64 = 0.3;
+pub const ETA_GROW: f64 = 0.75;
 
 /// Excess velocities above their cap are projected to this fraction of it (strictly inside
 /// the cone, so the interior-point subproblem starts from an interior-feasible point).
