@@ -263,3 +263,91 @@ pub fn nlp(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> Resu
     }
     Ok(())
 }
+
+/// Thresholds of the Kepler STM: AD through the same closed-form-in-χ code agrees to
+/// rounding; FD (step 1e-7) over up to three revolutions, where STM entries reach O(100).
+pub const KEPLER: Thresholds = Thresholds {
+    rtol_ad: 1e-10,
+    atol_ad: 1e-12,
+    rtol_fd: 1e-5,
+    atol_fd: 1e-7,
+};
+
+/// The Kepler STM (`kepler::propagate_with_stm`, dual-number based) vs AD and FD of the
+/// generic universal-variable propagation, on seeded random elliptic and hyperbolic arcs of
+/// up to three revolutions.
+pub fn kepler(table: &mut Table, cases: usize, seed: u64) -> Result<()> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6b65_706c);
+    for k in 0..cases {
+        let r: f64 = rng.random_range(0.5..2.0);
+        let speed = (1.0_f64 / r).sqrt() * rng.random_range(0.6..1.6);
+        let x0 = Vector6::new(
+            r,
+            0.0,
+            0.0,
+            rng.random_range(-0.3..0.3) * speed,
+            speed,
+            rng.random_range(-0.2..0.2) * speed,
+        );
+        let dt = rng.random_range(-20.0..20.0);
+        let (_, phi) = sailcycler::kepler::propagate_with_stm(&x0, dt, 1.0)?;
+        let p: Vec<f64> = x0.iter().copied().collect();
+        let ad = jacobian_ad(&p, |q: &[Dual64]| {
+            sailcycler::kepler::propagate(
+                &SVector::<Dual64, 6>::from_column_slice(q),
+                Dual64::from(dt),
+                1.0,
+            )
+        })?;
+        let fd = jacobian_fd(&p, 1e-7, |q: &[f64]| {
+            sailcycler::kepler::propagate(&SVector::<f64, 6>::from_column_slice(q), dt, 1.0)
+        })?;
+        let (abs_ad, rel_ad) = block_error(phi.as_slice(), &ad);
+        let (abs_fd, rel_fd) = block_error(phi.as_slice(), &fd);
+        let b = BlockCheck {
+            name: "Kepler STM ∂x(t)/∂x0".into(),
+            abs_ad,
+            rel_ad,
+            abs_fd,
+            rel_fd,
+        };
+        table.add("kepler", &format!("arc {k}, dt = {dt:.2} TU"), &b, KEPLER);
+    }
+    Ok(())
+}
+
+/// The MIT linearisation (STM-chained Jacobian of the impulsive chain's constraints) vs AD
+/// and FD, on a one-pair Earth–Mars–Earth problem at the Lambert warm start with seeded
+/// random impulses.
+pub fn mit(table: &mut Table, cases: usize, seed: u64) -> Result<()> {
+    let text = "system = \"simple\"\nsequence = [\"Earth\", \"Mars\", \"Earth\"]\nn_seg = 3\nt_max = { synodic_periods = 1 }\n[vinf.Mars]\nupper_km_s = 9.0";
+    let cfg = sailcycler::config::ProblemConfig::from_toml(text)?;
+    let p = sailcycler::mit::MitProblem::new(cfg.to_chain()?, cfg.n_seg)?;
+    let x_base = sailcycler::mit::cli::lambert_warm_start(&p)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6d69_74);
+    for k in 0..cases.min(5) {
+        let mut x = x_base.clone();
+        for leg in 0..p.n_legs() {
+            for i in 0..p.n_seg {
+                for d in 0..3 {
+                    x[p.impulse(leg, i) + d] = rng.random_range(-0.02..0.02);
+                }
+            }
+        }
+        let c = sailcycler::mit::check_linearisation(&p, &x, 1e-6)?;
+        let b = BlockCheck {
+            name: "MIT ∂c/∂x (linearisation)".into(),
+            abs_ad: c.abs_ad,
+            rel_ad: c.abs_ad / c.max_entry,
+            abs_fd: c.abs_fd,
+            rel_fd: c.abs_fd / c.max_entry,
+        };
+        table.add(
+            "mit",
+            &format!("one pair, point {k}"),
+            &b,
+            Thresholds::PROPAGATED,
+        );
+    }
+    Ok(())
+}
