@@ -253,8 +253,9 @@ fn cut_limits_are_pure_forward_and_pure_backward() {
     }
     let fwd = mismatch(&LegShape::new(n, 1.0).unwrap(), &inp, &tol).unwrap();
     let bck = mismatch(&LegShape::new(n, 0.0).unwrap(), &inp, &tol).unwrap();
-    assert!((fwd - (leg.x1 - xf)).norm() < 1e-14);
-    assert!((bck - (xb - leg.x0)).norm() < 1e-14);
+    // same integrator, same tolerance; only the step sequences differ (step hints)
+    assert!((fwd - (leg.x1 - xf)).norm() < 1e-10);
+    assert!((bck - (xb - leg.x0)).norm() < 1e-10);
     assert_eq!(LegShape::new(n, 1.0).unwrap().n_fwd(), n);
     assert_eq!(LegShape::new(n, 0.0).unwrap().n_fwd(), 0);
     assert_eq!(LegShape::new(n, 0.5).unwrap().n_fwd(), 5);

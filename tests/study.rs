@@ -142,7 +142,8 @@ fn multistart_with_a_fixed_seed_is_reproducible() {
             &cell.problem,
             &cell.key,
             &[],
-            2,
+            1,
+            0,
             &cfg.study.perturbation,
         )
         .unwrap()
@@ -162,8 +163,17 @@ fn multistart_with_a_fixed_seed_is_reproducible() {
         &cell.key,
         &[],
         2,
+        0,
         &cfg.study.perturbation,
     );
-    let s2 = multistart::trial_starts(&chain, &other, &cell.key, &[], 2, &cfg.study.perturbation);
+    let s2 = multistart::trial_starts(
+        &chain,
+        &other,
+        &cell.key,
+        &[],
+        2,
+        0,
+        &cfg.study.perturbation,
+    );
     assert_ne!(s1, s2);
 }

@@ -13,6 +13,3 @@ done
   papers/sail-cyclers/configs/session/s2-simple-earth-mars.toml \
   papers/sail-cyclers/results/s2-simple-earth-mars/cells/p7.json \
   papers/sail-cyclers/results/multistart-timing.json
-s=s3-simple-earth-mars-medium
-/usr/bin/time -f "$s: %e s wall" "$dir/sailcycler" study "papers/sail-cyclers/configs/session/$s.toml" \
-  --out "papers/sail-cyclers/results/$s"

@@ -84,6 +84,12 @@ pub struct StudySpec {
     /// Perturbation sizes of the multi-start.
     #[serde(default)]
     pub perturbation: PerturbationSizes,
+    /// Additional trials per cell from seeded default guesses, for cells that have warm
+    /// starts (default 0: warm starts and their perturbations only). The continuation from
+    /// the stop-over cycler tends to stay in its solution family; fresh starts can reach
+    /// the near-ballistic family at large v∞ bounds.
+    #[serde(default)]
+    pub fresh_trials: usize,
     /// Optional cell file (e.g. `…/cells/p7.json` of an extension study) whose solution
     /// warm-starts the cells without dependencies — the stop-over cycler of a continuation.
     pub initial_solution: Option<PathBuf>,
@@ -524,6 +530,11 @@ pub fn solve_cell(
         &cell.key,
         &warm,
         cfg.study.trials,
+        if warm.is_empty() {
+            0
+        } else {
+            cfg.study.fresh_trials
+        },
         &cfg.study.perturbation,
     )?;
     let trials: Vec<TrialSummary> = ms.trials.iter().map(TrialSummary::from).collect();

@@ -32,19 +32,21 @@ pub fn trial_rng(seed: u64, key: &str, trial: usize) -> ChaCha8Rng {
     )
 }
 
-/// Starting points of the trials of one cell.
+/// Starting points of the trials of one cell: `trials` from the warm starts (seeded
+/// default guesses without any), then `fresh` more from seeded default guesses.
 pub fn trial_starts(
     chain: &Chain,
     cfg: &ProblemConfig,
     key: &str,
     warm: &[Vec<f64>],
     trials: usize,
+    fresh: usize,
     sizes: &PerturbationSizes,
 ) -> Vec<Vec<f64>> {
-    (0..trials)
+    (0..trials + fresh)
         .map(|i| {
             let mut rng = trial_rng(cfg.guess.seed, key, i);
-            if warm.is_empty() {
+            if warm.is_empty() || i >= trials {
                 default_guess(chain, &cfg.guess, &mut rng)
             } else if i < warm.len() {
                 warm[i].clone()
@@ -62,9 +64,10 @@ pub fn run_cell(
     key: &str,
     warm: &[Vec<f64>],
     trials: usize,
+    fresh: usize,
     sizes: &PerturbationSizes,
 ) -> Result<MultiStart> {
-    let starts = trial_starts(chain, cfg, key, warm, trials, sizes);
+    let starts = trial_starts(chain, cfg, key, warm, trials, fresh, sizes);
     let outcomes = starts
         .into_par_iter()
         .enumerate()
