@@ -324,7 +324,7 @@ pub fn mit(table: &mut Table, cases: usize, seed: u64) -> Result<()> {
     let cfg = sailcycler::config::ProblemConfig::from_toml(text)?;
     let p = sailcycler::mit::MitProblem::new(cfg.to_chain()?, cfg.n_seg)?;
     let x_base = sailcycler::mit::cli::lambert_warm_start(&p)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6d69_74);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x006d_6974);
     for k in 0..cases.min(5) {
         let mut x = x_base.clone();
         for leg in 0..p.n_legs() {
