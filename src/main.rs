@@ -20,7 +20,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Solve one minimum-β cycler problem described by a TOML file (schema: see the
+    /// Solve one minimum-β cycler problem described by a TOML file.
+    ///
+    /// Schema: see the
     /// `sailcycler::config` docs and `examples/*.toml`). Runs a seeded multi-start, validates
     /// every trial by an independent tight-tolerance re-propagation, and writes
     /// `solution.json` plus trajectory figures (`trajectory_xy.{png,svg}`,
@@ -45,7 +47,9 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
-    /// Run (or resume) a cycler study (self-cycler grid, stop-over extension or v∞
+    /// Run (or resume) a cycler study (self-cycler grid, extension, v∞ continuation).
+    ///
+    /// Studies: self-cycler grid, stop-over extension or v∞
     /// continuation) described by a study TOML file (see `papers/sail-cyclers/configs/`).
     /// Each finished cell is written atomically to OUT/cells/<key>.json; re-running the
     /// same command after an interruption (Ctrl-C, kill -9) skips finished cells. Writes
@@ -68,8 +72,9 @@ enum Command {
         #[arg(long)]
         no_figures: bool,
     },
-    /// Merge the result directories of the shards of one study into OUT and write its
-    /// grid, summary and figures.
+    /// Merge the result directories of the shards of one study.
+    ///
+    /// Copies every finished cell into OUT and writes the grid, summary and figures.
     Merge {
         /// The study file (TOML) the shards ran.
         config: PathBuf,
@@ -83,14 +88,17 @@ enum Command {
         #[arg(long)]
         no_figures: bool,
     },
-    /// Print the built-in star systems, their planets (period, synodic periods) and the
-    /// sail catalogue with each sail's β.
+    /// Print the built-in star systems, planets and known sails.
+    ///
+    /// Periods, synodic periods, and the sail catalogue with each sail's β.
     Info {
         /// Only this system (simple, solar, altaira).
         #[arg(long)]
         system: Option<String>,
     },
-    /// Solve the multi-impulse comparator (MIT, spec S4) of a problem TOML (same schema as
+    /// Solve the multi-impulse comparator (MIT, spec S4) of a problem TOML.
+    ///
+    /// Same schema as
     /// `solve`; `n_seg` = impulses per leg) by sequential convex programming (clarabel),
     /// cross-check it with IPOPT on a smoothed ℓ1 objective, and write `solution.json` and
     /// `trajectory_xy.{png,svg}` (impulses marked) to the output directory.
@@ -116,8 +124,9 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
-    /// Compute the ballistic Aldrin-type 7-synodic-period Earth–Mars cycler of the simple
-    /// model (spec S5) and write `ballistic.json` and `trajectory_xy.{png,svg}`.
+    /// Compute the ballistic Aldrin-type Earth–Mars reference cycler (spec S5).
+    ///
+    /// The 7-synodic-period cycler of the simple model; writes `ballistic.json` and `trajectory_xy.{png,svg}`.
     Ballistic {
         /// Output directory [default: results/ballistic].
         #[arg(short, long)]
