@@ -8,3 +8,6 @@ cp target/release/sailcycler "$dir/"
 s=s3-simple-earth-mars-fresh
 /usr/bin/time -f "$s: %e s wall" "$dir/sailcycler" study "papers/sail-cyclers/configs/session/$s.toml" \
   --out "papers/sail-cyclers/results/$s"
+s=s3-solar-earth-mars-fresh
+/usr/bin/time -f "$s: %e s wall" "$dir/sailcycler" study "papers/sail-cyclers/configs/session/$s.toml" \
+  --out "papers/sail-cyclers/results/$s"
