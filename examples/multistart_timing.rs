@@ -1,16 +1,23 @@
 //! Timing of one full multi-start (32 trials) of the 7-pair simple Earth–Mars stop-over
 //! problem, warm-started from the S2 solution, on 1 thread and on all cores.
 //!
-//! `cargo run --release --example multistart_timing -- STUDY.toml CELL.json OUT.json`
-//! (the S2 study file and its `cells/p7.json`).
+//! `cargo run --release --example multistart_timing -- STUDY.toml CELL.json OUT.json [SAILCYCLER]`
+//! (the S2 study file and its `cells/p7.json`; with the path of a `sailcycler` binary it also
+//! times the trials as child processes, the mode `sailcycler study` uses).
 
 use sailcycler::study::{multistart, CellResult, StudyConfig};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let [_, study, cell, out] = args.as_slice() else {
-        return Err("usage: multistart_timing STUDY.toml CELL.json OUT.json".into());
+    let (study, cell, out, exe) = match args.as_slice() {
+        [_, s, c, o] => (s, c, o, None),
+        [_, s, c, o, e] => (s, c, o, Some(e)),
+        _ => {
+            return Err(
+                "usage: multistart_timing STUDY.toml CELL.json OUT.json [SAILCYCLER]".into(),
+            )
+        }
     };
     let cfg = StudyConfig::from_toml(&std::fs::read_to_string(study)?)?;
     let result: CellResult = serde_json::from_str(&std::fs::read_to_string(cell)?)?;
@@ -23,7 +30,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let warm = vec![result.x.ok_or("cell has no solution")?];
     let trials = 32;
     let mut rows = Vec::new();
-    for threads in [1, std::thread::available_parallelism()?.get()] {
+    let cores = std::thread::available_parallelism()?.get();
+    let mut modes = vec![("threads", 1), ("threads", cores)];
+    if exe.is_some() {
+        modes.push(("processes", cores));
+    }
+    for (mode, threads) in modes {
+        if mode == "processes" {
+            multistart::use_processes(exe.expect("checked").into());
+        }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()?;
@@ -42,8 +57,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let wall = t.elapsed().as_secs_f64();
         let feasible = ms.trials.iter().filter(|t| t.is_feasible()).count();
         let best = ms.best_trial().map(|t| t.beta);
-        eprintln!("{threads} thread(s): {wall:.1} s for {trials} trials, {feasible} feasible, best beta {best:?}");
-        rows.push(serde_json::json!({ "threads": threads, "wall_time_s": wall, "trials": trials, "feasible": feasible, "best_beta": best }));
+        eprintln!("{threads} {mode}: {wall:.1} s for {trials} trials, {feasible} feasible, best beta {best:?}");
+        rows.push(serde_json::json!({ "mode": mode, "workers": threads, "wall_time_s": wall, "trials": trials, "feasible": feasible, "best_beta": best }));
     }
     let speedup = rows[0]["wall_time_s"].as_f64().unwrap_or(f64::NAN)
         / rows[1]["wall_time_s"].as_f64().unwrap_or(f64::NAN);

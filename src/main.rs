@@ -71,6 +71,10 @@ enum Command {
         /// Skip the figures.
         #[arg(long)]
         no_figures: bool,
+        /// Run the trials of a cell as threads of this process instead of child processes
+        /// (Ipopt's MUMPS is not thread-safe, so threads overlap only in the propagation).
+        #[arg(long)]
+        in_process: bool,
     },
     /// Merge the result directories of the shards of one study.
     ///
@@ -88,6 +92,9 @@ enum Command {
         #[arg(long)]
         no_figures: bool,
     },
+    /// Run one multi-start trial given as JSON on stdin (used internally by `study`).
+    #[command(hide = true)]
+    Trial,
     /// Print the built-in star systems, planets and known sails.
     ///
     /// Periods, synodic periods, and the sail catalogue with each sail's β.
@@ -288,7 +295,15 @@ fn study(
     shard: sailcycler::study::Shard,
     quiet: bool,
     no_figures: bool,
+    in_process: bool,
 ) -> sailcycler::Result<()> {
+    if !in_process {
+        let exe = std::env::current_exe().map_err(|source| Error::Io {
+            path: "current executable".into(),
+            source,
+        })?;
+        sailcycler::study::multistart::use_processes(exe);
+    }
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     use std::io::IsTerminal;
     let cfg = read_study(&config)?;
@@ -357,6 +372,29 @@ fn merge(
     Ok(())
 }
 
+fn trial() -> sailcycler::Result<()> {
+    use std::io::Read;
+    let mut text = String::new();
+    std::io::stdin()
+        .read_to_string(&mut text)
+        .map_err(|source| Error::Io {
+            path: "stdin".into(),
+            source,
+        })?;
+    let req: sailcycler::study::multistart::TrialRequest = serde_json::from_str(&text)
+        .map_err(|e| Error::invalid("trial request", e, "a TrialRequest JSON"))?;
+    let reply = sailcycler::study::multistart::run_trial_request(&req)?;
+    println!(
+        "{}",
+        serde_json::to_string(&reply).map_err(|e| Error::invalid(
+            "trial reply",
+            e,
+            "serialisable"
+        ))?
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -367,7 +405,9 @@ fn main() -> ExitCode {
             shard,
             quiet,
             no_figures,
-        } => study(config, out, shard, quiet, no_figures),
+            in_process,
+        } => study(config, out, shard, quiet, no_figures, in_process),
+        Command::Trial => trial(),
         Command::Merge {
             config,
             out,

@@ -15,7 +15,7 @@ use crate::propagate::Tolerances;
 use serde::Serialize;
 
 /// Outcome of the validation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Validation {
     /// Integrator tolerance used.
     pub integrator_tol: f64,

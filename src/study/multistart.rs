@@ -6,17 +6,105 @@
 //! the machine's cores (rayon). The winner is the lowest β among the *validated-feasible*
 //! trials; every trial's outcome is kept.
 //!
+//! **Threads or processes.** Debian's Ipopt 3.11 / MUMPS is not thread-safe, so the IPOPT
+//! wrapper serialises everything inside Ipopt with a process-wide lock and threads only
+//! overlap in the propagation. After [`use_processes`] (the `study` command calls it with its
+//! own executable) every trial runs in a child process (`sailcycler trial`, JSON over
+//! stdin/stdout) instead, so trials run truly in parallel; results are identical.
+//!
 //! Seeds: trial `i` of the cell with key `k` draws from `ChaCha8(seed ⊕ fnv1a(k) ⊕ i)`,
 //! so a cell's result does not depend on which shard or in which order it runs.
 
 use crate::chain::Chain;
 use crate::config::ProblemConfig;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::nlp::guess::{default_guess, perturb, PerturbationSizes};
-use crate::nlp::solve::{solve_from, MultiStart};
+use crate::nlp::solve::{solve_from, MultiStart, TrialOutcome};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+static TRIAL_EXE: OnceLock<PathBuf> = OnceLock::new();
+
+/// Run every later trial in a child process of `exe` (a `sailcycler` binary; its hidden
+/// `trial` subcommand is [`run_trial_request`]). Can be set once per process.
+pub fn use_processes(exe: PathBuf) {
+    let _ = TRIAL_EXE.set(exe);
+}
+
+/// One trial to run: the cell's problem, the starting point and the trial index.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TrialRequest {
+    /// The cell's problem.
+    pub problem: ProblemConfig,
+    /// Starting point.
+    pub start: Vec<f64>,
+    /// Trial index.
+    pub trial: usize,
+}
+
+/// A trial's outcome with its decision vector (which [`TrialOutcome`] does not serialise).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TrialReply {
+    /// The outcome.
+    pub outcome: TrialOutcome,
+    /// Final decision vector.
+    pub x: Vec<f64>,
+}
+
+/// Serve one [`TrialRequest`] (the body of `sailcycler trial`).
+pub fn run_trial_request(req: &TrialRequest) -> Result<TrialReply> {
+    let chain = req.problem.to_chain()?;
+    let outcome = solve_from(
+        &chain,
+        req.start.clone(),
+        req.trial,
+        &req.problem.solver,
+        &req.problem.integrator,
+    )?;
+    Ok(TrialReply {
+        x: outcome.x.clone(),
+        outcome,
+    })
+}
+
+fn trial_in_process(exe: &PathBuf, req: &TrialRequest) -> Result<TrialOutcome> {
+    let io = |e: std::io::Error| Error::Io {
+        path: exe.display().to_string(),
+        source: e,
+    };
+    let mut child = std::process::Command::new(exe)
+        .arg("trial")
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::inherit())
+        .spawn()
+        .map_err(io)?;
+    let body = serde_json::to_vec(req).map_err(|e| io(std::io::Error::other(e)))?;
+    child
+        .stdin
+        .take()
+        .expect("piped stdin")
+        .write_all(&body)
+        .map_err(io)?;
+    let out = child.wait_with_output().map_err(io)?;
+    if !out.status.success() {
+        return Err(io(std::io::Error::other(format!(
+            "`trial` child exited with {}",
+            out.status
+        ))));
+    }
+    let reply: TrialReply =
+        serde_json::from_slice(&out.stdout).map_err(|e| io(std::io::Error::other(e)))?;
+    Ok(TrialOutcome {
+        x: reply.x,
+        ..reply.outcome
+    })
+}
 
 /// FNV-1a hash of a cell key (stable across platforms and runs).
 pub fn key_hash(key: &str) -> u64 {
@@ -71,7 +159,17 @@ pub fn run_cell(
     let outcomes = starts
         .into_par_iter()
         .enumerate()
-        .map(|(i, x0)| solve_from(chain, x0, i, &cfg.solver, &cfg.integrator))
+        .map(|(i, x0)| match TRIAL_EXE.get() {
+            Some(exe) => trial_in_process(
+                exe,
+                &TrialRequest {
+                    problem: cfg.clone(),
+                    start: x0,
+                    trial: i,
+                },
+            ),
+            None => solve_from(chain, x0, i, &cfg.solver, &cfg.integrator),
+        })
         .collect::<Result<Vec<_>>>()?;
     Ok(MultiStart::from_trials(outcomes))
 }

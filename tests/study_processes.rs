@@ -1,0 +1,47 @@
+//! Trials run as child processes (`sailcycler trial`) give exactly the results of trials run
+//! as threads. Its own test binary: `use_processes` is process-wide.
+
+use sailcycler::study::{multistart, StudyConfig};
+
+#[test]
+fn process_trials_equal_thread_trials() {
+    let cfg = StudyConfig::from_toml(
+        r#"
+[study]
+kind = "self_cycler"
+name = "test"
+planet = "Earth"
+n_legs = [3]
+vinf_lower_km_s = [1.0]
+trials = 2
+[problem]
+system = "simple"
+n_seg = 3
+"#,
+    )
+    .unwrap();
+    let cell = &cfg.cells().unwrap()[0];
+    let chain = cell.problem.to_chain().unwrap();
+    let run = || {
+        multistart::run_cell(
+            &chain,
+            &cell.problem,
+            &cell.key,
+            &[],
+            2,
+            0,
+            &cfg.study.perturbation,
+        )
+        .unwrap()
+    };
+    let threads = run();
+    multistart::use_processes(env!("CARGO_BIN_EXE_sailcycler").into());
+    let processes = run();
+    assert_eq!(threads.best, processes.best);
+    for (a, b) in threads.trials.iter().zip(&processes.trials) {
+        assert_eq!(a.x, b.x);
+        assert_eq!(a.status, b.status);
+        assert_eq!(a.validation, b.validation);
+        assert!(!b.x.is_empty());
+    }
+}
