@@ -60,10 +60,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         eprintln!("{threads} {mode}: {wall:.1} s for {trials} trials, {feasible} feasible, best beta {best:?}");
         rows.push(serde_json::json!({ "mode": mode, "workers": threads, "wall_time_s": wall, "trials": trials, "feasible": feasible, "best_beta": best }));
     }
-    let speedup = rows[0]["wall_time_s"].as_f64().unwrap_or(f64::NAN)
-        / rows[1]["wall_time_s"].as_f64().unwrap_or(f64::NAN);
-    eprintln!("speed-up: {speedup:.2}");
-    let doc = serde_json::json!({ "problem": spec.key, "study": cfg.study.name, "runs": rows, "speedup": speedup });
+    let t1 = rows[0]["wall_time_s"].as_f64().unwrap_or(f64::NAN);
+    let speedups: Vec<f64> = rows
+        .iter()
+        .map(|r| t1 / r["wall_time_s"].as_f64().unwrap_or(f64::NAN))
+        .collect();
+    eprintln!("speed-ups over 1 thread: {speedups:.2?}");
+    let doc = serde_json::json!({ "problem": spec.key, "study": cfg.study.name, "runs": rows, "speedup_over_one_thread": speedups });
     sailcycler::report::output::write_json(std::path::Path::new(out), &doc)?;
     Ok(())
 }
