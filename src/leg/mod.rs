@@ -91,6 +91,34 @@ impl<D: Scalar> LegInput<'_, D> {
         }
         Ok(())
     }
+    /// Times `(t_a, t_b)` of segment `i` in the direction of propagation.
+    fn span(&self, i: usize, forward: bool) -> (D, D) {
+        if forward {
+            (self.times[i], self.times[i + 1])
+        } else {
+            (self.times[i + 1], self.times[i])
+        }
+    }
+
+    /// Propagate `x` through `segments` in that order, forward (t_i → t_{i+1}) or backward,
+    /// each segment's proposed next step serving as the first step of the following one.
+    fn propagate_through(
+        &self,
+        mut x: SVector<D, 6>,
+        segments: impl Iterator<Item = usize>,
+        forward: bool,
+        tol: &Tolerances,
+    ) -> Result<SVector<D, 6>> {
+        let mut hint = None;
+        for i in segments {
+            let (t_a, t_b) = self.span(i, forward);
+            let (y, h) = propagate_segment_hinted(&x, &self.control(i), t_a, t_b, tol, hint)?;
+            x = y;
+            hint = Some(h);
+        }
+        Ok(x)
+    }
+
     fn control(&self, i: usize) -> SailControl<D> {
         SailControl {
             cone: self.controls[i][0],
@@ -108,34 +136,8 @@ pub fn mismatch<D: Scalar>(
 ) -> Result<SVector<D, 6>> {
     inp.check(shape)?;
     let nf = shape.n_fwd();
-    let mut xf = inp.x0;
-    let mut hint = None;
-    for i in 0..nf {
-        let (x, h) = propagate_segment_hinted(
-            &xf,
-            &inp.control(i),
-            inp.times[i],
-            inp.times[i + 1],
-            tol,
-            hint,
-        )?;
-        xf = x;
-        hint = Some(h);
-    }
-    let mut xb = inp.x1;
-    hint = None;
-    for i in (nf..shape.n_seg).rev() {
-        let (x, h) = propagate_segment_hinted(
-            &xb,
-            &inp.control(i),
-            inp.times[i + 1],
-            inp.times[i],
-            tol,
-            hint,
-        )?;
-        xb = x;
-        hint = Some(h);
-    }
+    let xf = inp.propagate_through(inp.x0, 0..nf, true, tol)?;
+    let xb = inp.propagate_through(inp.x1, (nf..shape.n_seg).rev(), false, tol)?;
     Ok(xb - xf)
 }
 
@@ -268,6 +270,28 @@ impl LegJacobian {
     }
 }
 
+impl LegInput<'_, f64> {
+    /// `(t, x)` samples (`per_segment` per segment) through `segments` in that order,
+    /// starting with `start`, forward or backward.
+    fn sample_through(
+        &self,
+        start: (f64, Vector6<f64>),
+        segments: impl Iterator<Item = usize>,
+        forward: bool,
+        per_segment: usize,
+        tol: &Tolerances,
+    ) -> Result<Arc> {
+        let mut arc = vec![start];
+        for i in segments {
+            let (t_a, t_b) = self.span(i, forward);
+            let x = arc.last().expect("starts non-empty").1;
+            let pts = sample_segment(&x, &self.control(i), t_a, t_b, per_segment, tol)?;
+            arc.extend(pts.into_iter().skip(1));
+        }
+        Ok(arc)
+    }
+}
+
 /// A sampled trajectory arc: `(t, x)` in increasing time.
 pub type Arc = Vec<(f64, Vector6<f64>)>;
 
@@ -282,32 +306,15 @@ pub fn sample(
 ) -> Result<(Arc, Arc)> {
     inp.check(shape)?;
     let nf = shape.n_fwd();
-    let mut fwd = vec![(inp.times[0], inp.x0)];
-    for i in 0..nf {
-        let x = fwd.last().expect("non-empty").1;
-        let pts = sample_segment(
-            &x,
-            &inp.control(i),
-            inp.times[i],
-            inp.times[i + 1],
-            per_segment,
-            tol,
-        )?;
-        fwd.extend(pts.into_iter().skip(1));
-    }
-    let mut bck = vec![(inp.times[shape.n_seg], inp.x1)];
-    for i in (nf..shape.n_seg).rev() {
-        let x = bck.last().expect("non-empty").1;
-        let pts = sample_segment(
-            &x,
-            &inp.control(i),
-            inp.times[i + 1],
-            inp.times[i],
-            per_segment,
-            tol,
-        )?;
-        bck.extend(pts.into_iter().skip(1));
-    }
+    let n = shape.n_seg;
+    let fwd = inp.sample_through((inp.times[0], inp.x0), 0..nf, true, per_segment, tol)?;
+    let mut bck = inp.sample_through(
+        (inp.times[n], inp.x1),
+        (nf..n).rev(),
+        false,
+        per_segment,
+        tol,
+    )?;
     bck.reverse();
     Ok((fwd, bck))
 }

@@ -242,15 +242,7 @@ impl HeatmapFigure {
                 match (value, self.annotate) {
                     (None, _) => {
                         let s = (f64::from(cell.0.min(cell.1)) * 0.18) as i32;
-                        let (cx, cy) = center;
-                        root.draw(&PathElement::new(
-                            [(cx - s, cy - s), (cx + s, cy + s)],
-                            cross,
-                        ))?;
-                        root.draw(&PathElement::new(
-                            [(cx - s, cy + s), (cx + s, cy - s)],
-                            cross,
-                        ))?;
+                        draw_cross(root, center, s, cross)?;
                     }
                     (Some(v), Some(format)) => {
                         let ink = if wants_dark_text(fill) { BLACK } else { WHITE };
@@ -324,15 +316,7 @@ impl HeatmapFigure {
                 MISSING_FILL.filled(),
             ))?;
             let cross = MISSING_CROSS.stroke_width(theme.px(1.5));
-            let c = s * 6 / 10;
-            root.draw(&PathElement::new(
-                [(cx - c, cy - c), (cx + c, cy + c)],
-                cross,
-            ))?;
-            root.draw(&PathElement::new(
-                [(cx - c, cy + c), (cx + c, cy - c)],
-                cross,
-            ))?;
+            draw_cross(root, (cx, cy), s * 6 / 10, cross)?;
             let font = theme.legend_font().pos(Pos::new(HPos::Left, VPos::Center));
             root.draw_text(
                 &self.missing_label,
@@ -371,4 +355,23 @@ impl Draw for HeatmapFigure {
         self.draw_cells(root, &cells, &theme)?;
         self.draw_colorbar(root, &bar, &theme)
     }
+}
+
+/// The "×" of a missing cell: two diagonals of half-length `s` pixels about `centre`.
+fn draw_cross<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    centre: (i32, i32),
+    s: i32,
+    style: ShapeStyle,
+) -> DrawResult<DB> {
+    let (cx, cy) = centre;
+    root.draw(&PathElement::new(
+        [(cx - s, cy - s), (cx + s, cy + s)],
+        style,
+    ))?;
+    root.draw(&PathElement::new(
+        [(cx - s, cy + s), (cx + s, cy - s)],
+        style,
+    ))?;
+    Ok(())
 }

@@ -72,6 +72,20 @@ impl Metrics {
     }
 }
 
+/// Horizontal space to reserve beside a chart for the legend of `entries`: its width plus
+/// one margin, or 0 without entries.
+pub(super) fn reserved_space<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    entries: &[Entry],
+    theme: &Theme,
+    margin: u32,
+) -> Result<u32, DrawingAreaErrorKind<DB::ErrorType>> {
+    Ok(match width(root, entries, theme)? {
+        0 => 0,
+        w => w + margin,
+    })
+}
+
 /// Width in pixels the legend for `entries` needs (0 when there are none).
 pub(super) fn width<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,

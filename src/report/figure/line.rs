@@ -164,10 +164,7 @@ impl Draw for LinePlotFigure {
         let layout = Layout::new(&theme);
         let body = titled(root, &self.title, &theme)?;
         let entries = self.legend_entries(&theme);
-        let legend_space = match legend::width(root, &entries, &theme)? {
-            0 => 0,
-            w => w + layout.margin,
-        };
+        let legend_space = legend::reserved_space(root, &entries, &theme, layout.margin)?;
         let mut builder = ChartBuilder::on(&body);
         builder
             .margin(layout.margin)

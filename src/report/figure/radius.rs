@@ -89,10 +89,7 @@ impl Draw for RadiusFigure {
         let layout = Layout::new(&theme);
         let body = titled(root, &self.title, &theme)?;
         let entries = self.legend_entries(&theme);
-        let legend_space = match legend::width(root, &entries, &theme)? {
-            0 => 0,
-            w => w + layout.margin,
-        };
+        let legend_space = legend::reserved_space(root, &entries, &theme, layout.margin)?;
         // Planet names stand right of the frame, level with their lines.
         let label_font = theme
             .small_font()

@@ -146,10 +146,7 @@ impl Draw for TrajectoryFigure {
         let layout = Layout::new(&theme);
         let body = titled(root, &self.title, &theme)?;
         let entries = self.legend_entries(&theme);
-        let legend_space = match legend::width(root, &entries, &theme)? {
-            0 => 0,
-            w => w + layout.margin,
-        };
+        let legend_space = legend::reserved_space(root, &entries, &theme, layout.margin)?;
 
         // Fit the largest square plotting area, centred, beside the legend.
         let (w, h) = body.dim_in_pixel();
