@@ -170,6 +170,27 @@ pub struct LegJacobian {
 }
 
 impl LegJacobian {
+    /// Propagate segment `i` with its STM and sensitivities, forward from node `i` to node
+    /// `i + 1` or backward from node `i + 1` to node `i`, store `Φ_i`, `Ψ_i` and the reached
+    /// node state, and return the integrator's proposed next step.
+    fn propagate_segment(
+        &mut self,
+        inp: &LegInput<f64>,
+        i: usize,
+        forward: bool,
+        tol: &Tolerances,
+        hint: Option<f64>,
+    ) -> Result<f64> {
+        let (from, to) = if forward { (i, i + 1) } else { (i + 1, i) };
+        let (t_a, t_b) = inp.span(i, forward);
+        let s = propagate_segment_stm(&self.nodes[from], &inp.control(i), t_a, t_b, tol, hint)?;
+        self.phi[i] = s.phi;
+        self.psi[i] = s.psi;
+        self.nodes[to] = s.x;
+        self.evaluations += s.stats.evaluations;
+        Ok(s.stats.h_next)
+    }
+
     /// Evaluate `mc` and every Jacobian block of the leg.
     pub fn evaluate(
         &mut self,
@@ -188,38 +209,17 @@ impl LegJacobian {
         self.nodes.resize(n + 1, Vector6::zeros());
         self.d_beta = Vector6::zeros();
         self.evaluations = 0;
-        let t = inp.times;
-
-        // forward half
+        // forward half, then the backward half (nodes nf..=n hold the backward arc's states)
         self.nodes[0] = inp.x0;
         let mut hint = None;
         for i in 0..nf {
-            let s =
-                propagate_segment_stm(&self.nodes[i], &inp.control(i), t[i], t[i + 1], tol, hint)?;
-            hint = Some(s.stats.h_next);
-            self.phi[i] = s.phi;
-            self.psi[i] = s.psi;
-            self.nodes[i + 1] = s.x;
-            self.evaluations += s.stats.evaluations;
+            hint = Some(self.propagate_segment(inp, i, true, tol, hint)?);
         }
         self.x_fwd = self.nodes[nf];
-        // backward half (nodes nf..=n hold the backward arc's states)
         self.nodes[n] = inp.x1;
         let mut hint = None;
         for i in (nf..n).rev() {
-            let s = propagate_segment_stm(
-                &self.nodes[i + 1],
-                &inp.control(i),
-                t[i + 1],
-                t[i],
-                tol,
-                hint,
-            )?;
-            hint = Some(s.stats.h_next);
-            self.phi[i] = s.phi;
-            self.psi[i] = s.psi;
-            self.nodes[i] = s.x;
-            self.evaluations += s.stats.evaluations;
+            hint = Some(self.propagate_segment(inp, i, false, tol, hint)?);
         }
         self.x_bck = if nf < n { self.nodes[nf] } else { inp.x1 };
         self.mc = self.x_bck - self.x_fwd;
