@@ -61,8 +61,10 @@ enum Command {
         #[arg(short, long)]
         out: Option<PathBuf>,
         /// Run only slice I of N of the cells (1-based, round robin in dependency order),
-        /// e.g. `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`; join the slices with
-        /// `sailcycler merge`.
+        /// e.g. `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`. Cells that warm-start
+        /// from other cells (S1 neighbours, S2, S3) wait for them to appear in OUT, so the
+        /// shards of such a study share one OUT directory; shards of a study with independent
+        /// cells may write separate directories, joined with `sailcycler merge`.
         #[arg(long, default_value = "1/1")]
         shard: sailcycler::study::Shard,
         /// No progress bar.

@@ -16,6 +16,22 @@ system = "simple"
 n_seg = 3
 "#;
 
+/// The same grid with independent cells (no neighbour warm starts), for shards run into
+/// separate directories and merged.
+const SELF_CYCLER_INDEPENDENT: &str = r#"
+[study]
+kind = "self_cycler"
+name = "test"
+planet = "Earth"
+n_legs = [3]
+vinf_lower_km_s = [0.5, 1.0, 1.5]
+trials = 1
+warm_from_neighbours = false
+[problem]
+system = "simple"
+n_seg = 3
+"#;
+
 const CONTINUATION: &str = r#"
 [study]
 kind = "continuation"
@@ -100,7 +116,7 @@ fn resume_reruns_only_unfinished_cells() {
 
 #[test]
 fn shards_merged_equal_the_unsharded_run() {
-    let cfg = StudyConfig::from_toml(SELF_CYCLER).unwrap();
+    let cfg = StudyConfig::from_toml(SELF_CYCLER_INDEPENDENT).unwrap();
     let whole = tempfile::tempdir().unwrap();
     run(&cfg, whole.path(), Shard::ALL);
     let (a, b, merged) = (
@@ -128,6 +144,63 @@ fn shards_merged_equal_the_unsharded_run() {
         "0/2".parse::<Shard>().is_err()
             && "3/2".parse::<Shard>().is_err()
             && "x".parse::<Shard>().is_err()
+    );
+}
+
+#[test]
+fn concurrent_shards_sharing_a_directory_equal_the_unsharded_run() {
+    // continuation cells depend on their neighbours: each shard waits for the cells of the
+    // other one, so the two shards together reproduce the unsharded run exactly
+    let cfg = StudyConfig::from_toml(CONTINUATION).unwrap();
+    let (whole, shared) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    run(&cfg, whole.path(), Shard::ALL);
+    std::thread::scope(|s| {
+        for shard in ["1/2", "2/2"] {
+            let (cfg, dir) = (&cfg, shared.path());
+            s.spawn(move || run(cfg, dir, shard.parse().unwrap()));
+        }
+    });
+    for k in ["a0_b0", "a1_b0", "a0_b1", "a1_b1"] {
+        let (x, y) = (
+            read_cell(whole.path(), k).unwrap(),
+            read_cell(shared.path(), k).unwrap(),
+        );
+        assert_eq!((x.beta, &x.source, &x.x), (y.beta, &y.source, &y.x), "{k}");
+    }
+}
+
+#[test]
+fn self_cycler_cells_warm_start_from_the_lower_v_inf_neighbour() {
+    let cells = StudyConfig::from_toml(SELF_CYCLER)
+        .unwrap()
+        .cells()
+        .unwrap();
+    let deps: Vec<(&str, Vec<String>)> = cells
+        .iter()
+        .map(|c| (c.key.as_str(), c.deps.clone()))
+        .collect();
+    assert_eq!(
+        deps,
+        [
+            ("n3_v0.5", vec![]),
+            ("n3_v1", vec!["n3_v0.5".to_string()]),
+            ("n3_v1.5", vec!["n3_v1".to_string()]),
+        ]
+    );
+    let independent = StudyConfig::from_toml(SELF_CYCLER_INDEPENDENT).unwrap();
+    assert!(independent
+        .cells()
+        .unwrap()
+        .iter()
+        .all(|c| c.deps.is_empty()));
+    // the switch belongs to self-cycler studies only
+    let wrong = CONTINUATION.replace("trials = 2", "trials = 2\nwarm_from_neighbours = true");
+    let err = StudyConfig::from_toml(&wrong)
+        .and_then(|c| c.cells())
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("study.warm_from_neighbours"),
+        "{err}"
     );
 }
 

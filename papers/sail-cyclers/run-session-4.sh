@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Second session: the default grids of spec §8 (S3 9 × 13 / 11 × 13, S1 6 × 8) with 2 trials
-# per cell, and the S2 simple Earth–Mars extension with the default 32 trials.
+# Second session: the default grids of spec §8 (S3 9 × 13 / 11 × 13 with 2 trials per cell,
+# S1 6 × 8 with a neighbour warm start + 1 default guess per cell), and the S2 simple
+# Earth–Mars extension with the default 32 trials.
 # Resumable: re-run after an interruption and finished cells are kept.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -12,8 +13,8 @@ run() { # config (relative to configs/) and results directory name
     "$dir/sailcycler" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" --quiet
 }
 run session/s3-simple-earth-mars-grid.toml s3-simple-earth-mars-grid
-run session/s1-earth-grid.toml s1-earth-grid
 run session/s3-solar-earth-mars-grid.toml s3-solar-earth-mars-grid
+run session/s1-earth-grid.toml s1-earth-grid
 run s2-simple-earth-mars.toml s2-simple-earth-mars-32
 run session/s1-venus-grid.toml s1-venus-grid
 run session/s1-eden-grid.toml s1-eden-grid

@@ -84,12 +84,17 @@ pub struct StudySpec {
     /// Perturbation sizes of the multi-start.
     #[serde(default)]
     pub perturbation: PerturbationSizes,
-    /// Additional trials per cell from seeded default guesses, for cells that have warm
-    /// starts (default 0: warm starts and their perturbations only). The continuation from
-    /// the stop-over cycler tends to stay in its solution family; fresh starts can reach
-    /// the near-ballistic family at large v∞ bounds.
+    /// Additional trials per cell from seeded default guesses (default 0: warm starts and
+    /// their perturbations only; a cell without a warm start runs `trials + fresh_trials`
+    /// default guesses). The continuation from the stop-over cycler tends to stay in its
+    /// solution family; fresh starts can reach the near-ballistic family at large v∞ bounds.
     #[serde(default)]
     pub fresh_trials: usize,
+    /// Self-cycler only: warm-start cell (Nℓ, v∞_j) from the solution of (Nℓ, v∞_{j−1})
+    /// (default true). That solution violates the raised v∞ bound only slightly, so it is a
+    /// far better start than a default guess at large v∞; `false` solves every cell from
+    /// default guesses alone (cells independent).
+    pub warm_from_neighbours: Option<bool>,
     /// Optional cell file (e.g. `…/cells/p7.json` of an extension study) whose solution
     /// warm-starts the cells without dependencies — the stop-over cycler of a continuation.
     pub initial_solution: Option<PathBuf>,
@@ -239,6 +244,14 @@ impl StudyConfig {
             p.vinf.clear();
             p
         };
+        if s.warm_from_neighbours.is_some() && !matches!(s.kind, StudyKind::SelfCycler) {
+            return Err(Error::invalid(
+                "study.warm_from_neighbours",
+                format!("{:?}", s.warm_from_neighbours),
+                "absent unless kind = \"self_cycler\" (extension and continuation cells \
+                 always warm-start from their predecessors)",
+            ));
+        }
         let mut cells = Vec::new();
         match s.kind {
             StudyKind::SelfCycler => {
@@ -253,8 +266,11 @@ impl StudyConfig {
                         "non-empty lists, n_legs ≥ 1",
                     ));
                 }
-                for (i, &n) in s.n_legs.iter().enumerate() {
-                    for (j, &v) in s.vinf_lower_km_s.iter().enumerate() {
+                let warm = s.warm_from_neighbours.unwrap_or(true);
+                // column-major: the rows (Nℓ) are independent chains along v∞, so round-robin
+                // shards work on different rows at once
+                for (j, &v) in s.vinf_lower_km_s.iter().enumerate() {
+                    for (i, &n) in s.n_legs.iter().enumerate() {
                         let mut p = base(
                             vec![planet.clone(); n + 1],
                             TimeSpec {
@@ -269,12 +285,17 @@ impl StudyConfig {
                                 upper_km_s: None,
                             },
                         );
+                        let deps = if warm && j > 0 {
+                            vec![format!("n{n}_v{}", fmt_v(s.vinf_lower_km_s[j - 1]))]
+                        } else {
+                            vec![]
+                        };
                         cells.push(CellSpec {
                             key: format!("n{n}_v{}", fmt_v(v)),
                             index: (i, j),
                             axes: (n as f64, v),
                             problem: p,
-                            deps: vec![],
+                            deps,
                         });
                     }
                 }
@@ -530,11 +551,7 @@ pub fn solve_cell(
         &cell.key,
         &warm,
         cfg.study.trials,
-        if warm.is_empty() {
-            0
-        } else {
-            cfg.study.fresh_trials
-        },
+        cfg.study.fresh_trials,
         &cfg.study.perturbation,
     )?;
     let trials: Vec<TrialSummary> = ms.trials.iter().map(TrialSummary::from).collect();
@@ -580,6 +597,12 @@ pub fn solve_cell(
 /// Run (or resume) a study into `out`: cells of this shard without a result file are
 /// solved in dependency order and written atomically as they finish; `progress` is called
 /// after each cell with (cells done in this shard, cells in this shard, the result).
+///
+/// A cell whose dependency belongs to another shard waits until that cell's file appears
+/// in `out`: shards of a study with dependencies (S1 with neighbour warm starts, S2, S3)
+/// must share one results directory (e.g. on the cluster's shared filesystem). With the
+/// round-robin split every shard works on its own cells of the same anti-diagonal (S3) or
+/// column (S1) at once.
 pub fn run_study(
     cfg: &StudyConfig,
     out: &Path,
@@ -602,10 +625,20 @@ pub fn run_study(
     let total = mine.len();
     let mut results = Vec::new();
     let mut done = 0;
+    let owner: std::collections::HashMap<&str, usize> = cells
+        .iter()
+        .enumerate()
+        .map(|(n, c)| (c.key.as_str(), n))
+        .collect();
     for cell in mine {
         let r = match read_cell(out, &cell.key) {
             Some(r) => r,
             None => {
+                for dep in &cell.deps {
+                    if !shard.owns(owner[dep.as_str()]) {
+                        wait_for_cell(out, dep, shard);
+                    }
+                }
                 let r = solve_cell(cfg, cell, out, &cells)?;
                 write_json(&cell_path(out, &cell.key), &r)?;
                 r
@@ -616,4 +649,21 @@ pub fn run_study(
         results.push(r);
     }
     Ok(results)
+}
+
+/// Block until another shard has written cell `key` into `out` (polling once a second).
+fn wait_for_cell(out: &Path, key: &str, shard: Shard) {
+    let mut told = false;
+    while read_cell(out, key).is_none() {
+        if !told {
+            eprintln!(
+                "shard {}/{}: waiting for cell {key} of another shard to appear in {}",
+                shard.index,
+                shard.count,
+                out.display()
+            );
+            told = true;
+        }
+        std::thread::sleep(std::time::Duration::from_secs(1));
+    }
 }
