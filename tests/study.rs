@@ -68,6 +68,29 @@ fn continuation_grid_is_monotone() {
     }
     assert!(beta("a1_b1").unwrap() <= beta("a1_b0").unwrap() * (1.0 + 1e-9));
     assert!(beta("a1_b1").unwrap() <= beta("a0_b1").unwrap() * (1.0 + 1e-9));
+    // every feasible cell's solution in named units: same β, validated, within its bounds
+    for (k, bound_a, bound_b) in [("a0_b0", 2.0, 2.0), ("a1_b1", 4.0, 4.0)] {
+        let text = std::fs::read_to_string(dir.path().join(format!("solutions/{k}.json"))).unwrap();
+        let report: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(report["beta"].as_f64(), beta(k), "{k}");
+        assert_eq!(report["validation"]["feasible"], true, "{k}");
+        assert!(report["total_time_days"].as_f64() <= report["t_max_days"].as_f64());
+        for node in report["nodes"].as_array().unwrap() {
+            let bound = if node["planet"] == "Earth" {
+                bound_a
+            } else {
+                bound_b
+            };
+            for side in ["v_inf_in_magnitude_km_s", "v_inf_out_magnitude_km_s"] {
+                if let Some(v) = node[side].as_f64() {
+                    assert!(
+                        v <= bound * (1.0 + 1e-6),
+                        "{k}: {side} = {v} km/s > {bound}"
+                    );
+                }
+            }
+        }
+    }
 }
 
 #[test]

@@ -116,8 +116,10 @@ pub struct SolutionReport {
     pub legs: Vec<LegReport>,
     /// Independent validation (constraint violations).
     pub validation: Option<Validation>,
-    /// Solver status, iterations, time.
-    pub solver: SolverReport,
+    /// Solver status, iterations, time (absent in a study's `solutions/<cell>.json`, whose
+    /// trials are in `cells/<cell>.json`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverReport>,
     /// The exact problem configuration used.
     pub config: ProblemConfig,
     /// The decision vector (non-dimensional; layout in `sailcycler::chain::layout`).
@@ -132,7 +134,29 @@ impl SolutionReport {
     /// Build the report of trial `best` of `ms`.
     pub fn new(chain: &Chain, cfg: &ProblemConfig, ms: &MultiStart, best: usize) -> Self {
         let t = &ms.trials[best];
-        let x = &t.x;
+        Self::of_solution(
+            chain,
+            cfg,
+            &t.x,
+            t.validation.clone(),
+            Some(SolverReport {
+                status: t.status.clone(),
+                iterations: t.iterations,
+                wall_time_s: t.wall_time_s,
+                trials: ms.trials.clone(),
+            }),
+        )
+    }
+
+    /// Build the report of the decision vector `x` of `chain` (every quantity in named
+    /// units), with its validation and, when it comes from a multi-start, the solver's record.
+    pub fn of_solution(
+        chain: &Chain,
+        cfg: &ProblemConfig,
+        x: &[f64],
+        validation: Option<Validation>,
+        solver: Option<SolverReport>,
+    ) -> Self {
         let l = chain.layout();
         let u = chain.system.units();
         let beta = x[l.beta()];
@@ -219,15 +243,10 @@ impl SolutionReport {
             t_max_days: u.nd_to_days(chain.t_max),
             nodes,
             legs,
-            validation: t.validation.clone(),
-            solver: SolverReport {
-                status: t.status.clone(),
-                iterations: t.iterations,
-                wall_time_s: t.wall_time_s,
-                trials: ms.trials.clone(),
-            },
+            validation,
+            solver,
             config: cfg.clone(),
-            decision_vector: x.clone(),
+            decision_vector: x.to_vec(),
         }
     }
 }

@@ -1,12 +1,15 @@
-//! Study outputs: `grid.csv`, `summary.json` (times, machine, monotonicity counts) and the
+//! Study outputs: `grid.csv`, `summary.json` (times, machine, monotonicity counts),
+//! `solutions/<cell>.json` (each feasible cell's best solution in named units) and the
 //! figures — β heatmap (S1, S3; failed cells marked), β vs n_pairs (S2), trajectories and
 //! r(t) of chosen cells.
 
 use super::{cell_path, read_cell, CellResult, StudyConfig, StudyKind};
 use crate::error::{Error, Result};
+use crate::nlp::validate::validate;
 use crate::report::figure::{self, CellFormat, HeatmapAxis, HeatmapFigure, LinePlotFigure, Series};
 use crate::report::output::{write_atomic, write_json};
 use crate::report::plots::write_solution_figures;
+use crate::report::solution::SolutionReport;
 use serde::Serialize;
 use std::path::Path;
 
@@ -123,10 +126,33 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
         machine: machine(),
     };
     write_json(&out.join("summary.json"), &summary)?;
+    write_solutions(out, &cells, &results)?;
     if figures && !results.is_empty() {
         write_figures(cfg, out, &results)?;
     }
     Ok(summary)
+}
+
+/// Write `solutions/<key>.json` — the `SolutionReport` (epochs, v∞ vectors, turning angles,
+/// legs, controls, sail comparison, validation) — of every feasible cell whose report is
+/// missing or older than its cell file.
+fn write_solutions(out: &Path, cells: &[super::CellSpec], results: &[CellResult]) -> Result<()> {
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    for r in results {
+        let (Some(x), Some(spec)) = (&r.x, cells.iter().find(|c| c.key == r.key)) else {
+            continue;
+        };
+        let path = out.join("solutions").join(format!("{}.json", r.key));
+        if modified(&path) >= modified(&cell_path(out, &r.key)) {
+            continue;
+        }
+        let chain = spec.problem.to_chain()?;
+        let tol = &spec.problem.integrator;
+        let validation = validate(&chain, x, tol.validation_tol, tol.feasibility_tol).ok();
+        let report = SolutionReport::of_solution(&chain, &spec.problem, x, validation, None);
+        write_json(&path, &report)?;
+    }
+    Ok(())
 }
 
 fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult]) -> Result<()> {
