@@ -241,9 +241,16 @@ pub(super) fn titled<DB: DrawingBackend>(
 ) -> Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
     let area = root.margin(theme.px(8.0), 0, 0, 0);
     if title.is_empty() {
-        Ok(area)
+        return Ok(area);
+    }
+    // a title wider than the figure is drawn smaller, never clipped
+    let font = theme.title_font();
+    let available = 0.96 * f64::from(area.dim_in_pixel().0);
+    let width = f64::from(area.estimate_text_size(title, &font)?.0);
+    if width > available {
+        area.titled(title, theme.font(23.0 * available / width))
     } else {
-        area.titled(title, theme.title_font())
+        area.titled(title, font)
     }
 }
 
