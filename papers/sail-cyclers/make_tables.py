@@ -33,7 +33,12 @@ def grid_table(rows, xkey, ykey, xlabel, ylabel):
     return "\n".join(out)
 
 
-for study in sorted(p for p in root.iterdir() if (p / "grid.csv").exists()):
+def second_session_first(path):
+    """Default-grid runs of the second session first, then the reduced first-session runs."""
+    return (not (path.name.endswith("-grid") or path.name.endswith("-32")), path.name)
+
+
+for study in sorted((p for p in root.iterdir() if (p / "grid.csv").exists()), key=second_session_first):
     rows = list(csv.DictReader(open(study / "grid.csv")))
     summary = json.load(open(study / "summary.json"))
     print(f"### {summary['name']} (`{study.name}`)\n")
