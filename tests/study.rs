@@ -18,19 +18,12 @@ n_seg = 3
 
 /// The same grid with independent cells (no neighbour warm starts), for shards run into
 /// separate directories and merged.
-const SELF_CYCLER_INDEPENDENT: &str = r#"
-[study]
-kind = "self_cycler"
-name = "test"
-planet = "Earth"
-n_legs = [3]
-vinf_lower_km_s = [0.5, 1.0, 1.5]
-trials = 1
-warm_from_neighbours = false
-[problem]
-system = "simple"
-n_seg = 3
-"#;
+fn self_cycler_independent() -> StudyConfig {
+    StudyConfig::from_toml(
+        &SELF_CYCLER.replace("trials = 1\n", "trials = 1\nwarm_from_neighbours = false\n"),
+    )
+    .unwrap()
+}
 
 const CONTINUATION: &str = r#"
 [study]
@@ -139,7 +132,7 @@ fn resume_reruns_only_unfinished_cells() {
 
 #[test]
 fn shards_merged_equal_the_unsharded_run() {
-    let cfg = StudyConfig::from_toml(SELF_CYCLER_INDEPENDENT).unwrap();
+    let cfg = self_cycler_independent();
     let whole = tempfile::tempdir().unwrap();
     run(&cfg, whole.path(), Shard::ALL);
     let (a, b, merged) = (
@@ -210,7 +203,7 @@ fn self_cycler_cells_warm_start_from_the_lower_v_inf_neighbour() {
             ("n3_v1.5", vec!["n3_v1".to_string()]),
         ]
     );
-    let independent = StudyConfig::from_toml(SELF_CYCLER_INDEPENDENT).unwrap();
+    let independent = self_cycler_independent();
     assert!(independent
         .cells()
         .unwrap()

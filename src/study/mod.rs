@@ -267,6 +267,7 @@ impl StudyConfig {
                     ));
                 }
                 let warm = s.warm_from_neighbours.unwrap_or(true);
+                let key = |n: usize, v: f64| format!("n{n}_v{}", fmt_v(v));
                 // column-major: the rows (Nℓ) are independent chains along v∞, so round-robin
                 // shards work on different rows at once
                 for (j, &v) in s.vinf_lower_km_s.iter().enumerate() {
@@ -286,12 +287,12 @@ impl StudyConfig {
                             },
                         );
                         let deps = if warm && j > 0 {
-                            vec![format!("n{n}_v{}", fmt_v(s.vinf_lower_km_s[j - 1]))]
+                            vec![key(n, s.vinf_lower_km_s[j - 1])]
                         } else {
                             vec![]
                         };
                         cells.push(CellSpec {
-                            key: format!("n{n}_v{}", fmt_v(v)),
+                            key: key(n, v),
                             index: (i, j),
                             axes: (n as f64, v),
                             problem: p,

@@ -31,7 +31,12 @@ impl Theme {
     }
 
     pub(super) fn title_font(&self) -> TextStyle<'static> {
-        self.font(23.0)
+        self.title_font_scaled(1.0)
+    }
+
+    /// The title font at `factor` times its size (a long title shrunk to fit).
+    fn title_font_scaled(&self, factor: f64) -> TextStyle<'static> {
+        self.font(23.0 * factor)
     }
 
     /// Axis descriptions ("x [AU]").
@@ -248,7 +253,7 @@ pub(super) fn titled<DB: DrawingBackend>(
     let available = 0.96 * f64::from(area.dim_in_pixel().0);
     let width = f64::from(area.estimate_text_size(title, &font)?.0);
     if width > available {
-        area.titled(title, theme.font(23.0 * available / width))
+        area.titled(title, theme.title_font_scaled(available / width))
     } else {
         area.titled(title, font)
     }
