@@ -117,12 +117,22 @@ pub struct SolverConfig {
     pub lbfgs_history: u32,
     /// `mu_strategy` (monotone | adaptive).
     pub mu_strategy: String,
-    /// Weight ρ of the proximal term (see `nlp::problem`).
+    /// Initial weight ρ₀ of the proximal term (see `nlp::problem` and `docs/nlp.md`).
     pub proximal_weight: f64,
-    /// Maximum number of proximal-point rounds.
+    /// Smallest weight ρ_min: the minimum-β stop test is only checked on a round solved
+    /// with ρ ≤ ρ_min, where the proximal term no longer holds β back.
+    pub proximal_weight_min: f64,
+    /// Factor γ > 1 by which ρ shrinks after a successful round (and grows after a failed one).
+    pub proximal_weight_factor: f64,
+    /// Maximum number of proximal-point rounds; stopping on this cap is reported as
+    /// *not converged* (`stop = "round_cap"`).
     pub proximal_rounds: u32,
-    /// Relative change of β between rounds below which the iteration stops.
+    /// Relative change of β over a round at ρ ≤ ρ_min below which the minimum-β
+    /// iteration has converged.
     pub proximal_beta_tol: f64,
+    /// Largest extrapolation θ_max of the accelerated proximal rounds at ρ_min (the next
+    /// anchor is `x + θ (x − x_prev)`); 0 switches the acceleration off.
+    pub proximal_extrapolation: f64,
 }
 
 impl Default for SolverConfig {
@@ -141,8 +151,11 @@ impl Default for SolverConfig {
             lbfgs_history: 30,
             mu_strategy: "adaptive".into(),
             proximal_weight: 1e-2,
-            proximal_rounds: 30,
-            proximal_beta_tol: 1e-6,
+            proximal_weight_min: 1e-4,
+            proximal_weight_factor: 10.0,
+            proximal_rounds: 40,
+            proximal_beta_tol: 1e-5,
+            proximal_extrapolation: 0.9,
         }
     }
 }

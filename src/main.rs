@@ -2,7 +2,8 @@
 
 use clap::{Parser, Subcommand};
 use sailcycler::config::ProblemConfig;
-use sailcycler::nlp::solve::multi_start_default;
+use sailcycler::nlp::solve::multi_start;
+use sailcycler::nlp::warm_start::{self, WarmStart};
 use sailcycler::report::{output, plots, solution::SolutionReport};
 use sailcycler::system::{sail, StarSystem, SYSTEM_NAMES};
 use sailcycler::Error;
@@ -43,6 +44,17 @@ enum Command {
         /// IPOPT print level 0–12 (overrides `solver.print_level`; output goes to stdout).
         #[arg(long)]
         print_level: Option<i32>,
+        /// Starting point: `default` (seeded default guesses), `ballistic` (the ballistic
+        /// Aldrin-type cycler, simple Earth–Mars chains), `mit` (the multi-impulse optimum of
+        /// the same chain, impulses turned into steering) or the path of an earlier
+        /// `solution.json` / study cell file. With a warm start, trial 0 starts from it and
+        /// the other trials from seeded perturbations of it.
+        #[arg(
+            long,
+            default_value = "default",
+            value_name = "default|ballistic|mit|FILE"
+        )]
+        warm_start: WarmStart,
         /// Print nothing but errors.
         #[arg(short, long)]
         quiet: bool,
@@ -210,6 +222,7 @@ fn solve(
     trials: Option<usize>,
     seed: Option<u64>,
     print_level: Option<i32>,
+    warm_start: WarmStart,
     quiet: bool,
 ) -> sailcycler::Result<()> {
     let mut cfg = read_problem(&problem)?;
@@ -238,7 +251,11 @@ fn solve(
             rayon::current_num_threads()
         );
     }
-    let ms = multi_start_default(&chain, &cfg)?;
+    let warm = warm_start::start(&chain, &warm_start)?;
+    if !quiet && warm.is_some() {
+        eprintln!("  warm start: {warm_start}");
+    }
+    let ms = multi_start(&chain, &cfg, warm.as_deref())?;
     if !quiet {
         for t in &ms.trials {
             let v = t
@@ -248,8 +265,14 @@ fn solve(
                     format!("max violation {:.1e}", v.max_violation)
                 });
             eprintln!(
-                "  trial {:>2}: {:<28} beta = {:.6}  {:>5} iterations  {:>6.1} s  {}",
-                t.trial, t.status, t.beta, t.iterations, t.wall_time_s, v
+                "  trial {:>2}: {:<14} beta = {:.6}  {:>2} rounds  {:>5} iterations  {:>6.1} s  {}",
+                t.trial,
+                t.stop.name(),
+                t.beta,
+                t.rounds,
+                t.iterations,
+                t.wall_time_s,
+                v
             );
         }
     }
@@ -422,8 +445,9 @@ fn main() -> ExitCode {
             trials,
             seed,
             print_level,
+            warm_start,
             quiet,
-        } => solve(problem, out, trials, seed, print_level, quiet),
+        } => solve(problem, out, trials, seed, print_level, warm_start, quiet),
         Command::Mit {
             problem,
             out,

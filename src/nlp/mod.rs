@@ -11,3 +11,4 @@ pub mod ipopt;
 pub mod problem;
 pub mod solve;
 pub mod validate;
+pub mod warm_start;

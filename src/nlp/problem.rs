@@ -44,15 +44,19 @@ struct Evaluation {
 }
 
 impl<'a> ChainNlp<'a> {
-    /// A problem starting at `start`.
     /// A problem starting at `start`, with proximal weight `rho` around `start`.
     pub fn new(chain: &'a Chain, start: Vec<f64>, rho: f64) -> Self {
+        Self::with_centre(chain, start.clone(), start, rho)
+    }
+
+    /// A problem starting at `start`, with proximal weight `rho` around `centre`.
+    pub fn with_centre(chain: &'a Chain, start: Vec<f64>, centre: Vec<f64>, rho: f64) -> Self {
         let structure_len = chain.jacobian_structure().len();
         let scale = variable_scales(chain);
         Self {
             chain,
             rho,
-            centre: start.clone(),
+            centre,
             scale,
             start,
             work: Vec::new(),

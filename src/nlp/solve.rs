@@ -1,7 +1,7 @@
 //! Solving a chain: one IPOPT solve from a starting point, followed by the independent
 //! validation; and a seeded multi-start over several trials run in parallel (rayon).
 
-use super::guess::default_guess;
+use super::guess::{default_guess, perturb, PerturbationSizes};
 use super::ipopt::{self, IpoptOptions, OptionValue};
 use super::problem::ChainNlp;
 use super::validate::{validate, Validation};
@@ -13,24 +13,78 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
+/// Why the minimum-β iteration of a trial stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The stop test of the pure minimum-β problem held: a round solved with ρ ≤ ρ_min
+    /// changed β by at most `proximal_beta_tol` (relative).
+    Converged,
+    /// `proximal_rounds` were used up while β still moved (or ρ never reached ρ_min): the
+    /// point is the best validated one found, **not** a proven minimum.
+    RoundCap,
+    /// IPOPT failed repeatedly at the largest proximal weight: no further progress possible.
+    SolverFailure,
+}
+
+impl StopReason {
+    /// The name used in JSON and CSV output.
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::Converged => "converged",
+            StopReason::RoundCap => "round_cap",
+            StopReason::SolverFailure => "solver_failure",
+        }
+    }
+}
+
+/// One proximal round of a trial.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct RoundRecord {
+    /// Proximal weight ρ of the round.
+    pub weight: f64,
+    /// IPOPT status.
+    pub status: String,
+    /// IPOPT iterations.
+    pub iterations: usize,
+    /// β at the end of the round.
+    pub beta: f64,
+    /// Validated feasible.
+    pub feasible: bool,
+}
+
 /// Outcome of one trial.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct TrialOutcome {
     /// Trial index.
     pub trial: usize,
-    /// IPOPT's return status, e.g. `Solve_Succeeded`.
+    /// IPOPT's return status of the round that produced the returned point, e.g.
+    /// `Solve_Succeeded`.
     pub status: String,
-    /// Whether IPOPT reported success (succeeded or acceptable level).
+    /// Whether the minimum-β stop test held (`stop == Converged`). A trial stopped by its
+    /// round cap is *not* converged even if every IPOPT round succeeded.
     pub converged: bool,
-    /// β at the end of the solve.
+    /// Why the iteration stopped.
+    pub stop: StopReason,
+    /// β of the returned point.
     pub beta: f64,
-    /// IPOPT iterations.
+    /// IPOPT iterations, summed over the rounds.
     pub iterations: usize,
+    /// Proximal rounds solved.
+    pub rounds: usize,
+    /// Proximal weight ρ of the last round.
+    pub final_weight: f64,
+    /// Stationarity residual the proximal term leaves in the KKT conditions of the pure
+    /// minimum-β problem at the returned point, `ρ max_i |x_i − x̄_i| / s_i²` (the gradient
+    /// of β is 1): zero at an exact minimum.
+    pub kkt_residual: f64,
     /// Wall time of the solve [s].
     pub wall_time_s: f64,
     /// Constraint evaluations that failed inside the solve.
     pub failed_evaluations: usize,
-    /// Independent validation (None if the re-propagation itself failed).
+    /// Every round: weight, IPOPT status, iterations, β, feasibility.
+    pub history: Vec<RoundRecord>,
+    /// Independent validation of the returned point (None if the re-propagation failed).
     pub validation: Option<Validation>,
     /// Final decision vector (non-dimensional).
     #[serde(skip)]
@@ -38,9 +92,10 @@ pub struct TrialOutcome {
 }
 
 impl TrialOutcome {
-    /// Converged and validated.
+    /// The returned point passed the independent validation: it is a cycler of this β
+    /// (an upper bound on the minimum β, a proven local minimum only if [`Self::converged`]).
     pub fn is_feasible(&self) -> bool {
-        self.converged && self.validation.as_ref().is_some_and(|v| v.feasible)
+        self.validation.as_ref().is_some_and(|v| v.feasible)
     }
 }
 
@@ -79,10 +134,38 @@ pub fn ipopt_options(cfg: &SolverConfig) -> IpoptOptions {
     )
 }
 
-/// Solve from `start` by proximal-point iteration (see [`super::problem`]): IPOPT solves
-/// `min β + ρ R(x; x̄)` with `x̄` re-centred on each result, until β changes by less than
-/// `solver.proximal_beta_tol` (relative) between two rounds or `solver.proximal_rounds` are
-/// done; then validates independently. Iterations and time are summed over the rounds.
+/// A validated point of the iteration.
+struct Point {
+    x: Vec<f64>,
+    beta: f64,
+    status: String,
+    validation: Validation,
+    kkt_residual: f64,
+}
+
+/// Solve from `start` by an adaptive proximal-point iteration (see [`super::problem`] and
+/// `docs/nlp.md`). Round r solves, with IPOPT,
+///
+/// ```text
+/// min β + ρ_r/2 Σ_i ((x_i − x̄_i)/s_i)²   s.t. the chain's constraints and bounds
+/// ```
+///
+/// around the centre `x̄` (first the start). A successful round re-centres on its solution
+/// and shrinks the weight, `ρ ← max(ρ/γ, ρ_min)`: while β falls the steps grow, instead of
+/// being held to ~ρ s_β² per round by a fixed weight. A failed round (IPOPT not successful)
+/// keeps the centre — unless its last iterate is validated feasible with a lower β — and
+/// grows the weight, `ρ ← min(ρ γ, ρ₀ γ²)`.
+///
+/// **Stop test.** At a round's solution `x` the KKT conditions of the proximal problem are
+/// those of the pure minimum-β problem with the extra stationarity residual
+/// `ρ S⁻²(x − x̄)`; the iteration has converged when a successful round solved with
+/// `ρ ≤ ρ_min` changes β by at most `proximal_beta_tol` relative (so β no longer moves even
+/// with the proximal term practically switched off). Stopping on `proximal_rounds` is
+/// reported as [`StopReason::RoundCap`], not converged.
+///
+/// Every candidate point is validated independently; the returned point is the
+/// **lowest-β validated-feasible** point of all rounds (not the last round), or the last
+/// round's point if none validates.
 pub fn solve_from(
     chain: &Chain,
     start: Vec<f64>,
@@ -91,45 +174,152 @@ pub fn solve_from(
     integ: &IntegratorConfig,
 ) -> Result<TrialOutcome> {
     let beta_slot = chain.layout().beta();
+    let scales = super::problem::variable_scales(chain);
+    let gamma = solver.proximal_weight_factor;
+    let rho_max = solver.proximal_weight * gamma * gamma;
+    let check = |x: &[f64]| validate(chain, x, integ.validation_tol, integ.feasibility_tol).ok();
     let mut centre = start;
-    let mut iterations = 0;
-    let mut wall = 0.0;
-    let mut failed = 0;
-    let mut last_beta = f64::INFINITY;
+    let mut centre_beta = f64::INFINITY;
+    let mut rho = solver.proximal_weight;
+    let (mut iterations, mut wall, mut failed, mut rounds) = (0, 0.0, 0, 0);
+    let mut best: Option<Point> = None;
+    let mut last: Option<(Vec<f64>, String, Option<Validation>, f64)> = None;
+    let mut failures_at_max = 0;
+    let mut stop = StopReason::RoundCap;
+    let mut settled_beta = f64::NAN;
+    let mut history = Vec::new();
     let mut options = ipopt_options(solver);
-    let mut sol = None;
+    // extrapolated anchor of the next round (None: anchor at the centre) and the number of
+    // consecutive successful rounds at ρ_min that feed the extrapolation
+    let mut anchor: Option<Vec<f64>> = None;
+    let mut streak = 0usize;
+    let (lo, hi) = chain.variable_bounds();
     for round in 0..solver.proximal_rounds.max(1) {
-        let mut nlp = ChainNlp::new(chain, centre.clone(), solver.proximal_weight);
+        let anchored = anchor.take().unwrap_or_else(|| centre.clone());
+        let mut nlp = ChainNlp::with_centre(chain, centre.clone(), anchored.clone(), rho);
         let s = ipopt::solve(&mut nlp, &options)?;
+        rounds += 1;
         iterations += s.iterations;
         wall += s.wall_time.as_secs_f64();
         failed += nlp.failed_evaluations;
         let beta = s.x[beta_slot];
-        let converged = s.status.is_success();
-        let settled = (beta - last_beta).abs() <= solver.proximal_beta_tol * beta.abs().max(1e-6);
-        last_beta = beta;
-        centre = s.x.clone();
-        sol = Some(s);
-        if !converged || settled {
-            break;
+        let residual =
+            s.x.iter()
+                .zip(&anchored)
+                .zip(&scales)
+                .map(|((x, c), sc)| rho * (x - c).abs() / (sc * sc))
+                .fold(0.0, f64::max);
+        let validation = check(&s.x);
+        let feasible = validation.as_ref().is_some_and(|v| v.feasible);
+        if feasible && best.as_ref().is_none_or(|b| beta < b.beta) {
+            best = Some(Point {
+                x: s.x.clone(),
+                beta,
+                status: s.status.name().to_string(),
+                validation: validation.clone().expect("feasible implies validated"),
+                kkt_residual: residual,
+            });
+        }
+        let success = s.is_success();
+        history.push(RoundRecord {
+            weight: rho,
+            status: s.status.name().to_string(),
+            iterations: s.iterations,
+            beta,
+            feasible,
+        });
+        if std::env::var_os("SAILCYCLER_TRACE").is_some() {
+            eprintln!("trial {trial} round {round}: {:?}", history.last());
+        }
+        last = Some((
+            s.x.clone(),
+            s.status.name().to_string(),
+            validation,
+            residual,
+        ));
+        // a "successful" round may jump to another basin with a higher β: not progress
+        let success = success && beta <= centre_beta;
+        if success {
+            failures_at_max = 0;
+            let settled =
+                (beta - centre_beta).abs() <= solver.proximal_beta_tol * beta.abs().max(1e-6);
+            if settled && rho <= solver.proximal_weight_min * (1.0 + 1e-12) {
+                stop = StopReason::Converged;
+                settled_beta = beta;
+                break;
+            }
+            let at_min = rho <= solver.proximal_weight_min * (1.0 + 1e-12);
+            if at_min && solver.proximal_extrapolation > 0.0 {
+                // accelerated proximal point: anchor the next round beyond this solution,
+                // along the step just taken, x̄ = x + θ (x − x_prev), θ = min(θ_max, k/(k+3))
+                streak += 1;
+                let theta = solver
+                    .proximal_extrapolation
+                    .min(streak as f64 / (streak as f64 + 3.0));
+                anchor = Some(
+                    s.x.iter()
+                        .zip(&centre)
+                        .zip(lo.iter().zip(&hi))
+                        .map(|((x, c), (a, b))| (x + theta * (x - c)).clamp(*a, *b))
+                        .collect(),
+                );
+            }
+            centre = s.x;
+            centre_beta = beta;
+            rho = (rho / gamma).max(solver.proximal_weight_min);
+        } else {
+            streak = 0;
+            if feasible && beta < centre_beta {
+                centre = s.x;
+                centre_beta = beta;
+            }
+            if rho >= rho_max * (1.0 - 1e-12) {
+                failures_at_max += 1;
+                if failures_at_max >= 2 {
+                    stop = StopReason::SolverFailure;
+                    break;
+                }
+            }
+            rho = (rho * gamma).min(rho_max);
         }
         if round == 0 {
-            // later rounds start next to the solution: a small barrier parameter
-            options = options.with("mu_init", OptionValue::Num(1e-6));
+            // later rounds start next to a solution: a small barrier parameter …
+            options = options
+                .with("mu_init", OptionValue::Num(1e-6))
+                // and no "acceptable" early stop, which truncates the proximal steps
+                .with("acceptable_iter", OptionValue::Int(0));
         }
     }
-    let sol = sol.expect("at least one round");
-    let validation = validate(chain, &sol.x, integ.validation_tol, integ.feasibility_tol).ok();
+    let (x, status, validation, kkt_residual) = match best {
+        Some(p) => (p.x, p.status, Some(p.validation), p.kkt_residual),
+        None => last.expect("at least one round"),
+    };
+    // the stop test speaks for the returned point only if it is (within the tolerance) the
+    // settled round's point, not a lower-β point of an earlier round
+    let converged = stop == StopReason::Converged
+        && validation.as_ref().is_some_and(|v| v.feasible)
+        && (x[beta_slot] - settled_beta).abs()
+            <= solver.proximal_beta_tol * settled_beta.abs().max(1e-6);
+    let stop = if stop == StopReason::Converged && !converged {
+        StopReason::RoundCap
+    } else {
+        stop
+    };
     Ok(TrialOutcome {
         trial,
-        status: sol.status.name().to_string(),
-        converged: sol.status.is_success(),
-        beta: sol.x[beta_slot],
+        status,
+        converged,
+        stop,
+        beta: x[beta_slot],
         iterations,
+        rounds,
+        final_weight: rho,
+        kkt_residual,
         wall_time_s: wall,
         failed_evaluations: failed,
+        history,
         validation,
-        x: sol.x,
+        x,
     })
 }
 
@@ -159,15 +349,26 @@ impl MultiStart {
     }
 }
 
-/// Multi-start from the default guess: trial `i` uses the seed `cfg.guess.seed + i`.
-pub fn multi_start_default(chain: &Chain, cfg: &ProblemConfig) -> Result<MultiStart> {
+/// Multi-start: trial `i` draws from `ChaCha8(cfg.guess.seed + i)`. Without a warm start
+/// every trial starts from a seeded default guess; with one, trial 0 starts from it and the
+/// others from seeded perturbations of it (default [`PerturbationSizes`]).
+pub fn multi_start(chain: &Chain, cfg: &ProblemConfig, warm: Option<&[f64]>) -> Result<MultiStart> {
     let trials = (0..cfg.guess.trials)
         .into_par_iter()
         .map(|i| {
             let mut rng = ChaCha8Rng::seed_from_u64(cfg.guess.seed.wrapping_add(i as u64));
-            let start = default_guess(chain, &cfg.guess, &mut rng);
+            let start = match warm {
+                None => default_guess(chain, &cfg.guess, &mut rng),
+                Some(w) if i == 0 => w.to_vec(),
+                Some(w) => perturb(chain, w, &PerturbationSizes::default(), &mut rng),
+            };
             solve_from(chain, start, i, &cfg.solver, &cfg.integrator)
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(MultiStart::from_trials(trials))
+}
+
+/// Multi-start from seeded default guesses ([`multi_start`] without a warm start).
+pub fn multi_start_default(chain: &Chain, cfg: &ProblemConfig) -> Result<MultiStart> {
+    multi_start(chain, cfg, None)
 }

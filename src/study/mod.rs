@@ -31,8 +31,9 @@ use crate::chain::Chain;
 use crate::config::{ProblemConfig, TimeSpec, VinfBounds};
 use crate::error::{Error, Result};
 use crate::nlp::guess::{default_guess, PerturbationSizes};
-use crate::nlp::solve::TrialOutcome;
+use crate::nlp::solve::{StopReason, TrialOutcome};
 use crate::nlp::validate::validate;
+use crate::nlp::warm_start;
 use crate::report::output::{write_atomic, write_json};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -98,6 +99,33 @@ pub struct StudySpec {
     /// Optional cell file (e.g. `…/cells/p7.json` of an extension study) whose solution
     /// warm-starts the cells without dependencies — the stop-over cycler of a continuation.
     pub initial_solution: Option<PathBuf>,
+    /// Seed kinds of every cell's multi-start (default `["continuation"]`): `continuation`
+    /// (the dependency cells' solutions, or `initial_solution`), `ballistic` (the ballistic
+    /// Aldrin-type cycler; simple Earth–Mars chains only, skipped elsewhere), `mit` (the
+    /// multi-impulse optimum of the cell's own chain, impulses turned into steering). Trials
+    /// start from each seed once, then from seeded perturbations of them in turn.
+    #[serde(default = "default_seeds")]
+    pub seeds: Vec<SeedKind>,
+    /// Optional results folder of an earlier run of the same grid: each cell's earlier
+    /// solution is re-validated and kept as a candidate (reported if it is still the lowest
+    /// validated β), so a rerun is never worse than the run before.
+    pub previous_run: Option<PathBuf>,
+}
+
+/// A kind of starting point of a study cell (see [`StudySpec::seeds`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SeedKind {
+    /// Solutions of the cells this cell depends on.
+    Continuation,
+    /// The ballistic Aldrin-type cycler (simple Earth–Mars chains).
+    Ballistic,
+    /// The MIT optimum of the cell's chain.
+    Mit,
+}
+
+fn default_seeds() -> Vec<SeedKind> {
+    vec![SeedKind::Continuation]
 }
 
 fn default_trials() -> usize {
@@ -148,6 +176,11 @@ pub struct CellResult {
     pub status: String,
     /// Largest constraint violation of the reported solution (independent validation).
     pub max_violation: Option<f64>,
+    /// Whether the reported solution passed the minimum-β stop test (`false`: the best
+    /// validated point of a trial stopped by its round cap or a solver failure, or a
+    /// neighbour's solution; absent in files written before the test existed).
+    #[serde(default)]
+    pub converged: Option<bool>,
     /// Number of validated-feasible trials.
     pub feasible_trials: usize,
     /// Wall time of the cell [s].
@@ -171,6 +204,10 @@ pub struct TrialSummary {
     pub max_violation: Option<f64>,
     /// Validated feasible.
     pub feasible: bool,
+    /// Why the trial stopped: `converged`, `round_cap`, `solver_failure` (absent in files
+    /// written before the stop test existed).
+    #[serde(default)]
+    pub stop: Option<StopReason>,
     /// Iterations.
     pub iterations: usize,
     /// Wall time [s].
@@ -185,6 +222,7 @@ impl From<&TrialOutcome> for TrialSummary {
             beta: t.beta,
             max_violation: t.validation.as_ref().map(|v| v.max_violation),
             feasible: t.is_feasible(),
+            stop: Some(t.stop),
             iterations: t.iterations,
             wall_time_s: t.wall_time_s,
         }
@@ -534,6 +572,19 @@ pub fn solve_cell(
             }
         }
     }
+    let seeds = &cfg.study.seeds;
+    if !seeds.contains(&SeedKind::Continuation) {
+        warm.clear();
+    }
+    if seeds.contains(&SeedKind::Ballistic) && warm_start::has_ballistic_reference(&chain) {
+        warm.push(warm_start::ballistic_start(&chain)?);
+    }
+    if seeds.contains(&SeedKind::Mit) {
+        // an MIT failure (e.g. no Lambert chain) leaves the other seeds
+        if let Ok(x) = warm_start::mit_start(&chain) {
+            warm.push(x);
+        }
+    }
     for dep in &cell.deps {
         if let (Some(r), Some(spec)) = (read_cell(out, dep), all.iter().find(|c| &c.key == dep)) {
             if let Some(x) = &r.x {
@@ -542,7 +593,9 @@ pub fn solve_cell(
                 if from.layout() == chain.layout() {
                     neighbours.push((dep.clone(), x.clone()));
                 }
-                warm.push(y);
+                if seeds.contains(&SeedKind::Continuation) {
+                    warm.push(y);
+                }
             }
         }
     }
@@ -551,7 +604,7 @@ pub fn solve_cell(
         &cell.problem,
         &cell.key,
         &warm,
-        cfg.study.trials,
+        cfg.study.trials.max(warm.len()),
         cfg.study.fresh_trials,
         &cfg.study.perturbation,
     )?;
@@ -569,6 +622,7 @@ pub fn solve_cell(
         max_violation: ms
             .best_trial()
             .and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
+        converged: ms.best_trial().map(|t| t.converged),
         feasible_trials,
         wall_time_s: 0.0,
         trials,
@@ -587,8 +641,33 @@ pub fn solve_cell(
             result.beta = Some(beta);
             result.source = format!("neighbour {key}");
             result.status = "neighbour solution".into();
+            result.converged = Some(false);
             result.max_violation = Some(v.max_violation);
             result.x = Some(x);
+        }
+    }
+    if let Some(r) = cfg
+        .study
+        .previous_run
+        .as_ref()
+        .and_then(|dir| read_cell(dir, &cell.key))
+    {
+        if let Some(x) = r.x.filter(|x| x.len() == chain.layout().len()) {
+            let v = validate(
+                &chain,
+                &x,
+                cell.problem.integrator.validation_tol,
+                cell.problem.integrator.feasibility_tol,
+            )?;
+            let beta = x[chain.layout().beta()];
+            if v.feasible && result.beta.is_none_or(|b| beta < b) {
+                result.beta = Some(beta);
+                result.source = "previous run".into();
+                result.status = "previous run's solution".into();
+                result.converged = Some(false);
+                result.max_violation = Some(v.max_violation);
+                result.x = Some(x);
+            }
         }
     }
     result.wall_time_s = started.elapsed().as_secs_f64();

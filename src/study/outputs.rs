@@ -70,11 +70,11 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
         StudyKind::Extension => ("n_pairs", "unused"),
         StudyKind::Continuation => ("vinf_upper_a_km_s", "vinf_upper_b_km_s"),
     };
-    let mut csv = format!("key,i,j,{xn},{yn},beta,solver_beta,status,source,max_violation,feasible_trials,trials,wall_time_s\n");
+    let mut csv = format!("key,i,j,{xn},{yn},beta,solver_beta,converged,status,source,max_violation,feasible_trials,trials,wall_time_s\n");
     for r in &results {
         let opt = |v: Option<f64>| v.map_or(String::new(), |b| format!("{b:.10}"));
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{:.2}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2}\n",
             r.key,
             r.index.0,
             r.index.1,
@@ -82,6 +82,8 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
             r.axes.1,
             opt(r.beta),
             opt(r.solver_beta),
+            r.converged
+                .map_or("unknown", |c| if c { "yes" } else { "no" }),
             r.status,
             r.source,
             r.max_violation

@@ -1,0 +1,339 @@
+//! Warm starts of the sail NLP from other solutions of the same chain (see
+//! `docs/seeds.md`): a ballistic or multi-impulse (MIT) chain, or an earlier solution file.
+//!
+//! # From an MIT solution
+//! The MIT ([`crate::mit`]) flies the same planet sequence with the same epochs, leg
+//! durations and excess velocities, every sail segment replaced by a coast with one impulse
+//! `Δv_{k,i}` at its midpoint. With the same `n_seg` and a uniform time grid (all logits 0)
+//! segment `i` of sail leg `k` spans exactly the coast–impulse–coast of MIT segment `i`, so:
+//!
+//! * t0, `T_k` and the excess velocities are copied (`v = |v∞|`, `d̂ = v∞/|v∞|`);
+//! * a segment whose impulse is significant (`|Δv| ≥ 10⁻³ max |Δv|`) points the sail's push
+//!   along `d = Δv/|Δv|`: with `θ = ∠(d, û_r)` at the impulse, the sail acceleration along
+//!   `d` is `∝ cos²a cos(θ − a)` in the plane of `û_r` and `d`, maximal at the cone angle
+//!   that solves `tan(θ − a) = 2 tan a` (35.26° for a transverse `d`); the clock angle is the
+//!   direction of `d` in the (û_h, û_t) plane, `c = atan2(d·û_t, d·û_h)`;
+//! * the other segments are nearly edge-on (cone [`EDGE_ON_CONE`]);
+//! * β is the largest lightness number any significant impulse needs to be delivered over
+//!   its segment, `β_i = |Δv_i| r² / (h cos²a (n̂·d))` (`h = T_k/n`; the face-on
+//!   acceleration at distance r is `β/r²`), clamped to `[BETA_FLOOR, β_max]`.
+//!
+//! A ballistic chain is the MIT vector with all impulses zero: every segment edge-on and
+//! β = [`BALLISTIC_BETA`].
+
+use crate::chain::Chain;
+use crate::error::{Error, Result};
+use crate::mit::cli::{ballistic_warm_start, lambert_warm_start};
+use crate::mit::scp::{self, ScpSettings};
+use crate::mit::{ballistic, MitProblem};
+use nalgebra::Vector3;
+use std::f64::consts::FRAC_PI_2;
+use std::path::{Path, PathBuf};
+
+/// Where the starting point of a solve comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum WarmStart {
+    /// The seeded default guess (`guess` section of the problem).
+    Default,
+    /// The ballistic Aldrin-type cycler of the simple model (Earth–Mars chains), sail edge-on.
+    Ballistic,
+    /// The multi-impulse (MIT) optimum of the same chain, impulses mapped to steering.
+    Mit,
+    /// The decision vector of an earlier `solution.json` or study cell file.
+    File(PathBuf),
+}
+
+impl std::str::FromStr for WarmStart {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Ok(match s {
+            "default" => WarmStart::Default,
+            "ballistic" => WarmStart::Ballistic,
+            "mit" => WarmStart::Mit,
+            "" => {
+                return Err(Error::invalid(
+                    "--warm-start",
+                    s,
+                    "default | ballistic | mit | FILE",
+                ))
+            }
+            path => WarmStart::File(PathBuf::from(path)),
+        })
+    }
+}
+
+impl std::fmt::Display for WarmStart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WarmStart::Default => f.write_str("default"),
+            WarmStart::Ballistic => f.write_str("ballistic"),
+            WarmStart::Mit => f.write_str("mit"),
+            WarmStart::File(p) => write!(f, "{}", p.display()),
+        }
+    }
+}
+
+/// Whether `chain` is a simple-model Earth, Mars, …, Earth chain of whole pairs (≤ 7), the
+/// chains the ballistic Aldrin-type reference covers.
+pub fn has_ballistic_reference(chain: &Chain) -> bool {
+    chain.system.name == "simple"
+        && chain.n_legs().is_multiple_of(2)
+        && chain.n_legs() <= 2 * ballistic::N_PAIRS
+        && chain
+            .planets
+            .iter()
+            .enumerate()
+            .all(|(j, p)| p.name == if j % 2 == 0 { "Earth" } else { "Mars" })
+}
+
+/// The MIT problem of `chain` with one impulse per sail segment.
+fn mit_of(chain: &Chain) -> Result<MitProblem> {
+    MitProblem::new(chain.clone(), chain.shape.n_seg)
+}
+
+/// The sail start from the ballistic Aldrin-type cycler (simple Earth–Mars chains only).
+pub fn ballistic_start(chain: &Chain) -> Result<Vec<f64>> {
+    if !has_ballistic_reference(chain) {
+        return Err(Error::invalid(
+            "warm_start",
+            "ballistic",
+            "a simple-system chain Earth, Mars, …, Earth of at most 7 pairs (use `mit` otherwise)",
+        ));
+    }
+    let p = mit_of(chain)?;
+    let xm = ballistic_warm_start(&p, &ballistic::compute()?)?;
+    from_mit(chain, &p, &xm)
+}
+
+/// Solve the MIT of `chain` (warm-started from the ballistic reference where it exists,
+/// else from the Lambert chain) and return its decision vector, total Δv [VU] and whether
+/// the SCP converged.
+pub fn solve_mit(chain: &Chain) -> Result<(MitProblem, Vec<f64>, f64, bool)> {
+    let p = mit_of(chain)?;
+    let x0 = if has_ballistic_reference(chain) {
+        ballistic_warm_start(&p, &ballistic::compute()?)?
+    } else {
+        lambert_warm_start(&p)?
+    };
+    let res = scp::solve(&p, &x0, &ScpSettings::default())?;
+    Ok((
+        p,
+        res.x,
+        res.objective,
+        res.converged && res.violation < 1e-8,
+    ))
+}
+
+/// The sail start from the MIT optimum of the same chain.
+pub fn mit_start(chain: &Chain) -> Result<Vec<f64>> {
+    let (p, xm, _, _) = solve_mit(chain)?;
+    from_mit(chain, &p, &xm)
+}
+
+/// The decision vector of an earlier solution: `decision_vector` of a `solution.json` or
+/// `x` of a study cell file; it must have this chain's layout. Clamped into the bounds.
+pub fn file_start(chain: &Chain, path: &Path) -> Result<Vec<f64>> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        Error::invalid("--warm-start", path.display(), format!("a JSON file ({e})"))
+    })?;
+    let x: Vec<f64> = value
+        .get("decision_vector")
+        .or_else(|| value.get("x"))
+        .and_then(|v| serde_json::from_value(v.clone()).ok())
+        .ok_or_else(|| {
+            Error::invalid(
+                "--warm-start",
+                path.display(),
+                "a solution.json (decision_vector) or a study cell file (x) with a solution",
+            )
+        })?;
+    let n = chain.layout().len();
+    if x.len() != n {
+        return Err(Error::invalid(
+            "--warm-start",
+            format!("{} ({} variables)", path.display(), x.len()),
+            format!("a solution of this chain's layout ({n} variables)"),
+        ));
+    }
+    let (lo, hi) = chain.variable_bounds();
+    Ok(x.iter()
+        .zip(lo.iter().zip(&hi))
+        .map(|(v, (a, b))| v.clamp(*a, *b))
+        .collect())
+}
+
+/// The starting point `ws` of `chain`; `None` for [`WarmStart::Default`] (the caller draws
+/// seeded default guesses).
+pub fn start(chain: &Chain, ws: &WarmStart) -> Result<Option<Vec<f64>>> {
+    Ok(match ws {
+        WarmStart::Default => None,
+        WarmStart::Ballistic => Some(ballistic_start(chain)?),
+        WarmStart::Mit => Some(mit_start(chain)?),
+        WarmStart::File(p) => Some(file_start(chain, p)?),
+    })
+}
+
+/// Cone angle of the segments without an impulse to fly [rad]: nearly edge-on.
+pub const EDGE_ON_CONE: f64 = 1.3;
+/// β of a warm start from a ballistic chain.
+pub const BALLISTIC_BETA: f64 = 0.005;
+/// Smallest β of a warm start (β = 0 is the bound, where IPOPT's barrier cannot start).
+pub const BETA_FLOOR: f64 = 1e-4;
+/// Impulses below this fraction of the largest are treated as absent.
+const SIGNIFICANT_FRACTION: f64 = 1e-3;
+
+/// Cone angle `a ∈ [0, π/2]` that maximises `cos²a cos(θ − a)`, the sail acceleration along
+/// a direction at angle `θ ∈ [0, π]` from the sun line: the root of
+/// `f(a) = tan(θ − a) − 2 tan a` on `[0, min(θ, π/2))` (found by bisection; `f` decreases).
+/// Directions with `θ ≥ π` (straight at the star) cannot be flown: edge-on.
+pub fn best_cone(theta: f64) -> f64 {
+    if theta <= 0.0 {
+        return 0.0;
+    }
+    if theta >= std::f64::consts::PI - 1e-9 {
+        return FRAC_PI_2;
+    }
+    // g(a) = sin(θ − a) cos a − 2 sin a cos(θ − a): the numerator of f, no poles
+    let g = |a: f64| (theta - a).sin() * a.cos() - 2.0 * a.sin() * (theta - a).cos();
+    let (mut lo, mut hi) = (0.0, theta.min(FRAC_PI_2));
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Cone and clock angles and the acceleration efficiency `cos²a (n̂·d)` that push along the
+/// unit vector `d` at the heliocentric state `(r, v)`.
+pub fn steering_along(r: &Vector3<f64>, v: &Vector3<f64>, d: &Vector3<f64>) -> (f64, f64, f64) {
+    let ur = r.normalize();
+    let uh = r.cross(v).normalize();
+    let ut = uh.cross(&ur);
+    let dr = d.dot(&ur).clamp(-1.0, 1.0);
+    let theta = dr.acos();
+    let a = best_cone(theta);
+    let clock = d.dot(&ut).atan2(d.dot(&uh));
+    let n = ur * a.cos() + (ut * clock.sin() + uh * clock.cos()) * a.sin();
+    (a, clock, a.cos().powi(2) * n.dot(d))
+}
+
+/// Clock angle of the edge-on segments of leg `k`: prograde (+π/2) outward, retrograde
+/// (−π/2) inward, 0 between orbits of equal size (the rule of the default guess).
+fn leg_clock(chain: &Chain, k: usize) -> f64 {
+    let (a0, a1) = (chain.planets[k].elements.a, chain.planets[k + 1].elements.a);
+    if a1 > 1.05 * a0 {
+        FRAC_PI_2
+    } else if a1 < a0 / 1.05 {
+        -FRAC_PI_2
+    } else {
+        0.0
+    }
+}
+
+/// The sail decision vector of `chain` from an MIT decision vector `xm` of `mit` (same
+/// planets and `n_seg`; see the module doc), clamped into the chain's bounds.
+pub fn from_mit(chain: &Chain, mit: &MitProblem, xm: &[f64]) -> Result<Vec<f64>> {
+    let l = chain.layout();
+    if mit.n_legs() != chain.n_legs() || mit.n_seg != l.n_seg || xm.len() != mit.n_var() {
+        return Err(Error::invalid(
+            "warm_start",
+            format!("MIT of {} legs × {} impulses", mit.n_legs(), mit.n_seg),
+            format!("the chain's {} legs × {} segments", chain.n_legs(), l.n_seg),
+        ));
+    }
+    let mut x = vec![0.0; l.len()];
+    x[l.t0()] = xm[mit.t0()];
+    let largest = mit
+        .impulse_vectors(xm)
+        .iter()
+        .map(|v| v.norm())
+        .fold(0.0, f64::max);
+    let mut beta: f64 = 0.0;
+    for k in 0..chain.n_legs() {
+        let h = xm[mit.duration(k)] / l.n_seg as f64;
+        x[l.duration(k)] = xm[mit.duration(k)];
+        let states = mit.leg_states(xm, k)?;
+        for (i, (_, before, _)) in states.impulses.iter().enumerate() {
+            let dv = Vector3::from_column_slice(&xm[mit.impulse(k, i)..mit.impulse(k, i) + 3]);
+            let r = before.fixed_rows::<3>(0).into_owned();
+            let v = before.fixed_rows::<3>(3).into_owned();
+            let (cone, clock) = if largest > 0.0 && dv.norm() >= SIGNIFICANT_FRACTION * largest {
+                let (a, c, eff) = steering_along(&r, &v, &dv.normalize());
+                if eff > 1e-3 {
+                    beta = beta.max(dv.norm() * r.norm_squared() / (h * eff));
+                    (a, c)
+                } else {
+                    (EDGE_ON_CONE, leg_clock(chain, k))
+                }
+            } else {
+                (EDGE_ON_CONE, leg_clock(chain, k))
+            };
+            x[l.cone(k, i)] = cone;
+            x[l.clock(k, i)] = clock;
+        }
+        for i in 0..l.n_seg - 1 {
+            x[l.logit(k, i)] = 0.0;
+        }
+        for (slot, col) in [(l.v_out(k), mit.v_out(k)), (l.v_in(k + 1), mit.v_in(k + 1))] {
+            let vinf = Vector3::from_column_slice(&xm[col..col + 3]);
+            let speed = vinf.norm();
+            x[slot] = speed;
+            let d = if speed > 1e-12 {
+                vinf / speed
+            } else {
+                Vector3::x()
+            };
+            x[slot + 1..slot + 4].copy_from_slice(d.as_slice());
+        }
+    }
+    x[l.beta()] = if largest > 0.0 { beta } else { BALLISTIC_BETA };
+    x[l.beta()] = x[l.beta()].clamp(BETA_FLOOR, chain.beta_max.max(BETA_FLOOR));
+    let (lo, hi) = chain.variable_bounds();
+    for ((v, a), b) in x.iter_mut().zip(&lo).zip(&hi) {
+        *v = v.clamp(*a, *b);
+    }
+    Ok(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `best_cone` maximises `cos²a cos(θ − a)` (checked against a fine scan).
+    #[test]
+    fn best_cone_maximises_the_push() {
+        for theta in [0.0, 0.3, 1.0, FRAC_PI_2, 2.0, 2.8, 3.1] {
+            let f = |a: f64| a.cos().powi(2) * (theta - a).cos();
+            let a = best_cone(theta);
+            let scan = (0..=20000)
+                .map(|i| FRAC_PI_2 * i as f64 / 20000.0)
+                .map(f)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(f(a) >= scan - 1e-9, "θ = {theta}: {} < {scan}", f(a));
+        }
+        // the classical transverse optimum: tan a = 1/√2
+        assert!((best_cone(FRAC_PI_2) - (0.5f64).sqrt().atan()).abs() < 1e-12);
+    }
+
+    /// The steering points the sail normal into the half-plane of `d`, with the clock angle
+    /// measured from û_h towards û_t: a prograde push gives c = +π/2.
+    #[test]
+    fn steering_conventions() {
+        let r = Vector3::new(1.0, 0.0, 0.0);
+        let v = Vector3::new(0.0, 1.0, 0.0);
+        let (a, c, eff) = steering_along(&r, &v, &Vector3::new(0.0, 1.0, 0.0));
+        assert!((c - FRAC_PI_2).abs() < 1e-12 && (a - 0.6155).abs() < 1e-3 && eff > 0.38);
+        let (_, c, _) = steering_along(&r, &v, &Vector3::new(0.0, -1.0, 0.0));
+        assert!((c + FRAC_PI_2).abs() < 1e-12);
+        let (a, _, eff) = steering_along(&r, &v, &Vector3::new(1.0, 0.0, 0.0));
+        assert!(a.abs() < 1e-12 && (eff - 1.0).abs() < 1e-12);
+    }
+}
