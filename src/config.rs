@@ -18,6 +18,7 @@
 //! seed = 1
 //! trials = 4                            # seeded trials; the best validated one wins
 //! beta = 0.05
+//! warm_start = "default"                # default | ballistic | mit | path of a solution file
 //!
 //! [solver]                              # IPOPT options
 //! tol = 1e-6
@@ -74,6 +75,11 @@ pub struct GuessConfig {
     pub beta: f64,
     /// Cone angle of the guess [rad].
     pub cone: f64,
+    /// Starting point of trial 0 (the others perturb it): `default` (seeded default
+    /// guesses for every trial), `ballistic`, `mit` or the path of a solution file; see
+    /// `sailcycler solve --help` and `docs/seeds.md`. `sailcycler solve --warm-start`
+    /// overrides it.
+    pub warm_start: String,
 }
 
 impl Default for GuessConfig {
@@ -83,6 +89,7 @@ impl Default for GuessConfig {
             trials: 4,
             beta: 0.05,
             cone: 0.6,
+            warm_start: "default".into(),
         }
     }
 }
@@ -130,6 +137,10 @@ pub struct SolverConfig {
     /// Relative change of β over a round at ρ ≤ ρ_min below which the minimum-β
     /// iteration has converged.
     pub proximal_beta_tol: f64,
+    /// IPOPT iteration limit of the proximal rounds after the first (which uses
+    /// `max_iter`): a round that cannot settle at its weight is cut short and the weight
+    /// raised instead.
+    pub round_max_iter: u32,
     /// Largest extrapolation θ_max of the accelerated proximal rounds at ρ_min (the next
     /// anchor is `x + θ (x − x_prev)`); 0 switches the acceleration off.
     pub proximal_extrapolation: f64,
@@ -155,6 +166,7 @@ impl Default for SolverConfig {
             proximal_weight_factor: 10.0,
             proximal_rounds: 40,
             proximal_beta_tol: 1e-5,
+            round_max_iter: 500,
             proximal_extrapolation: 0.9,
         }
     }

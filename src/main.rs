@@ -49,12 +49,9 @@ enum Command {
         /// the same chain, impulses turned into steering) or the path of an earlier
         /// `solution.json` / study cell file. With a warm start, trial 0 starts from it and
         /// the other trials from seeded perturbations of it.
-        #[arg(
-            long,
-            default_value = "default",
-            value_name = "default|ballistic|mit|FILE"
-        )]
-        warm_start: WarmStart,
+        /// [default: `guess.warm_start` of the problem file, itself `default`]
+        #[arg(long, value_name = "default|ballistic|mit|FILE")]
+        warm_start: Option<WarmStart>,
         /// Print nothing but errors.
         #[arg(short, long)]
         quiet: bool,
@@ -222,10 +219,14 @@ fn solve(
     trials: Option<usize>,
     seed: Option<u64>,
     print_level: Option<i32>,
-    warm_start: WarmStart,
+    warm_start: Option<WarmStart>,
     quiet: bool,
 ) -> sailcycler::Result<()> {
     let mut cfg = read_problem(&problem)?;
+    let warm_start = match warm_start {
+        Some(w) => w,
+        None => cfg.guess.warm_start.parse()?,
+    };
     if let Some(t) = trials {
         cfg.guess.trials = t;
     }

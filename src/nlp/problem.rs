@@ -110,10 +110,34 @@ impl NlpProblem for ChainNlp<'_> {
     fn num_constraints(&self) -> usize {
         self.chain.rows().len()
     }
+    /// The chain's bounds, except that the direction `d̂` of an excess velocity whose speed
+    /// is fixed at zero (an instantaneous stop-over) is fixed at its starting value: it has
+    /// no effect on any constraint but the normalisation, so it would be an exactly flat
+    /// direction of the problem, which the quasi-Newton iteration cannot settle.
     fn bounds(&self, x_l: &mut [f64], x_u: &mut [f64]) {
         let (lo, hi) = self.chain.variable_bounds();
         x_l.copy_from_slice(&lo);
         x_u.copy_from_slice(&hi);
+        let l = self.chain.layout();
+        for k in 0..self.chain.n_legs() {
+            for s in [l.v_out(k), l.v_in(k + 1)] {
+                if hi[s] <= 0.0 {
+                    let n = (1..4)
+                        .map(|d| self.start[s + d].powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    for d in 1..4 {
+                        let v = if n > 1e-12 {
+                            self.start[s + d] / n
+                        } else {
+                            [1.0, 0.0, 0.0][d - 1]
+                        };
+                        x_l[s + d] = v;
+                        x_u[s + d] = v;
+                    }
+                }
+            }
+        }
     }
     fn constraint_bounds(&self, g_l: &mut [f64], g_u: &mut [f64]) {
         let (lo, hi) = self.chain.constraint_bounds();
@@ -122,6 +146,13 @@ impl NlpProblem for ChainNlp<'_> {
     }
     fn initial_point(&self, x: &mut [f64]) {
         x.copy_from_slice(&self.start);
+        let (mut lo, mut hi) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+        self.bounds(&mut lo, &mut hi);
+        for ((v, a), b) in x.iter_mut().zip(&lo).zip(&hi) {
+            if a == b {
+                *v = *a;
+            }
+        }
     }
     fn objective(&mut self, x: &[f64]) -> Option<f64> {
         Some(x[self.chain.layout().beta()] + self.rho * self.proximal(x, None))

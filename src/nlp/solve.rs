@@ -134,6 +134,9 @@ pub fn ipopt_options(cfg: &SolverConfig) -> IpoptOptions {
     )
 }
 
+/// Successful rounds at a raised weight floor after which a smaller weight is tried again.
+const FLOOR_RETRY: usize = 4;
+
 /// A validated point of the iteration.
 struct Point {
     x: Vec<f64>,
@@ -150,11 +153,16 @@ struct Point {
 /// min β + ρ_r/2 Σ_i ((x_i − x̄_i)/s_i)²   s.t. the chain's constraints and bounds
 /// ```
 ///
-/// around the centre `x̄` (first the start). A successful round re-centres on its solution
-/// and shrinks the weight, `ρ ← max(ρ/γ, ρ_min)`: while β falls the steps grow, instead of
-/// being held to ~ρ s_β² per round by a fixed weight. A failed round (IPOPT not successful)
-/// keeps the centre — unless its last iterate is validated feasible with a lower β — and
-/// grows the weight, `ρ ← min(ρ γ, ρ₀ γ²)`.
+/// around the anchor `x̄` (first the start). A successful round (IPOPT successful and β not
+/// above the centre's) re-centres on its solution and shrinks the weight,
+/// `ρ ← max(ρ/γ, ρ_floor)`: while β falls the steps grow, instead of being held to
+/// ~ρ s_β² per round by a fixed weight. A failed round keeps the centre — unless its last
+/// iterate is validated feasible with a lower β — grows the weight, `ρ ← min(ρ γ, ρ₀ γ²)`,
+/// and raises the floor `ρ_floor` (initially ρ_min) to that weight: the quasi-Newton
+/// iteration could not settle at the smaller one (flat directions, e.g. the clock angle of an
+/// edge-on segment); after [`FLOOR_RETRY`] successes at a raised floor it is lowered by γ
+/// again. Rounds at the floor are accelerated: the next anchor is extrapolated along the
+/// last step, `x̄ = x + θ (x − x_prev)`, `θ = min(θ_max, k/(k+3))` after k such rounds.
 ///
 /// **Stop test.** At a round's solution `x` the KKT conditions of the proximal problem are
 /// those of the pure minimum-β problem with the extra stationarity residual
@@ -193,6 +201,9 @@ pub fn solve_from(
     // consecutive successful rounds at ρ_min that feed the extrapolation
     let mut anchor: Option<Vec<f64>> = None;
     let mut streak = 0usize;
+    // smallest weight currently tried (raised after a failed round) and the successes there
+    let mut floor = solver.proximal_weight_min;
+    let mut floor_successes = 0;
     let (lo, hi) = chain.variable_bounds();
     for round in 0..solver.proximal_rounds.max(1) {
         let anchored = anchor.take().unwrap_or_else(|| centre.clone());
@@ -248,8 +259,16 @@ pub fn solve_from(
                 settled_beta = beta;
                 break;
             }
-            let at_min = rho <= solver.proximal_weight_min * (1.0 + 1e-12);
-            if at_min && solver.proximal_extrapolation > 0.0 {
+            let at_floor = rho <= floor * (1.0 + 1e-12);
+            if at_floor && floor > solver.proximal_weight_min * (1.0 + 1e-12) {
+                // after FLOOR_RETRY successes at a raised floor, try a smaller weight again
+                floor_successes += 1;
+                if floor_successes >= FLOOR_RETRY {
+                    floor = (floor / gamma).max(solver.proximal_weight_min);
+                    floor_successes = 0;
+                }
+            }
+            if at_floor && solver.proximal_extrapolation > 0.0 {
                 // accelerated proximal point: anchor the next round beyond this solution,
                 // along the step just taken, x̄ = x + θ (x − x_prev), θ = min(θ_max, k/(k+3))
                 streak += 1;
@@ -266,9 +285,13 @@ pub fn solve_from(
             }
             centre = s.x;
             centre_beta = beta;
-            rho = (rho / gamma).max(solver.proximal_weight_min);
+            rho = (rho / gamma).max(floor);
         } else {
             streak = 0;
+            floor_successes = 0;
+            // the quasi-Newton iteration could not settle at this weight: do not go below
+            // the next larger one until FLOOR_RETRY rounds there have succeeded
+            floor = floor.max((rho * gamma).min(rho_max));
             if feasible && beta < centre_beta {
                 centre = s.x;
                 centre_beta = beta;
@@ -287,7 +310,11 @@ pub fn solve_from(
             options = options
                 .with("mu_init", OptionValue::Num(1e-6))
                 // and no "acceptable" early stop, which truncates the proximal steps
-                .with("acceptable_iter", OptionValue::Int(0));
+                .with("acceptable_iter", OptionValue::Int(0))
+                .with(
+                    "max_iter",
+                    OptionValue::Int(solver.round_max_iter.min(solver.max_iter) as i32),
+                );
         }
     }
     let (x, status, validation, kkt_residual) = match best {

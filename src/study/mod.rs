@@ -106,8 +106,8 @@ pub struct StudySpec {
     /// start from each seed once, then from seeded perturbations of them in turn.
     #[serde(default = "default_seeds")]
     pub seeds: Vec<SeedKind>,
-    /// Optional results folder of an earlier run of the same grid: each cell's earlier
-    /// solution is re-validated and kept as a candidate (reported if it is still the lowest
+    /// Optional results folder of an earlier run over the same chains (its grid may differ:
+    /// cells are matched by their axis values): each cell's earlier solution is re-validated and kept as a candidate (reported if it is still the lowest
     /// validated β), so a rerun is never worse than the run before.
     pub previous_run: Option<PathBuf>,
 }
@@ -489,6 +489,16 @@ pub fn cell_path(out: &Path, key: &str) -> PathBuf {
     out.join("cells").join(format!("{key}.json"))
 }
 
+/// The finished cell of the results folder `out` whose axis values are `axes`, if any.
+pub fn read_cell_at(out: &Path, axes: (f64, f64)) -> Option<CellResult> {
+    std::fs::read_dir(out.join("cells"))
+        .ok()?
+        .filter_map(|e| e.ok())
+        .filter_map(|e| std::fs::read_to_string(e.path()).ok())
+        .filter_map(|t| serde_json::from_str::<CellResult>(&t).ok())
+        .find(|r| r.axes == axes)
+}
+
 /// Read a finished cell, if its file exists and parses.
 pub fn read_cell(out: &Path, key: &str) -> Option<CellResult> {
     let text = std::fs::read_to_string(cell_path(out, key)).ok()?;
@@ -650,7 +660,7 @@ pub fn solve_cell(
         .study
         .previous_run
         .as_ref()
-        .and_then(|dir| read_cell(dir, &cell.key))
+        .and_then(|dir| read_cell_at(dir, cell.axes))
     {
         if let Some(x) = r.x.filter(|x| x.len() == chain.layout().len()) {
             let v = validate(

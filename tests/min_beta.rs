@@ -1,0 +1,91 @@
+//! The minimum-β solve is a real minimum: a solve stopped by its round cap is reported
+//! *not* converged; a reported optimum re-solved from itself does not lower β by more than
+//! 1e-4 (relative); from the MIT seed the simple Earth–Mars 7-pair cycler with relaxed v∞
+//! bounds reaches β < 0.01 (an order of magnitude below the default-guess continuation).
+
+use sailcycler::config::ProblemConfig;
+use sailcycler::nlp::solve::{solve_from, StopReason};
+use sailcycler::nlp::warm_start;
+
+fn example(file: &str) -> ProblemConfig {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/").to_string() + file;
+    ProblemConfig::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The default guess of trial 0 of `cfg`.
+fn default_start(cfg: &ProblemConfig) -> Vec<f64> {
+    use rand::SeedableRng;
+    let chain = cfg.to_chain().unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(cfg.guess.seed);
+    sailcycler::nlp::guess::default_guess(&chain, &cfg.guess, &mut rng)
+}
+
+#[test]
+fn round_cap_is_not_convergence() {
+    let mut cfg = example("earth_self_cycler.toml");
+    cfg.solver.proximal_rounds = 2;
+    let chain = cfg.to_chain().unwrap();
+    let t = solve_from(&chain, default_start(&cfg), 0, &cfg.solver, &cfg.integrator).unwrap();
+    assert_eq!(t.rounds, 2);
+    assert_eq!(t.history.len(), 2);
+    // both rounds succeed and β still falls: the old driver called this converged
+    assert!(
+        t.history.iter().all(|r| r.status.starts_with("Solve")),
+        "{:?}",
+        t.history
+    );
+    assert_eq!(t.stop, StopReason::RoundCap, "{:?}", t.history);
+    assert!(!t.converged);
+    // the returned point is the best validated round, not necessarily the last
+    let best = t
+        .history
+        .iter()
+        .filter(|r| r.feasible)
+        .map(|r| r.beta)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(t.beta, best);
+    assert!(t.is_feasible());
+}
+
+/// Solve to convergence, then re-solve from the optimum: β must not drop by > 1e-4 relative.
+fn fixed_point(cfg: &ProblemConfig, start: Vec<f64>) -> (f64, f64) {
+    let chain = cfg.to_chain().unwrap();
+    let first = solve_from(&chain, start, 0, &cfg.solver, &cfg.integrator).unwrap();
+    assert!(first.converged, "{:?} {:?}", first.stop, first.history);
+    assert!(first.is_feasible());
+    let again = solve_from(&chain, first.x.clone(), 0, &cfg.solver, &cfg.integrator).unwrap();
+    assert!(again.is_feasible());
+    assert!(
+        again.beta >= first.beta * (1.0 - 1e-4),
+        "re-solve lowered β from {} to {} ({:?})",
+        first.beta,
+        again.beta,
+        again.history
+    );
+    (first.beta, again.beta)
+}
+
+#[test]
+fn earth_self_cycler_optimum_is_a_fixed_point() {
+    let cfg = example("earth_self_cycler.toml");
+    let (b0, b1) = fixed_point(&cfg, default_start(&cfg));
+    eprintln!("Earth self-cycler: β = {b0} → re-solved {b1}");
+    assert!((0.040..0.047).contains(&b0), "{b0}");
+}
+
+#[test]
+fn near_ballistic_earth_mars_from_the_mit_seed() {
+    let cfg = example("earth_mars_near_ballistic.toml");
+    let chain = cfg.to_chain().unwrap();
+    let start = warm_start::mit_start(&chain).unwrap();
+    let again = warm_start::mit_start(&chain).unwrap();
+    assert_eq!(start, again, "the MIT seed is deterministic");
+    let t = solve_from(&chain, start, 0, &cfg.solver, &cfg.integrator).unwrap();
+    eprintln!(
+        "near-ballistic Earth–Mars: β = {} ({:?}, {} rounds, {} iterations)",
+        t.beta, t.stop, t.rounds, t.iterations
+    );
+    assert!(t.is_feasible(), "{:?}", t.validation);
+    assert!(t.beta < 0.01, "β = {}", t.beta);
+    assert!(t.converged, "{:?} {:?}", t.stop, t.history);
+}
