@@ -227,6 +227,8 @@ fn solve(
         Some(w) => w,
         None => cfg.guess.warm_start.parse()?,
     };
+    // the configuration recorded in solution.json names the warm start actually used
+    cfg.guess.warm_start = warm_start.to_string();
     if let Some(t) = trials {
         cfg.guess.trials = t;
     }
@@ -286,6 +288,13 @@ fn solve(
         ));
     };
     let report = SolutionReport::new(&chain, &cfg, &ms, best);
+    if !quiet && !ms.trials[best].converged {
+        eprintln!(
+            "note: the best trial stopped on its {} before the minimum-β stop test held:              β = {:.6} is a validated cycler, not a proven minimum (raise solver.proximal_rounds)",
+            ms.trials[best].stop.name().replace('_', " "),
+            ms.trials[best].beta
+        );
+    }
     output::write_json(&out.join("solution.json"), &report)?;
     let title = format!(
         "{}: {}  (β = {:.5})",
@@ -362,6 +371,36 @@ fn study(
         }
     })?;
     bar.finish_and_clear();
+    if cfg.study.sweeps > 0 && shard.count == 1 {
+        let records =
+            sailcycler::study::sweep::run_sweeps(&cfg, &out, |s, n, total, r, better| {
+                if !quiet && better {
+                    eprintln!(
+                        "sweep {s} [{n}/{total}] {}: beta = {:.6} ({})",
+                        r.key,
+                        r.beta.unwrap_or(f64::NAN),
+                        r.source
+                    );
+                }
+            })?;
+        if !quiet {
+            for r in &records {
+                eprintln!(
+                    "sweep {} ({}): {} of {} cells improved, largest gain {:.2} %, {:.0} s",
+                    r.sweep,
+                    r.direction,
+                    r.improved,
+                    r.cells,
+                    100.0 * r.max_relative_gain,
+                    r.wall_time_s
+                );
+            }
+        }
+    } else if cfg.study.sweeps > 0 && !quiet {
+        eprintln!(
+            "note: study.sweeps run after the forward pass of an unsharded run (--shard 1/1) on the complete results folder"
+        );
+    }
     let summary = sailcycler::study::outputs::write_outputs(&cfg, &out, !no_figures)?;
     if !quiet {
         eprintln!(

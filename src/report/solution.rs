@@ -81,7 +81,14 @@ pub struct LegReport {
 /// The solver's account.
 #[derive(Debug, Clone, Serialize)]
 pub struct SolverReport {
-    /// IPOPT status of the best trial.
+    /// Whether the best trial passed the minimum-β stop test (`false`: the best validated
+    /// point of a trial stopped by its round cap — a cycler of this β, not a proven minimum).
+    pub converged: bool,
+    /// Why the best trial stopped: `converged`, `round_cap` or `solver_failure`.
+    pub stop: String,
+    /// Warm start of trial 0 (`default`, `ballistic`, `mit` or a file).
+    pub warm_start: String,
+    /// IPOPT status of the best trial's returned round.
     pub status: String,
     /// IPOPT iterations of the best trial (summed over proximal rounds).
     pub iterations: usize,
@@ -140,6 +147,9 @@ impl SolutionReport {
             &t.x,
             t.validation.clone(),
             Some(SolverReport {
+                converged: t.converged,
+                stop: t.stop.name().to_string(),
+                warm_start: cfg.guess.warm_start.clone(),
                 status: t.status.clone(),
                 iterations: t.iterations,
                 wall_time_s: t.wall_time_s,

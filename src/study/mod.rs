@@ -26,6 +26,7 @@
 
 pub mod multistart;
 pub mod outputs;
+pub mod sweep;
 
 use crate::chain::Chain;
 use crate::config::{ProblemConfig, TimeSpec, VinfBounds};
@@ -110,6 +111,11 @@ pub struct StudySpec {
     /// cells are matched by their axis values): each cell's earlier solution is re-validated and kept as a candidate (reported if it is still the lowest
     /// validated β), so a rerun is never worse than the run before.
     pub previous_run: Option<PathBuf>,
+    /// Continuation only: two-way sweeps after the forward pass (default 0; see
+    /// [`sweep`]): backward from (i + 1, j), (i, j + 1), then forward again, until a sweep
+    /// improves no cell or this many sweeps are done.
+    #[serde(default)]
+    pub sweeps: usize,
 }
 
 /// A kind of starting point of a study cell (see [`StudySpec::seeds`]).
@@ -183,6 +189,9 @@ pub struct CellResult {
     pub converged: Option<bool>,
     /// Number of validated-feasible trials.
     pub feasible_trials: usize,
+    /// The last two-way continuation sweep that visited the cell (0: forward pass only).
+    #[serde(default)]
+    pub sweep: usize,
     /// Wall time of the cell [s].
     pub wall_time_s: f64,
     /// Every trial's outcome.
@@ -288,6 +297,13 @@ impl StudyConfig {
                 format!("{:?}", s.warm_from_neighbours),
                 "absent unless kind = \"self_cycler\" (extension and continuation cells \
                  always warm-start from their predecessors)",
+            ));
+        }
+        if s.sweeps > 0 && !matches!(s.kind, StudyKind::Continuation) {
+            return Err(Error::invalid(
+                "study.sweeps",
+                s.sweeps,
+                "0 unless kind = \"continuation\" (two-way sweeps over the v∞ grid)",
             ));
         }
         let mut cells = Vec::new();
@@ -634,6 +650,7 @@ pub fn solve_cell(
             .and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
         converged: ms.best_trial().map(|t| t.converged),
         feasible_trials,
+        sweep: 0,
         wall_time_s: 0.0,
         trials,
         x: ms.best_trial().map(|t| t.x.clone()),
