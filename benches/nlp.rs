@@ -1,4 +1,4 @@
-//! Criterion benchmarks of the multi-leg NLP (spec §6); figures and the linear fit in
+//! Criterion benchmarks of the multi-leg NLP (docs/nlp.md); figures and the linear fit in
 //! `benches/NLP.md`.
 //!
 //! * `nlp_eval/{constraints,jacobian}/<n_pairs>`: one constraint evaluation

@@ -20,7 +20,7 @@ Run (from the repository root, < ~1 minute):
 
 What it does (pykep is only *called* here; none of its code is copied):
 
-* Benchmark leg (spec §3/§4): mu = 1, beta = 0.05 (pykep's sail parameter ``c``, i.e.
+* Benchmark leg (docs/dynamics.md, docs/leg.md): mu = 1, beta = 0.05 (pykep's sail parameter ``c``, i.e.
   heyoka parameter p2), x0 = [1,0,0,0,1,0], x1 = [-1.3,0.6,0.02,-0.3,-0.75,0.01],
   10 segments, cone a = 0.6 rad and clock c = 1.2 rad on every segment, uniform
   grid over [0, 5] TU, cut 0.5 (5 forward, 5 backward segments).
@@ -33,7 +33,7 @@ What it does (pykep is only *called* here; none of its code is copied):
   ``ta_var.pars[2]``; ``leg.compute_mismatch_constraints()`` and
   ``leg.compute_mc_grad()`` -> (dmc/dx0 6x6, dmc/dx1 6x6, dmc/dcontrols 6x20,
   dmc/dtgrid 6x11).
-* Checks pykep's sail RHS against our own numpy transcription of spec §3 (frame and
+* Checks pykep's sail RHS against our own numpy transcription of docs/dynamics.md (frame and
   angle convention), and the whole leg against an independent scipy DOP853
   integration of our RHS (which also fixes the mismatch sign: pykep returns
   mc = x_fwd - x_bck, sailcycler uses mc = x_bck - x_fwd).
@@ -97,7 +97,7 @@ MC_ROWS = "mismatch component i in [x, y, z, vx, vy, vz] (row index i)"
 
 
 # --------------------------------------------------------------------------------------
-# Our dynamics (spec §3), written independently in numpy
+# Our dynamics (docs/dynamics.md), written independently in numpy
 # --------------------------------------------------------------------------------------
 def rhs_ours(x, cone, clock, beta, mu=MU):
     r = np.asarray(x[:3], float)
@@ -118,7 +118,7 @@ def map_angles_to_pykep(cone, clock):
 
     Verified by check_dynamics(): pykep's zoh_ss uses the same RTN frame
     (R = r/|r|, N = h/|h|, T = N x R) and n = cos(p0) R + sin(p0) sin(p1) T +
-    sin(p0) cos(p1) N, i.e. identical to spec §3, so the map is the identity."""
+    sin(p0) cos(p1) N, i.e. identical to docs/dynamics.md, so the map is the identity."""
     return cone, clock
 
 
@@ -340,7 +340,7 @@ def main():
 
     # ---- dynamics convention ----
     dyn = check_dynamics()
-    print("\n[1] Sail dynamics: pykep zoh_ss vs our spec-§3 RHS "
+    print("\n[1] Sail dynamics: pykep zoh_ss vs our docs/dynamics.md RHS "
           f"({len(dyn['cases'])} states incl. random ones)")
     print(f"    max |f_pykep - f_ours| (Taylor coeff. tc[:,1]) = {dyn['max_abs_diff_taylor_tc']:.3e}")
     print(f"    (for contrast, clock measured from u_t instead of u_h would differ by "
@@ -454,7 +454,7 @@ def main():
                     "data": nested(sign * grads[k])} for k in grads}
 
     out = {
-        "description": "pykep 3.0.1 evaluation of one ZOH solar-sail leg (spec §3/§4/§9)",
+        "description": "pykep 3.0.1 evaluation of one ZOH solar-sail leg (docs/leg.md)",
         "generated_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(),
         "machine": info,
         "problem": {"mu": MU, "beta": BETA, "x0": nested(X0), "x1": nested(X1),

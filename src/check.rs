@@ -323,7 +323,7 @@ impl GridLeg {
 }
 
 impl GridLeg {
-    /// The benchmark leg of the core issue: μ = 1, β = 0.05, x0 = [1, 0, 0, 0, 1, 0],
+    /// The benchmark leg of the leg benchmarks: μ = 1, β = 0.05, x0 = [1, 0, 0, 0, 1, 0],
     /// x1 = [−1.3, 0.6, 0.02, −0.3, −0.75, 0.01], 10 segments with cone 0.6 and clock 1.2 rad,
     /// uniform grid over [0, 5] TU, cut 0.5.
     pub fn benchmark() -> Self {

@@ -3,7 +3,7 @@
 //! Design of solar-sail cycler orbits: the weakest sail (minimum lightness number β)
 //! that makes a multi-leg, multi-flyby cycler exist.
 //!
-//! The data flow follows the specification (`shared/spec/sail-cyclers.md`):
+//! The data flow follows the method of `docs/` (start at `docs/README.md`):
 //!
 //! ```text
 //! system data → ephemerides → dynamics → propagation → leg (ZOH_α) → chain → NLP → studies

@@ -10,6 +10,13 @@ use sailcycler::Error;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// `println!` that exits quietly on a closed pipe ([`output::stdout_line`]).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        sailcycler::report::output::stdout_line(format_args!($($arg)*))
+    };
+}
+
 /// Design solar-sail cycler orbits: the weakest sail (minimum lightness number β) that
 /// makes a multi-leg flyby cycler exist.
 #[derive(Parser)]
@@ -86,6 +93,10 @@ enum Command {
         /// (Ipopt's MUMPS is not thread-safe, so threads overlap only in the propagation).
         #[arg(long)]
         in_process: bool,
+        /// Start afresh: delete OUT/cells and OUT/sweeps.json first (a study refuses to
+        /// resume into a folder whose cells were computed for a different problem).
+        #[arg(long)]
+        fresh: bool,
     },
     /// Merge the result directories of the shards of one study.
     ///
@@ -114,7 +125,7 @@ enum Command {
         #[arg(long)]
         system: Option<String>,
     },
-    /// Solve the multi-impulse comparator (MIT, spec S4) of a problem TOML.
+    /// Solve the multi-impulse comparator (MIT, docs/studies.md) of a problem TOML.
     ///
     /// Same schema as
     /// `solve`; `n_seg` = impulses per leg) by sequential convex programming (clarabel),
@@ -142,13 +153,30 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
-    /// Compute the ballistic Aldrin-type Earth–Mars reference cycler (spec S5).
+    /// Ballistic Aldrin-type cyclers: the simple-model Earth–Mars reference (docs/studies.md), or a
+    /// Lambert-arc search of a problem's chain.
     ///
-    /// The 7-synodic-period cycler of the simple model; writes `ballistic.json` and `trajectory_xy.{png,svg}`.
+    /// Without PROBLEM: the 7-synodic-period Earth–Mars cycler of the simple model; writes
+    /// `ballistic.json` and `trajectory_xy.{png,svg}`.
+    ///
+    /// With PROBLEM (a `solve` problem TOML whose sequence alternates A, B, A, …, A, any
+    /// system): chains of prograde Lambert arcs (0–2 revolutions, both branches), pair p
+    /// starting at t0 + p·S (S the A–B synodic period; T_max must allow n·S), gridded over
+    /// t0 in the problem's window and the A→B duration, refined on t0 and every leg duration
+    /// towards a ballistic chain (no velocity jump at B, |v∞⁻| = |v∞⁺| at A), and ranked by
+    /// the deficit D = Σ jumps at B + Σ turns beyond δ_max(r_p,min) at A as Δv + Σ v∞
+    /// mismatches at A + Σ v∞ outside the problem's bounds. Writes `seeds.json` (every
+    /// candidate: rev choice, t0, leg durations, v∞ at each node, deficit components in m/s
+    /// and the MIT decision vector with zero impulses) and prints a table.
     Ballistic {
-        /// Output directory [default: results/ballistic].
+        /// A problem file (TOML) to search; omit for the simple-model reference.
+        problem: Option<PathBuf>,
+        /// Output directory [default: results/ballistic, or results/ballistic/<problem file stem>].
         #[arg(short, long)]
         out: Option<PathBuf>,
+        /// Number of candidates of the search [default: 5] (only with PROBLEM).
+        #[arg(long)]
+        top: Option<usize>,
     },
 }
 
@@ -160,7 +188,7 @@ fn info(system: Option<String>) -> sailcycler::Result<()> {
     for name in names {
         let sys = StarSystem::by_name(&name)?;
         let u = sys.units();
-        println!(
+        out!(
             "system `{}`: mu* = {:.6e} km^3/s^2, C = {:.4e} N/m^2, TU = {:.4} d, VU = {:.4} km/s",
             sys.name,
             sys.mu_km3_s2,
@@ -169,7 +197,7 @@ fn info(system: Option<String>) -> sailcycler::Result<()> {
             u.velocity_km_s()
         );
         for p in &sys.planets {
-            println!(
+            out!(
                 "  {:<6} a = {:.6} AU  e = {:.6}  period = {:.3} d  mu = {:.5e} km^3/s^2  R = {} km",
                 p.name,
                 p.elements.a,
@@ -182,7 +210,7 @@ fn info(system: Option<String>) -> sailcycler::Result<()> {
         for (i, a) in sys.planets.iter().enumerate() {
             for b in &sys.planets[i + 1..] {
                 let syn = sys.synodic_period(a.name, b.name)?;
-                println!(
+                out!(
                     "  synodic period {}-{}: {:.3} d",
                     a.name,
                     b.name,
@@ -192,7 +220,7 @@ fn info(system: Option<String>) -> sailcycler::Result<()> {
         }
         for s in sail::KNOWN_SAILS.iter().filter(|s| s.system == sys.name) {
             let beta = s.beta();
-            println!(
+            out!(
                 "  sail {:<12} A = {} m^2, m = {} kg: beta = {:.5e}, a_c = {:.4} mm/s^2",
                 s.name,
                 s.area_m2,
@@ -312,7 +340,7 @@ fn solve(
             out.join("solution.json").display()
         );
     }
-    println!("{:.8}", report.beta);
+    out!("{:.8}", report.beta);
     Ok(())
 }
 
@@ -331,6 +359,7 @@ fn study(
     quiet: bool,
     no_figures: bool,
     in_process: bool,
+    fresh: bool,
 ) -> sailcycler::Result<()> {
     if !in_process {
         let exe = std::env::current_exe().map_err(|source| Error::Io {
@@ -347,6 +376,24 @@ fn study(
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "study".into());
     let out = out.unwrap_or_else(|| PathBuf::from("results").join(&stem));
+    if fresh {
+        for path in [out.join("cells"), out.join("sweeps.json")] {
+            let removed = if path.is_dir() {
+                std::fs::remove_dir_all(&path)
+            } else {
+                std::fs::remove_file(&path)
+            };
+            match removed {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(Error::Io {
+                        path: path.display().to_string(),
+                        source: e,
+                    })
+                }
+                _ => {}
+            }
+        }
+    }
     let bar = ProgressBar::new(0);
     if quiet || !std::io::stderr().is_terminal() {
         bar.set_draw_target(ProgressDrawTarget::hidden());
@@ -449,7 +496,7 @@ fn trial() -> sailcycler::Result<()> {
     let req: sailcycler::study::multistart::TrialRequest = serde_json::from_str(&text)
         .map_err(|e| Error::invalid("trial request", e, "a TrialRequest JSON"))?;
     let reply = sailcycler::study::multistart::run_trial_request(&req)?;
-    println!(
+    out!(
         "{}",
         serde_json::to_string(&reply).map_err(|e| Error::invalid(
             "trial reply",
@@ -471,7 +518,8 @@ fn main() -> ExitCode {
             quiet,
             no_figures,
             in_process,
-        } => study(config, out, shard, quiet, no_figures, in_process),
+            fresh,
+        } => study(config, out, shard, quiet, no_figures, in_process, fresh),
         Command::Trial => trial(),
         Command::Merge {
             config,
@@ -505,7 +553,9 @@ fn main() -> ExitCode {
             !no_cross_check,
             quiet,
         ),
-        Command::Ballistic { out } => sailcycler::mit::cli::main_ballistic(out),
+        Command::Ballistic { problem, out, top } => {
+            sailcycler::mit::cli::main_ballistic(problem, out, top)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

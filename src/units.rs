@@ -1,4 +1,4 @@
-//! Non-dimensional units (spec §2).
+//! Non-dimensional units (docs/units.md).
 //!
 //! Length unit `L = 1 AU = 149 597 870.7 km`, the star's gravitational parameter is 1,
 //! time unit `TU = sqrt(L³/μ*)`, velocity unit `VU = L/TU`. The sail reference distance

@@ -1,4 +1,4 @@
-//! Core physics and Jacobian tests (issue: dynamics, propagation, ZOH_α leg).
+//! Core physics and Jacobian tests (dynamics, propagation, ZOH_α leg).
 
 use nalgebra::{SVector, Vector3, Vector6};
 use num_dual::HyperDual64;

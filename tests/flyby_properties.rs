@@ -1,4 +1,4 @@
-//! Properties of the flyby constraints (`chain::flyby`, spec §5), checked against
+//! Properties of the flyby constraints (`chain::flyby`, docs/chain.md), checked against
 //! independent geometry rather than against the formulas of the module:
 //!
 //! * the turning inequality is ≤ 0 exactly when the turning angle between v∞⁻ and v∞⁺,

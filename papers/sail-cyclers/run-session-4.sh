@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Second session: the default grids of spec §8 (S3 9 × 13 / 11 × 13 with 2 trials per cell,
+# Second session: the default grids of docs/studies.md (S3 9 × 13 / 11 × 13 with 2 trials per cell,
 # S1 6 × 8 with a neighbour warm start + 1 default guess per cell), and the S2 simple
 # Earth–Mars extension with the default 32 trials.
 # Resumable: re-run after an interruption and finished cells are kept.

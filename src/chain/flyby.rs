@@ -1,4 +1,4 @@
-//! Patched-conic, instantaneous, unpowered flyby (spec §5).
+//! Patched-conic, instantaneous, unpowered flyby (docs/chain.md).
 //!
 //! Excess velocities are magnitude × direction, `v∞^± = v^± d̂^±` (|d̂| = 1 is a separate
 //! constraint, [`direction_norm`]). At an intermediate node:

@@ -1,4 +1,4 @@
-//! The decision vector of the multi-leg chain, slot by slot (spec §6). Domain code never
+//! The decision vector of the multi-leg chain, slot by slot (docs/nlp.md). Domain code never
 //! indexes the flat vector by hand: it asks the [`Layout`].
 //!
 //! ```text
@@ -6,7 +6,7 @@
 //! leg k      = [ (cone_i, clock_i) for i < n | T_k | w_0 … w_{n−2} ]      (3n slots)
 //! boundary k = [ v⁺_k, d̂⁺_k (3) | v⁻_{k+1}, d̂⁻_{k+1} (3) ]               (8 slots)
 //! ```
-//! The last softmax logit of each leg is pinned to 0 (the gauge of spec §4) and has no slot.
+//! The last softmax logit of each leg is pinned to 0 (the gauge of docs/leg.md) and has no slot.
 
 /// Index map of the decision vector of a chain with `n_legs` legs of `n_seg` segments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,4 +1,4 @@
-//! The multi-leg flyby chain (spec §5–§6): planet sequence, boundary states from the
+//! The multi-leg flyby chain (docs/chain.md): planet sequence, boundary states from the
 //! ephemerides, the constraint vector and its sparse analytic Jacobian.
 //!
 //! Node epochs `t_k = t0 + Σ_{q<k} T_q`; boundary states of leg k

@@ -1,4 +1,4 @@
-//! Two-body dynamics with an ideal solar sail (spec §3).
+//! Two-body dynamics with an ideal solar sail (docs/dynamics.md).
 //!
 //! ```text
 //! r' = v

@@ -1,4 +1,4 @@
-//! Softmax time grid of a leg (spec §4).
+//! Softmax time grid of a leg (docs/leg.md).
 //!
 //! ```text
 //! σ_i = exp(w_i) / Σ_j exp(w_j),   Δt_i = T σ_i,   t_0 = t_s,   t_{i+1} = t_i + Δt_i

@@ -1,4 +1,4 @@
-//! The ZOH_α leg: forward–backward shooting with piecewise-constant sail steering (spec §4).
+//! The ZOH_α leg: forward–backward shooting with piecewise-constant sail steering (docs/leg.md).
 //!
 //! A leg from node time `t_0` to `t_n` has `n` segments with constant `(a_i, c_i)` on
 //! `[t_i, t_{i+1}]` and the global β. With `n_fwd = floor(α_cut n)`:

@@ -1,7 +1,7 @@
 //! Commands `sailcycler mit PROBLEM.toml` and `sailcycler ballistic`: warm starts, JSON
 //! reports (units in the field names) and trajectory figures with the impulses marked.
 
-use super::ballistic::{self, Reference, N_PAIRS};
+use super::ballistic::{self, ChainCandidate, Reference, SearchSettings, N_PAIRS};
 use super::scp::{self, ScpIteration, ScpResult, ScpSettings};
 use super::{repropagate, smooth, sv6, vec3, MitProblem};
 use crate::chain::flyby::max_turning_angle;
@@ -14,6 +14,13 @@ use crate::report::output;
 use nalgebra::{Vector3, Vector6};
 use serde::Serialize;
 use std::path::Path;
+
+/// `println!` that exits quietly on a closed pipe ([`output::stdout_line`]).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        output::stdout_line(format_args!($($arg)*))
+    };
+}
 
 /// Smoothing ε of the IPOPT cross-check [m/s].
 pub const CROSS_CHECK_EPS_M_S: f64 = 0.01;
@@ -50,10 +57,31 @@ pub fn ballistic_warm_start(p: &MitProblem, r: &Reference) -> Result<Vec<f64>> {
         let e0 = ch.planets[k0].state_at(pair.t0).v;
         let m1 = ch.planets[k1].state_at(pair.t0 + pair.t1).v;
         let e2 = ch.planets[k1 + 1].state_at(pair.t0 + model.synodic).v;
-        set3(&mut x, p.v_out(k0), pair.v_dep_e - e0);
-        set3(&mut x, p.v_in(k1), pair.v_arr_m - m1);
-        set3(&mut x, p.v_out(k1), pair.v_dep_m - m1);
-        set3(&mut x, p.v_in(k1 + 1), pair.v_arr_e - e2);
+        set3(&mut x, p.v_out(k0), pair.v_dep_a - e0);
+        set3(&mut x, p.v_in(k1), pair.v_arr_b - m1);
+        set3(&mut x, p.v_out(k1), pair.v_dep_b - m1);
+        set3(&mut x, p.v_in(k1 + 1), pair.v_arr_a - e2);
+    }
+    Ok(x)
+}
+
+/// Warm start from a candidate of the chain search ([`ballistic::search_chain`] of the
+/// problem's chain): its t0, leg durations and the Lambert arcs' excess velocities,
+/// impulses zero.
+pub fn seed_warm_start(p: &MitProblem, c: &ChainCandidate) -> Result<Vec<f64>> {
+    if c.durations.len() != p.n_legs() || c.arcs.vinf.len() != p.n_legs() {
+        return Err(Error::invalid(
+            "warm_start",
+            format!("a ballistic candidate of {} legs", c.durations.len()),
+            format!("a candidate of this chain's {} legs", p.n_legs()),
+        ));
+    }
+    let mut x = vec![0.0; p.n_var()];
+    x[p.t0()] = c.t0;
+    for (k, (d, [vout, vin])) in c.durations.iter().zip(&c.arcs.vinf).enumerate() {
+        x[p.duration(k)] = *d;
+        set3(&mut x, p.v_out(k), *vout);
+        set3(&mut x, p.v_in(k + 1), *vin);
     }
     Ok(x)
 }
@@ -255,27 +283,7 @@ pub fn report(
         }
     }
     let nl = p.n_legs();
-    let nodes = (0..=nl)
-        .map(|j| {
-            let vin = (j >= 1).then(|| vec3(x, p.v_in(j)));
-            let vout = (j < nl).then(|| vec3(x, p.v_out(j)));
-            let (turn, max_turn) = match (vin, vout) {
-                (Some(a), Some(b)) => (
-                    Some(ballistic::angle(&a, &b).to_degrees()),
-                    Some(max_turning_angle(&p.chain.bodies[j], a.norm()).to_degrees()),
-                ),
-                _ => (None, None),
-            };
-            NodeReport {
-                planet: p.chain.planets[j].name.to_string(),
-                epoch_days: u.nd_to_days(t[j]),
-                vinf_in_km_s: vin.map(|v| u.nd_to_kms(v.norm())),
-                vinf_out_km_s: vout.map(|v| u.nd_to_kms(v.norm())),
-                turn_deg: turn,
-                max_turn_deg: max_turn,
-            }
-        })
-        .collect();
+    let nodes = node_reports(p, x);
     let history = res.history.iter().map(|h: &ScpIteration| HistoryReport {
         iteration: h.iteration,
         objective_m_s: ms(h.objective),
@@ -317,6 +325,34 @@ pub fn report(
         history: history.collect(),
         cross_check: cross,
     })
+}
+
+/// The encounters of an MIT decision vector `x` of `p`.
+fn node_reports(p: &MitProblem, x: &[f64]) -> Vec<NodeReport> {
+    let u = p.chain.system.units();
+    let t = p.node_epochs(x);
+    let nl = p.n_legs();
+    (0..=nl)
+        .map(|j| {
+            let vin = (j >= 1).then(|| vec3(x, p.v_in(j)));
+            let vout = (j < nl).then(|| vec3(x, p.v_out(j)));
+            let (turn, max_turn) = match (vin, vout) {
+                (Some(a), Some(b)) => (
+                    Some(ballistic::angle(&a, &b).to_degrees()),
+                    Some(max_turning_angle(&p.chain.bodies[j], a.norm()).to_degrees()),
+                ),
+                _ => (None, None),
+            };
+            NodeReport {
+                planet: p.chain.planets[j].name.to_string(),
+                epoch_days: u.nd_to_days(t[j]),
+                vinf_in_km_s: vin.map(|v| u.nd_to_kms(v.norm())),
+                vinf_out_km_s: vout.map(|v| u.nd_to_kms(v.norm())),
+                turn_deg: turn,
+                max_turn_deg: max_turn,
+            }
+        })
+        .collect()
 }
 
 /// Solve the MIT problem of `cfg` and return the problem, the warm start and the SCP result.
@@ -524,7 +560,7 @@ pub fn run_ballistic(out: &Path) -> Result<BallisticReport> {
     let revs = |ch: &ballistic::RevChoice| {
         format!(
             "E→M {} rev {:?}, M→E {} rev {:?}",
-            ch.revs_em, ch.branch_em, ch.revs_me, ch.branch_me
+            ch.revs_ab, ch.branch_ab, ch.revs_ba, ch.branch_ba
         )
     };
     let rep = BallisticReport {
@@ -561,11 +597,11 @@ pub fn run_ballistic(out: &Path) -> Result<BallisticReport> {
         let e0 = earth.state_at(pair.t0);
         let m1 = mars.state_at(pair.t0 + pair.t1);
         let mut pts = vec![[e0.r[0], e0.r[1]]];
-        sample_arc(&sv6(e0.r, pair.v_dep_e), pair.t1, 120, &mut pts)?;
+        sample_arc(&sv6(e0.r, pair.v_dep_a), pair.t1, 120, &mut pts)?;
         legs.push(pts);
         let mut pts = vec![[m1.r[0], m1.r[1]]];
         sample_arc(
-            &sv6(m1.r, pair.v_dep_m),
+            &sv6(m1.r, pair.v_dep_b),
             model.synodic - pair.t1,
             240,
             &mut pts,
@@ -645,7 +681,7 @@ pub fn main_mit(
         }
         eprintln!("wrote {}", out.join("solution.json").display());
     }
-    println!("{:.6}", rep.total_dv_m_s);
+    out!("{:.6}", rep.total_dv_m_s);
     if rep.converged {
         Ok(())
     } else {
@@ -657,8 +693,265 @@ pub fn main_mit(
     }
 }
 
-/// Entry point of `sailcycler ballistic`.
-pub fn main_ballistic(out: Option<std::path::PathBuf>) -> Result<()> {
+/// Rev choice of a candidate in `seeds.json` (A = first planet of the sequence).
+#[derive(Debug, Clone, Serialize)]
+pub struct RevChoiceReport {
+    /// Revolutions of the A→B arcs.
+    pub revs_ab: u32,
+    /// Branch of the A→B arcs (`left`/`right`; none for 0 revolutions).
+    pub branch_ab: Option<&'static str>,
+    /// Revolutions of the B→A arcs.
+    pub revs_ba: u32,
+    /// Branch of the B→A arcs.
+    pub branch_ba: Option<&'static str>,
+}
+
+fn branch_name(b: Option<lambert::Branch>) -> Option<&'static str> {
+    b.map(|b| match b {
+        lambert::Branch::Left => "left",
+        lambert::Branch::Right => "right",
+    })
+}
+
+/// Deficit components of a candidate [m/s] (see `mit::ballistic`).
+#[derive(Debug, Clone, Serialize)]
+pub struct DeficitReport {
+    /// `D_B`: Σ velocity jumps at B.
+    pub b_jump_m_s: f64,
+    /// `D_turn`: Σ 2 v⁻ sin(max(0, δ − δ_max)/2) at the intermediate A flybys.
+    pub turn_excess_m_s: f64,
+    /// `D_speed`: Σ | |v∞⁻| − |v∞⁺| | at the intermediate A flybys.
+    pub speed_mismatch_m_s: f64,
+    /// `D_bound`: Σ excess speed outside the problem's bounds.
+    pub vinf_bounds_m_s: f64,
+    /// `D`, the sum.
+    pub total_m_s: f64,
+}
+
+/// One candidate of `seeds.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SeedReport {
+    /// Rank (0 = smallest deficit).
+    pub rank: usize,
+    /// Rev choice, readable.
+    pub revolutions: String,
+    /// Rev choice.
+    pub rev_choice: RevChoiceReport,
+    /// Start epoch [days since the system epoch].
+    pub t0_days: f64,
+    /// Start epoch as a TDB calendar date (none for a system without a calendar).
+    pub t0_calendar_tdb: Option<String>,
+    /// Leg durations [days].
+    pub leg_durations_days: Vec<f64>,
+    /// Total flight time [days].
+    pub total_time_days: f64,
+    /// Encounters: epochs [days since the system epoch], |v∞| [km/s], turns [deg].
+    pub nodes: Vec<NodeReport>,
+    /// Deficit components [m/s].
+    pub deficit_m_s: DeficitReport,
+    /// |c|, the refined ballistic residual (module doc of `mit::ballistic`) [m/s].
+    pub ballistic_residual_m_s: f64,
+    /// The MIT decision vector `[t0 | T_k | (v∞⁺_k, v∞⁻_{k+1}) | Δv = 0]` (non-dimensional).
+    pub mit_decision_vector: Vec<f64>,
+}
+
+/// The `seeds.json` of `sailcycler ballistic PROBLEM.toml`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SeedsReport {
+    /// System.
+    pub system: String,
+    /// Planet sequence.
+    pub sequence: Vec<String>,
+    /// Pairs n of (A → B)ⁿ → A.
+    pub n_pairs: usize,
+    /// Synodic period A–B [days].
+    pub synodic_period_days: f64,
+    /// Pair period of the grid, min(S, T_max/n) [days].
+    pub pair_period_days: f64,
+    /// Shortest arc T_lo [days].
+    pub shortest_arc_days: f64,
+    /// t0 window [days since the system epoch].
+    pub t0_window_days: [f64; 2],
+    /// T_max [days].
+    pub t_max_days: f64,
+    /// Minimum periapsis rule.
+    pub r_p_min: crate::chain::flyby::PeriapsisRule,
+    /// Impulses per leg of the MIT decision vectors.
+    pub n_seg: usize,
+    /// Definition of the deficit.
+    pub deficit: String,
+    /// Description of the search.
+    pub search: String,
+    /// Search settings.
+    pub settings: SearchSettings,
+    /// The candidates, smallest deficit first.
+    pub candidates: Vec<SeedReport>,
+}
+
+/// `sailcycler ballistic PROBLEM.toml`: search the problem's chain and write
+/// `<out>/seeds.json`.
+pub fn run_seeds(problem: &Path, out: &Path, top: usize) -> Result<SeedsReport> {
+    let text = std::fs::read_to_string(problem).map_err(|source| Error::Io {
+        path: problem.display().to_string(),
+        source,
+    })?;
+    let cfg = ProblemConfig::from_toml(&text)?;
+    let p = MitProblem::new(cfg.to_chain()?, cfg.n_seg)?;
+    let settings = SearchSettings {
+        top,
+        ..SearchSettings::default()
+    };
+    let found = ballistic::search_chain(&p.chain, &settings)?;
+    let cm = ballistic::ChainModel::new(&p.chain)?;
+    let ch = &p.chain;
+    let u = ch.system.units();
+    let ms = |v: f64| 1000.0 * u.nd_to_kms(v);
+    let (a, b) = (cm.model.a.name, cm.model.b.name);
+    let candidates = found
+        .iter()
+        .enumerate()
+        .map(|(rank, c)| {
+            let x = seed_warm_start(&p, c)?;
+            let d = &c.deficit;
+            Ok(SeedReport {
+                rank,
+                revolutions: c.choice.describe(a, b),
+                rev_choice: RevChoiceReport {
+                    revs_ab: c.choice.revs_ab,
+                    branch_ab: branch_name(c.choice.branch_ab),
+                    revs_ba: c.choice.revs_ba,
+                    branch_ba: branch_name(c.choice.branch_ba),
+                },
+                t0_days: u.nd_to_days(c.t0),
+                t0_calendar_tdb: ch.system.calendar_date(c.t0),
+                leg_durations_days: c.durations.iter().map(|&t| u.nd_to_days(t)).collect(),
+                total_time_days: u.nd_to_days(c.durations.iter().sum()),
+                nodes: node_reports(&p, &x),
+                deficit_m_s: DeficitReport {
+                    b_jump_m_s: ms(d.b_jump),
+                    turn_excess_m_s: ms(d.turn_excess),
+                    speed_mismatch_m_s: ms(d.speed_mismatch),
+                    vinf_bounds_m_s: ms(d.vinf_bounds),
+                    total_m_s: ms(d.total()),
+                },
+                ballistic_residual_m_s: ms(c.residual),
+                mit_decision_vector: x,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let rep = SeedsReport {
+        system: ch.system.name.to_string(),
+        sequence: ch.planets.iter().map(|q| q.name.to_string()).collect(),
+        n_pairs: cm.n_pairs,
+        synodic_period_days: u.nd_to_days(cm.model.synodic),
+        pair_period_days: u.nd_to_days(cm.period),
+        shortest_arc_days: u.nd_to_days(cm.min_arc),
+        t0_window_days: [u.nd_to_days(ch.t0_window.0), u.nd_to_days(ch.t0_window.1)],
+        t_max_days: u.nd_to_days(ch.t_max),
+        r_p_min: cfg.r_p_min,
+        n_seg: p.n_seg,
+        deficit: "D = D_B + D_turn + D_speed + D_bound: D_B = Σ_B |v∞⁺ − v∞⁻| (velocity jump, B is passed); at every intermediate A flyby D_turn += 2 v⁻ sin(max(0, δ − δ_max(v⁻, r_p,min))/2), δ = ∠(v∞⁻, v∞⁺), D_speed += | |v∞⁻| − |v∞⁺| |; D_bound = Σ over node sides of the excess speed outside [lower, upper]".into(),
+        search: format!(
+            "prograde Lambert arcs, the same rev choice for every pair (A→B ∈ {{0,1}} rev, B→A ∈ {{0..2−m_AB}} rev, both branches); grid t0 over the window × T₁ ∈ [T_lo, P − T_lo] of uniform chains (pair p starts at t0 + pP); per rev choice the {r} best grid minima of the ballistic residual |c| (B jumps, A speed mismatches) refined by projected Levenberg–Marquardt on (t0, T_0 … T_{{N−1}}) within the window, T_k ≥ T_lo, ΣT ≤ T_max; candidates within {dd} d are one; ranked by D",
+            r = settings.refine,
+            dd = ballistic::DEDUP_DAYS
+        ),
+        settings,
+        candidates,
+    };
+    output::write_json(&out.join("seeds.json"), &rep)?;
+    Ok(rep)
+}
+
+/// Entry point of `sailcycler ballistic [PROBLEM.toml] [--out DIR] [--top K]`: without a
+/// problem the simple-model reference (S5), with one the chain search of that problem.
+pub fn main_ballistic(
+    problem: Option<std::path::PathBuf>,
+    out: Option<std::path::PathBuf>,
+    top: Option<usize>,
+) -> Result<()> {
+    let Some(problem) = problem else {
+        if let Some(k) = top {
+            return Err(Error::invalid(
+                "--top",
+                k,
+                "only with a problem file (the reference has one cycler)",
+            ));
+        }
+        return reference_main(out);
+    };
+    let top = top.unwrap_or(SearchSettings::default().top);
+    if top == 0 {
+        return Err(Error::invalid("--top", 0, "≥ 1"));
+    }
+    let stem = problem
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "problem".into());
+    let out = out.unwrap_or_else(|| Path::new("results").join("ballistic").join(stem));
+    let started = std::time::Instant::now();
+    let r = run_seeds(&problem, &out, top)?;
+    eprintln!(
+        "ballistic search {}: {} pairs of {}–{}, S = {:.3} d, {} candidates in {:.1} s",
+        r.system,
+        r.n_pairs,
+        r.sequence[0],
+        r.sequence[1],
+        r.synodic_period_days,
+        r.candidates.len(),
+        started.elapsed().as_secs_f64()
+    );
+    out!(
+        "{:>4}  {:<42} {:>9} {:>9} {:>9} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9} {:>10}",
+        "rank",
+        "revolutions",
+        "t0 [d]",
+        "T_AB [d]",
+        "T_BA [d]",
+        "v∞A max",
+        "v∞B max",
+        "D_B",
+        "D_turn",
+        "D_speed",
+        "D_bound",
+        "D [m/s]"
+    );
+    for c in &r.candidates {
+        let vmax = |parity: usize| {
+            c.nodes
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| j % 2 == parity)
+                .flat_map(|(_, n)| [n.vinf_in_km_s, n.vinf_out_km_s])
+                .flatten()
+                .fold(0.0, f64::max)
+        };
+        let d = &c.deficit_m_s;
+        out!(
+            "{:>4}  {:<42} {:>9.3} {:>9.3} {:>9.3} {:>8.3} {:>8.3} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>10.2}",
+            c.rank,
+            c.revolutions,
+            c.t0_days,
+            c.leg_durations_days[0],
+            c.leg_durations_days[1],
+            vmax(0),
+            vmax(1),
+            d.b_jump_m_s,
+            d.turn_excess_m_s,
+            d.speed_mismatch_m_s,
+            d.vinf_bounds_m_s,
+            d.total_m_s
+        );
+    }
+    eprintln!(
+        "(T_AB, T_BA of pair 0; v∞ in km/s; deficits in m/s) wrote {}",
+        out.join("seeds.json").display()
+    );
+    Ok(())
+}
+
+/// `sailcycler ballistic` without a problem: the reference, as before.
+fn reference_main(out: Option<std::path::PathBuf>) -> Result<()> {
     let out = out.unwrap_or_else(|| Path::new("results").join("ballistic"));
     let r = run_ballistic(&out)?;
     eprintln!(

@@ -1,4 +1,4 @@
-//! Multi-impulse comparator (MIT, spec §8 S4): the multi-leg flyby chain of the sail NLP
+//! Multi-impulse comparator (MIT, docs/studies.md): the multi-leg flyby chain of the sail NLP
 //! with every sail segment replaced by a Keplerian coast and one impulse at its midpoint.
 //!
 //! # Transcription
@@ -42,6 +42,7 @@
 
 pub mod ballistic;
 pub mod cli;
+pub mod compare;
 pub mod scp;
 pub mod smooth;
 

@@ -1,4 +1,4 @@
-//! Initial guesses and seeded perturbations for multi-start (spec §8 S2: "random flyby
+//! Initial guesses and seeded perturbations for multi-start (docs/seeds.md: "random flyby
 //! directions, small cone/clock angles, nominal β").
 
 use crate::chain::Chain;

@@ -1,4 +1,4 @@
-//! Nonlinear programming (specification §6).
+//! Nonlinear programming (docs/nlp.md).
 //!
 //! The cycler NLP (minimise β subject to the leg-matching, flyby, time and bound
 //! constraints) is solved with IPOPT. [`ipopt`] is a thin, safe wrapper over Ipopt's C

@@ -1,4 +1,4 @@
-//! The cycler NLP as an IPOPT problem (spec §6):
+//! The cycler NLP as an IPOPT problem (docs/nlp.md):
 //!
 //! ```text
 //! minimise β + ρ R(x)   s.t.  mc^(k) = 0, flyby equality = 0, flyby inequality ≤ 0, |d̂|² − 1 = 0,

@@ -239,9 +239,6 @@ pub fn solve_from(
             beta,
             feasible,
         });
-        if std::env::var_os("SAILCYCLER_TRACE").is_some() {
-            eprintln!("trial {trial} round {round}: {:?}", history.last());
-        }
         last = Some((
             s.x.clone(),
             s.status.name().to_string(),

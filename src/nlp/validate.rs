@@ -1,4 +1,4 @@
-//! Independent validation of a solution (spec §6): every constraint and bound of the NLP is
+//! Independent validation of a solution (docs/nlp.md): every constraint and bound of the NLP is
 //! re-evaluated from the decision vector alone with a fresh, tight-tolerance integration
 //! (no solver state is reused; the solver's own evaluations use the variational
 //! propagation at a looser tolerance). The solution is feasible when the largest violation

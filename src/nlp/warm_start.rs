@@ -19,11 +19,14 @@
 //!   acceleration at distance r is `β/r²`), clamped to `[BETA_FLOOR, β_max]`.
 //!
 //! A ballistic chain is the MIT vector with all impulses zero: every segment edge-on and
-//! β = [`BALLISTIC_BETA`].
+//! β = [`BALLISTIC_BETA`]. For the simple model's Earth, Mars, …, Earth chains of at most 7
+//! pairs it is the Aldrin-type reference ([`ballistic::compute`]); for every other
+//! alternating chain A, B, …, A it is the candidate of smallest deficit of the Lambert-arc
+//! search of that chain ([`ballistic::search_chain`]).
 
 use crate::chain::Chain;
 use crate::error::{Error, Result};
-use crate::mit::cli::{ballistic_warm_start, lambert_warm_start};
+use crate::mit::cli::{ballistic_warm_start, lambert_warm_start, seed_warm_start};
 use crate::mit::scp::{self, ScpSettings};
 use crate::mit::{ballistic, MitProblem};
 use nalgebra::Vector3;
@@ -35,7 +38,7 @@ use std::path::{Path, PathBuf};
 pub enum WarmStart {
     /// The seeded default guess (`guess` section of the problem).
     Default,
-    /// The ballistic Aldrin-type cycler of the simple model (Earth–Mars chains), sail edge-on.
+    /// A ballistic Aldrin-type chain (alternating A, B, …, A chains), sail edge-on.
     Ballistic,
     /// The multi-impulse (MIT) optimum of the same chain, impulses mapped to steering.
     Mit,
@@ -75,7 +78,7 @@ impl std::fmt::Display for WarmStart {
 
 /// Whether `chain` is a simple-model Earth, Mars, …, Earth chain of whole pairs (≤ 7), the
 /// chains the ballistic Aldrin-type reference covers.
-pub fn has_ballistic_reference(chain: &Chain) -> bool {
+fn has_simple_reference(chain: &Chain) -> bool {
     chain.system.name == "simple"
         && chain.n_legs().is_multiple_of(2)
         && chain.n_legs() <= 2 * ballistic::N_PAIRS
@@ -86,31 +89,38 @@ pub fn has_ballistic_reference(chain: &Chain) -> bool {
             .all(|(j, p)| p.name == if j % 2 == 0 { "Earth" } else { "Mars" })
 }
 
+/// Whether `chain` has a ballistic start: a simple-model Earth–Mars chain of the reference,
+/// or any chain the Lambert-arc search accepts ([`ballistic::ChainModel::new`]: alternating
+/// A, B, …, A with `T_max ≥ n` synodic periods).
+pub fn has_ballistic_reference(chain: &Chain) -> bool {
+    has_simple_reference(chain) || ballistic::ChainModel::new(chain).is_ok()
+}
+
 /// The MIT problem of `chain` with one impulse per sail segment.
 fn mit_of(chain: &Chain) -> Result<MitProblem> {
     MitProblem::new(chain.clone(), chain.shape.n_seg)
 }
 
-/// The sail start from the ballistic Aldrin-type cycler (simple Earth–Mars chains only).
+/// The sail start from a ballistic chain: the simple model's reference for its Earth–Mars
+/// chains, else the best candidate of the chain search (errors name the problem field that
+/// makes the chain unsearchable, e.g. a non-alternating `sequence[j]`).
 pub fn ballistic_start(chain: &Chain) -> Result<Vec<f64>> {
-    if !has_ballistic_reference(chain) {
-        return Err(Error::invalid(
-            "warm_start",
-            "ballistic",
-            "a simple-system chain Earth, Mars, …, Earth of at most 7 pairs (use `mit` otherwise)",
-        ));
-    }
     let p = mit_of(chain)?;
-    let xm = ballistic_warm_start(&p, &ballistic::compute()?)?;
+    let xm = if has_simple_reference(chain) {
+        ballistic_warm_start(&p, &ballistic::compute()?)?
+    } else {
+        let best = ballistic::search_chain(chain, &ballistic::SearchSettings::default())?;
+        seed_warm_start(&p, &best[0])?
+    };
     from_mit(chain, &p, &xm)
 }
 
-/// Solve the MIT of `chain` (warm-started from the ballistic reference where it exists,
-/// else from the Lambert chain) and return its decision vector, total Δv [VU] and whether
-/// the SCP converged.
+/// Solve the MIT of `chain` (warm-started from the ballistic reference of the simple model's
+/// Earth–Mars chains, else from the Lambert chain) and return its decision vector, total
+/// Δv [VU] and whether the SCP converged.
 pub fn solve_mit(chain: &Chain) -> Result<(MitProblem, Vec<f64>, f64, bool)> {
     let p = mit_of(chain)?;
-    let x0 = if has_ballistic_reference(chain) {
+    let x0 = if has_simple_reference(chain) {
         ballistic_warm_start(&p, &ballistic::compute()?)?
     } else {
         lambert_warm_start(&p)?

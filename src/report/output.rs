@@ -39,3 +39,15 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     })?;
     write_atomic(path, text.as_bytes())
 }
+
+/// Write one line to standard output; a closed pipe (`sailcycler info | head -1`) ends the
+/// process quietly with status 0 instead of a panic, any other write error is ignored like
+/// `println!` would not.
+pub fn stdout_line(args: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    if let Err(e) = writeln!(std::io::stdout().lock(), "{args}") {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+    }
+}

@@ -1,4 +1,4 @@
-//! Cycler studies (spec §8 S1–S3): self-cycler grids, stop-over extension and v∞
+//! Cycler studies (docs/studies.md): self-cycler grids, stop-over extension and v∞
 //! continuation, run like a real tool — progress bar, one atomically written result file
 //! per finished cell, resume after an interruption, `--shard I/N` slices and a merge step.
 //!
@@ -31,6 +31,7 @@ pub mod sweep;
 use crate::chain::Chain;
 use crate::config::{ProblemConfig, TimeSpec, VinfBounds};
 use crate::error::{Error, Result};
+use crate::mit::compare::CrossModel;
 use crate::nlp::guess::{default_guess, PerturbationSizes};
 use crate::nlp::solve::{StopReason, TrialOutcome};
 use crate::nlp::validate::validate;
@@ -189,9 +190,17 @@ pub struct CellResult {
     pub converged: Option<bool>,
     /// Number of validated-feasible trials.
     pub feasible_trials: usize,
+    /// Fingerprint of the cell's problem ([`cell_fingerprint`]); resume and merge refuse a
+    /// cell file whose fingerprint differs (absent in files written before it existed).
+    #[serde(default)]
+    pub fingerprint: Option<String>,
     /// The last two-way continuation sweep that visited the cell (0: forward pass only).
     #[serde(default)]
     pub sweep: usize,
+    /// The reported solution's delivered Δv against the MIT optimum of the cell's chain
+    /// (cells with the `mit` seed whose SCP converged).
+    #[serde(default)]
+    pub cross_model: Option<CrossModel>,
     /// Wall time of the cell [s].
     pub wall_time_s: f64,
     /// Every trial's outcome.
@@ -505,6 +514,44 @@ pub fn cell_path(out: &Path, key: &str) -> PathBuf {
     out.join("cells").join(format!("{key}.json"))
 }
 
+/// Version of the cell-file format, part of every fingerprint.
+pub const RESULT_FORMAT: u32 = 2;
+
+/// Fingerprint of a cell: FNV-1a (hex) of the result format, the cell key and the cell's
+/// problem as it defines the chain — system, sequence, `n_seg`, cut, T_max, t0 window,
+/// r_p,min rule, v∞ bounds — with the operational sections (`guess`, `solver`,
+/// `integrator`) left out: changing the trials or solver settings between runs keeps the
+/// finished cells, changing the problem does not.
+pub fn cell_fingerprint(cell: &CellSpec) -> String {
+    let mut p = cell.problem.clone();
+    p.guess = Default::default();
+    p.solver = Default::default();
+    p.integrator = Default::default();
+    let text = format!(
+        "{RESULT_FORMAT}|{}|{}",
+        cell.key,
+        serde_json::to_string(&p).expect("a problem serialises")
+    );
+    format!("{:016x}", multistart::key_hash(&text))
+}
+
+/// Refuse a finished cell computed for another problem (a results folder of another study).
+pub fn check_fingerprint(cell: &CellSpec, r: &CellResult, dir: &Path) -> Result<()> {
+    match &r.fingerprint {
+        Some(f) if *f != cell_fingerprint(cell) => Err(Error::invalid(
+            format!("{}", cell_path(dir, &cell.key).display()),
+            format!("fingerprint {f}"),
+            format!(
+                "a cell of this study (fingerprint {}): the folder holds results of a \
+                 different study (system, sequence, bounds, n_seg, …); use another --out, \
+                 or --fresh to discard them",
+                cell_fingerprint(cell)
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// The finished cell of the results folder `out` whose axis values are `axes`, if any.
 pub fn read_cell_at(out: &Path, axes: (f64, f64)) -> Option<CellResult> {
     std::fs::read_dir(out.join("cells"))
@@ -605,10 +652,12 @@ pub fn solve_cell(
     if seeds.contains(&SeedKind::Ballistic) && warm_start::has_ballistic_reference(&chain) {
         warm.push(warm_start::ballistic_start(&chain)?);
     }
+    let mut mit_dv = None;
     if seeds.contains(&SeedKind::Mit) {
         // an MIT failure (e.g. no Lambert chain) leaves the other seeds
-        if let Ok(x) = warm_start::mit_start(&chain) {
-            warm.push(x);
+        if let Ok((p, xm, dv, converged)) = warm_start::solve_mit(&chain) {
+            warm.push(warm_start::from_mit(&chain, &p, &xm)?);
+            mit_dv = converged.then_some(dv);
         }
     }
     for dep in &cell.deps {
@@ -650,7 +699,9 @@ pub fn solve_cell(
             .and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
         converged: ms.best_trial().map(|t| t.converged),
         feasible_trials,
+        fingerprint: Some(cell_fingerprint(cell)),
         sweep: 0,
+        cross_model: None,
         wall_time_s: 0.0,
         trials,
         x: ms.best_trial().map(|t| t.x.clone()),
@@ -697,6 +748,9 @@ pub fn solve_cell(
             }
         }
     }
+    if let (Some(dv), Some(x)) = (mit_dv, &result.x) {
+        result.cross_model = Some(CrossModel::new(&chain, x, dv)?);
+    }
     result.wall_time_s = started.elapsed().as_secs_f64();
     Ok(result)
 }
@@ -737,6 +791,11 @@ pub fn run_study(
         .enumerate()
         .map(|(n, c)| (c.key.as_str(), n))
         .collect();
+    for cell in &cells {
+        if let Some(r) = read_cell(out, &cell.key) {
+            check_fingerprint(cell, &r, out)?;
+        }
+    }
     for cell in mine {
         let r = match read_cell(out, &cell.key) {
             Some(r) => r,

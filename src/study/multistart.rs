@@ -1,4 +1,4 @@
-//! The multi-start engine of the studies (issue: cycler studies, item 1).
+//! The multi-start engine of the studies.
 //!
 //! A cell's trials are: every warm start given (e.g. the best solutions of neighbouring
 //! cells, mapped into this cell's layout), then seeded perturbations of them, or — without

@@ -3,7 +3,7 @@
 //! figures — β heatmap (S1, S3; failed cells marked), β vs n_pairs (S2), trajectories and
 //! r(t) of chosen cells.
 
-use super::{cell_path, read_cell, CellResult, StudyConfig, StudyKind};
+use super::{cell_path, check_fingerprint, read_cell, CellResult, StudyConfig, StudyKind};
 use crate::error::{Error, Result};
 use crate::nlp::validate::validate;
 use crate::report::figure::{self, CellFormat, HeatmapAxis, HeatmapFigure, LinePlotFigure, Series};
@@ -70,11 +70,11 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
         StudyKind::Extension => ("n_pairs", "unused"),
         StudyKind::Continuation => ("vinf_upper_a_km_s", "vinf_upper_b_km_s"),
     };
-    let mut csv = format!("key,i,j,{xn},{yn},beta,solver_beta,converged,status,source,max_violation,feasible_trials,trials,wall_time_s\n");
+    let mut csv = format!("key,i,j,{xn},{yn},beta,solver_beta,converged,status,source,max_violation,feasible_trials,trials,wall_time_s,mit_dv_m_s,sail_dv_m_s,dv_ratio\n");
     for r in &results {
         let opt = |v: Option<f64>| v.map_or(String::new(), |b| format!("{b:.10}"));
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2},{},{},{}\n",
             r.key,
             r.index.0,
             r.index.1,
@@ -90,7 +90,13 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
                 .map_or(String::new(), |v| format!("{v:.2e}")),
             r.feasible_trials,
             r.trials.len(),
-            r.wall_time_s
+            r.wall_time_s,
+            r.cross_model
+                .map_or(String::new(), |c| format!("{:.1}", c.mit_dv_m_s)),
+            r.cross_model
+                .map_or(String::new(), |c| format!("{:.1}", c.sail_dv_m_s)),
+            r.cross_model
+                .map_or(String::new(), |c| format!("{:.3}", c.ratio)),
         ));
     }
     write_atomic(&out.join("grid.csv"), csv.as_bytes())?;
@@ -305,8 +311,9 @@ pub fn merge(
             ));
         }
         for cell in cfg.cells()? {
-            if read_cell(out, &cell.key).is_none() {
-                if let Some(r) = read_cell(dir, &cell.key) {
+            if let Some(r) = read_cell(dir, &cell.key) {
+                check_fingerprint(&cell, &r, dir)?;
+                if read_cell(out, &cell.key).is_none() {
                     write_json(&cell_path(out, &cell.key), &r)?;
                 }
             }

@@ -1,4 +1,4 @@
-//! Star systems and their planets (spec §7), as data in the crate.
+//! Star systems and their planets (docs/data.md), as data in the crate.
 //!
 //! Three systems: `simple` (circular-coplanar Earth and Mars, Mars' semi-major axis chosen
 //! so that 8 Mars orbits = 15 Earth orbits), `solar` (Venus, Earth, Mars) and `altaira`
@@ -67,7 +67,7 @@ fn circular(a: f64, nu0: f64) -> Elements {
 }
 
 impl StarSystem {
-    /// The built-in system called `name` (spec §7).
+    /// The built-in system called `name` (docs/data.md).
     pub fn by_name(name: &str) -> Result<StarSystem> {
         let earth_mu = 3.98600e5;
         let mars_mu = 4.28280e4;

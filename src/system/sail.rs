@@ -1,4 +1,4 @@
-//! The sail: lightness number β and its link to the physical sail (spec §3, §7).
+//! The sail: lightness number β and its link to the physical sail (docs/units.md, docs/data.md).
 //!
 //! ```text
 //! β = (2 C A / m) · r0² / μ*
@@ -9,7 +9,7 @@
 
 use super::StarSystem;
 
-/// A sail from the catalogue of spec §7.
+/// A sail from the catalogue of docs/data.md.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct KnownSail {
     /// Name of the mission.
@@ -22,7 +22,7 @@ pub struct KnownSail {
     pub mass_kg: f64,
 }
 
-/// Sails of spec §7.
+/// Sails of docs/data.md.
 pub const KNOWN_SAILS: [KnownSail; 4] = [
     KnownSail {
         name: "IKAROS",

@@ -1,0 +1,114 @@
+//! Study options that reach the near-ballistic families and keep results honest: MIT and
+//! ballistic seeds with the cross-model check, two-way sweeps, earlier runs as candidates,
+//! the cell fingerprint that refuses a folder of another study.
+
+use sailcycler::study::sweep::run_sweeps;
+use sailcycler::study::{outputs, read_cell, run_study, Shard, StudyConfig};
+
+/// A 1-pair simple Earth–Mars continuation (2 × 2 bounds, 4 segments per leg).
+const GRID: &str = r#"
+[study]
+kind = "continuation"
+name = "seeds test"
+planets = ["Earth", "Mars"]
+n_pairs = 1
+vinf_upper_a_km_s = [3.0, 6.0]
+vinf_upper_b_km_s = [3.0, 6.0]
+trials = 1
+seeds = ["continuation", "ballistic", "mit"]
+sweeps = 1
+[problem]
+system = "simple"
+n_seg = 4
+[problem.solver]
+proximal_rounds = 8
+"#;
+
+#[test]
+fn seeds_sweeps_cross_model_and_fingerprint() {
+    let cfg = StudyConfig::from_toml(GRID).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    run_study(&cfg, dir.path(), Shard::ALL, |_, _, _| {}).unwrap();
+    // one trial per seed kind even with trials = 1: the cell without dependencies has the
+    // ballistic and MIT seeds, the others the continuation seeds too
+    let first = read_cell(dir.path(), "a0_b0").unwrap();
+    assert_eq!(first.trials.len(), 2, "{:?}", first.trials);
+    let last = read_cell(dir.path(), "a1_b1").unwrap();
+    assert_eq!(last.trials.len(), 4, "{:?}", last.trials);
+    for key in ["a0_b0", "a0_b1", "a1_b0", "a1_b1"] {
+        let r = read_cell(dir.path(), key).unwrap();
+        assert!(r.beta.is_some(), "{key} infeasible");
+        assert!(r.fingerprint.is_some());
+        assert!(r.converged.is_some());
+        // the MIT of a 1-pair chain converges: every cell carries the cross-model check,
+        // and a sail that cannot push sunward delivers at least the impulsive Δv … up to
+        // the difference of the two solutions' geometry
+        let c = r
+            .cross_model
+            .expect("MIT-seeded cell has a cross-model check");
+        assert!(c.mit_dv_m_s >= 0.0 && c.sail_dv_m_s > 0.0, "{key}: {c:?}");
+        assert!((c.ratio - c.sail_dv_m_s / c.mit_dv_m_s).abs() < 1e-9 * c.ratio.max(1.0));
+    }
+
+    // two-way sweeps: recorded, resumable (a second call runs nothing new), never worse
+    let before: Vec<f64> = ["a0_b0", "a0_b1", "a1_b0", "a1_b1"]
+        .iter()
+        .map(|k| read_cell(dir.path(), k).unwrap().beta.unwrap())
+        .collect();
+    let records = run_sweeps(&cfg, dir.path(), |_, _, _, _, _| {}).unwrap();
+    assert_eq!(records.len(), 1, "{records:?}");
+    assert_eq!(records[0].direction, "backward");
+    assert_eq!(records[0].cells, 4);
+    let again = run_sweeps(&cfg, dir.path(), |_, _, _, _, _| {}).unwrap();
+    assert_eq!(records, again);
+    for (k, b) in ["a0_b0", "a0_b1", "a1_b0", "a1_b1"].iter().zip(&before) {
+        let r = read_cell(dir.path(), k).unwrap();
+        assert!(r.beta.unwrap() <= *b, "{k}: sweep made β worse");
+        assert!(r.sweep >= 1, "{k} not visited");
+    }
+    let s = outputs::write_outputs(&cfg, dir.path(), false).unwrap();
+    assert_eq!(s.monotonicity_violations, 0);
+    let csv = std::fs::read_to_string(dir.path().join("grid.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("converged"));
+    assert!(csv.lines().next().unwrap().contains("dv_ratio"));
+
+    // a rerun with the first run as `previous_run` is never worse, cell by cell
+    let rerun = StudyConfig::from_toml(
+        &GRID
+            .replace(
+                "seeds = [\"continuation\", \"ballistic\", \"mit\"]",
+                "seeds = [\"continuation\"]",
+            )
+            .replace("sweeps = 1", &format!("previous_run = {:?}", dir.path()))
+            .replace("proximal_rounds = 8", "proximal_rounds = 2"),
+    )
+    .unwrap();
+    let dir2 = tempfile::tempdir().unwrap();
+    run_study(&rerun, dir2.path(), Shard::ALL, |_, _, _| {}).unwrap();
+    for k in ["a0_b0", "a0_b1", "a1_b0", "a1_b1"] {
+        let (a, b) = (
+            read_cell(dir.path(), k).unwrap().beta.unwrap(),
+            read_cell(dir2.path(), k).unwrap().beta.unwrap(),
+        );
+        assert!(
+            b <= a * (1.0 + 1e-12),
+            "{k}: rerun {b} worse than previous {a}"
+        );
+    }
+
+    // the same folder for a study of another system is refused, naming the cell file
+    let other =
+        StudyConfig::from_toml(&GRID.replace("system = \"simple\"", "system = \"solar\"")).unwrap();
+    let err = run_study(&other, dir.path(), Shard::ALL, |_, _, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("a0_b0.json") && err.contains("different study"),
+        "{err}"
+    );
+    // changing only operational settings (trials, solver) keeps the finished cells
+    let mut same = cfg.clone();
+    same.study.trials = 3;
+    same.problem.solver.proximal_rounds = 7;
+    run_study(&same, dir.path(), Shard::ALL, |_, _, _| {}).unwrap();
+}
