@@ -236,6 +236,17 @@ pub struct ProblemConfig {
     pub integrator: IntegratorConfig,
 }
 
+/// Largest number of segments per leg.
+pub const MAX_SEGMENTS: usize = 200;
+/// Largest number of legs of a chain.
+pub const MAX_LEGS: usize = 200;
+/// Largest number of multi-start trials.
+pub const MAX_TRIALS: usize = 10_000;
+/// Largest excess-speed bound [km/s].
+pub const MAX_VINF_KM_S: f64 = 100.0;
+/// Largest |time| in days (t0 window, T_max): 10⁵ years.
+pub const MAX_DAYS: f64 = 3.6525e7;
+
 fn default_cut() -> f64 {
     0.5
 }
@@ -258,8 +269,237 @@ impl ProblemConfig {
         })
     }
 
+    /// Check the sizes and the `guess`, `solver` and `integrator` settings before any work:
+    /// every number finite and in its documented range (the chain's own fields are checked
+    /// by [`Self::to_chain`], which calls this first).
+    pub fn validate_settings(&self) -> Result<()> {
+        fn range(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<()> {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(Error::invalid(field, v, allowed))
+            }
+        }
+        fn count(field: &str, v: u64, lo: u64, hi: u64) -> Result<()> {
+            if (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    field,
+                    v,
+                    format!("an integer in [{lo}, {hi}]"),
+                ))
+            }
+        }
+        count("n_seg", self.n_seg as u64, 1, MAX_SEGMENTS as u64)?;
+        if self.sequence.len() > MAX_LEGS + 1 {
+            return Err(Error::invalid(
+                "sequence",
+                format!("{} encounters", self.sequence.len()),
+                format!("at most {} encounters ({MAX_LEGS} legs)", MAX_LEGS + 1),
+            ));
+        }
+        let mut names: Vec<String> = self.vinf.keys().map(|k| k.to_lowercase()).collect();
+        names.sort();
+        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+            return Err(Error::invalid(
+                format!("vinf.{}", w[0]),
+                "given twice (planet names are case-insensitive)",
+                "one [vinf.<planet>] table per planet",
+            ));
+        }
+        for (name, b) in &self.vinf {
+            range(
+                &format!("vinf.{name}.lower_km_s"),
+                b.lower_km_s,
+                0.0,
+                MAX_VINF_KM_S,
+                &format!("0 ≤ lower_km_s ≤ {MAX_VINF_KM_S} km/s"),
+            )?;
+            if let Some(up) = b.upper_km_s {
+                range(
+                    &format!("vinf.{name}.upper_km_s"),
+                    up,
+                    b.lower_km_s,
+                    MAX_VINF_KM_S,
+                    &format!("lower_km_s ≤ upper_km_s ≤ {MAX_VINF_KM_S} km/s"),
+                )?;
+            }
+        }
+        range("cut", self.cut, 0.0, 1.0, "0 ≤ cut ≤ 1")?;
+        range(
+            "beta_max",
+            self.beta_max,
+            f64::MIN_POSITIVE,
+            10.0,
+            "0 < beta_max ≤ 10",
+        )?;
+        let g = &self.guess;
+        count("guess.trials", g.trials as u64, 1, MAX_TRIALS as u64)?;
+        range(
+            "guess.beta",
+            g.beta,
+            0.0,
+            self.beta_max,
+            "0 ≤ guess.beta ≤ beta_max",
+        )?;
+        range(
+            "guess.cone",
+            g.cone,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            "0 ≤ cone ≤ π/2 rad",
+        )?;
+        if g.warm_start.trim().is_empty() {
+            return Err(Error::invalid(
+                "guess.warm_start",
+                "\"\"",
+                "default | ballistic | mit | path of a solution file",
+            ));
+        }
+        let v = &self.solver;
+        let positive =
+            |field: &str, x: f64| range(field, x, f64::MIN_POSITIVE, 1.0, "0 < value ≤ 1");
+        positive("solver.tol", v.tol)?;
+        positive("solver.acceptable_tol", v.acceptable_tol)?;
+        positive("solver.constr_viol_tol", v.constr_viol_tol)?;
+        positive(
+            "solver.acceptable_constr_viol_tol",
+            v.acceptable_constr_viol_tol,
+        )?;
+        range(
+            "solver.acceptable_obj_change_tol",
+            v.acceptable_obj_change_tol,
+            0.0,
+            1.0,
+            "0 ≤ value ≤ 1",
+        )?;
+        count("solver.max_iter", v.max_iter as u64, 1, 1_000_000)?;
+        count(
+            "solver.round_max_iter",
+            v.round_max_iter as u64,
+            1,
+            1_000_000,
+        )?;
+        if !(0..=12).contains(&v.print_level) {
+            return Err(Error::invalid(
+                "solver.print_level",
+                v.print_level,
+                "an integer in [0, 12]",
+            ));
+        }
+        range(
+            "solver.max_cpu_time",
+            v.max_cpu_time,
+            1e-3,
+            1e7,
+            "0.001 ≤ seconds ≤ 1e7",
+        )?;
+        count("solver.lbfgs_history", v.lbfgs_history as u64, 1, 1000)?;
+        range(
+            "solver.proximal_weight",
+            v.proximal_weight,
+            1e-12,
+            1e6,
+            "1e-12 ≤ ρ₀ ≤ 1e6",
+        )?;
+        range(
+            "solver.proximal_weight_min",
+            v.proximal_weight_min,
+            1e-12,
+            v.proximal_weight,
+            "1e-12 ≤ ρ_min ≤ proximal_weight",
+        )?;
+        range(
+            "solver.proximal_weight_factor",
+            v.proximal_weight_factor,
+            1.0 + 1e-9,
+            1e6,
+            "1 < γ ≤ 1e6",
+        )?;
+        count(
+            "solver.proximal_rounds",
+            v.proximal_rounds as u64,
+            1,
+            100_000,
+        )?;
+        range(
+            "solver.proximal_beta_tol",
+            v.proximal_beta_tol,
+            1e-15,
+            1.0,
+            "0 < tol ≤ 1",
+        )?;
+        range(
+            "solver.proximal_extrapolation",
+            v.proximal_extrapolation,
+            0.0,
+            0.99,
+            "0 ≤ θ_max ≤ 0.99",
+        )?;
+        for (field, value) in [
+            ("solver.scaling", &v.scaling),
+            ("solver.mu_strategy", &v.mu_strategy),
+        ] {
+            let allowed: &[&str] = if field == "solver.scaling" {
+                &["gradient-based", "none", "equilibration-based"]
+            } else {
+                &["monotone", "adaptive"]
+            };
+            if !allowed.contains(&value.as_str()) {
+                return Err(Error::invalid(field, value, allowed.join(" | ")));
+            }
+        }
+        let i = &self.integrator;
+        range("integrator.tol", i.tol, 1e-15, 1e-3, "1e-15 ≤ tol ≤ 1e-3")?;
+        range(
+            "integrator.validation_tol",
+            i.validation_tol,
+            1e-15,
+            1e-3,
+            "1e-15 ≤ tol ≤ 1e-3",
+        )?;
+        range(
+            "integrator.feasibility_tol",
+            i.feasibility_tol,
+            1e-15,
+            1e-2,
+            "1e-15 ≤ tol ≤ 1e-2",
+        )?;
+        if let Some([a, b]) = self.t0_window_days {
+            for (field, x) in [("t0_window_days[0]", a), ("t0_window_days[1]", b)] {
+                range(
+                    field,
+                    x,
+                    -MAX_DAYS,
+                    MAX_DAYS,
+                    &format!("|days| ≤ {MAX_DAYS:e}"),
+                )?;
+            }
+        }
+        if let Some(d) = self.t_max.days {
+            range(
+                "t_max.days",
+                d,
+                f64::MIN_POSITIVE,
+                MAX_DAYS,
+                &format!("0 < days ≤ {MAX_DAYS:e}"),
+            )?;
+        }
+        for (field, x) in [
+            ("t_max.synodic_periods", self.t_max.synodic_periods),
+            ("t_max.orbital_periods", self.t_max.orbital_periods),
+        ] {
+            if let Some(x) = x {
+                range(field, x, f64::MIN_POSITIVE, 1000.0, "0 < periods ≤ 1000")?;
+            }
+        }
+        Ok(())
+    }
+
     /// Resolve into a non-dimensional chain, validating every field.
     pub fn to_chain(&self) -> Result<Chain> {
+        self.validate_settings()?;
         let system = StarSystem::by_name(&self.system)?;
         let u = system.units();
         if self.sequence.len() < 2 {
@@ -428,7 +668,8 @@ impl ProblemConfig {
     }
 }
 
-fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+/// ` (line N: `source line`)` of a TOML error's span, for error messages.
+pub fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
     match span {
         Some(s) => {
             let line = text[..s.start.min(text.len())].matches('\n').count() + 1;

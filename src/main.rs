@@ -251,12 +251,7 @@ fn solve(
     quiet: bool,
 ) -> sailcycler::Result<()> {
     let mut cfg = read_problem(&problem)?;
-    let warm_start = match warm_start {
-        Some(w) => w,
-        None => cfg.guess.warm_start.parse()?,
-    };
-    // the configuration recorded in solution.json names the warm start actually used
-    cfg.guess.warm_start = warm_start.to_string();
+
     if let Some(t) = trials {
         cfg.guess.trials = t;
     }
@@ -267,11 +262,18 @@ fn solve(
         cfg.solver.print_level = p;
     }
     let chain = cfg.to_chain()?;
+    let warm_start = match warm_start {
+        Some(w) => w,
+        None => cfg.guess.warm_start.parse()?,
+    };
+    // the configuration recorded in solution.json names the warm start actually used
+    cfg.guess.warm_start = warm_start.to_string();
     let stem = problem
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "problem".into());
     let out = out.unwrap_or_else(|| PathBuf::from("results").join(&stem));
+    output::ensure_writable_dir(&out)?;
     if !quiet {
         eprintln!(
             "solving {} ({} legs × {} segments, {} trials on {} threads)…",
@@ -376,6 +378,7 @@ fn study(
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "study".into());
     let out = out.unwrap_or_else(|| PathBuf::from("results").join(&stem));
+    output::ensure_writable_dir(&out)?;
     if fresh {
         for path in [out.join("cells"), out.join("sweeps.json")] {
             let removed = if path.is_dir() {

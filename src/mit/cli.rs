@@ -655,6 +655,7 @@ pub fn main_mit(
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "problem".into());
     let out = out.unwrap_or_else(|| Path::new("results").join("mit").join(stem));
+    output::ensure_writable_dir(&out)?;
     let rep = run(
         problem,
         &out,
@@ -889,6 +890,7 @@ pub fn main_ballistic(
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "problem".into());
     let out = out.unwrap_or_else(|| Path::new("results").join("ballistic").join(stem));
+    output::ensure_writable_dir(&out)?;
     let started = std::time::Instant::now();
     let r = run_seeds(&problem, &out, top)?;
     eprintln!(
@@ -953,6 +955,7 @@ pub fn main_ballistic(
 /// `sailcycler ballistic` without a problem: the reference, as before.
 fn reference_main(out: Option<std::path::PathBuf>) -> Result<()> {
     let out = out.unwrap_or_else(|| Path::new("results").join("ballistic"));
+    output::ensure_writable_dir(&out)?;
     let r = run_ballistic(&out)?;
     eprintln!(
         "ballistic Aldrin-type cycler: t0 = {:.3} d, E→M {:.3} d, M→E {:.3} d ({}); v∞ Earth {:.4} km/s, Mars {:.4} km/s; Earth turn {:.3}° (unpowered r_p would be {:.0} km)",

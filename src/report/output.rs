@@ -51,3 +51,16 @@ pub fn stdout_line(args: std::fmt::Arguments<'_>) {
         }
     }
 }
+
+/// Create the output directory `dir` and check that a file can be written into it, so a
+/// command fails on an unusable output location before it starts any work.
+pub fn ensure_writable_dir(dir: &Path) -> Result<()> {
+    let io = |source| Error::Io {
+        path: dir.display().to_string(),
+        source,
+    };
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let probe = dir.join(format!(".sailcycler-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(io)?;
+    std::fs::remove_file(&probe).map_err(io)
+}

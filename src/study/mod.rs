@@ -268,7 +268,7 @@ impl StudyConfig {
         let cfg: StudyConfig = toml::from_str(text).map_err(|e| {
             Error::invalid(
                 "study file",
-                e.message(),
+                e.message().to_string() + &crate::config::span_hint(text, e.span()),
                 "a valid study TOML (see `sailcycler study --help`)",
             )
         })?;
@@ -290,9 +290,76 @@ impl StudyConfig {
     /// All cells in dependency order (every cell after the cells it depends on).
     pub fn cells(&self) -> Result<Vec<CellSpec>> {
         let s = &self.study;
-        if s.trials == 0 {
-            return Err(Error::invalid("study.trials", 0, "≥ 1"));
+        use crate::config::MAX_TRIALS;
+        for (field, n) in [
+            ("study.trials", s.trials),
+            ("study.fresh_trials", s.fresh_trials),
+        ] {
+            let lo = usize::from(field == "study.trials");
+            if n < lo || n > MAX_TRIALS {
+                return Err(Error::invalid(
+                    field,
+                    n,
+                    format!("an integer in [{lo}, {MAX_TRIALS}]"),
+                ));
+            }
         }
+        if s.sweeps > 100 {
+            return Err(Error::invalid(
+                "study.sweeps",
+                s.sweeps,
+                "an integer in [0, 100]",
+            ));
+        }
+        for (field, axis) in [
+            ("study.vinf_lower_km_s", &s.vinf_lower_km_s),
+            ("study.vinf_upper_a_km_s", &s.vinf_upper_a_km_s),
+            ("study.vinf_upper_b_km_s", &s.vinf_upper_b_km_s),
+        ] {
+            if let Some(v) = axis
+                .iter()
+                .find(|v| !(v.is_finite() && **v >= 0.0 && **v <= 100.0))
+            {
+                return Err(Error::invalid(field, v, "values in [0, 100] km/s"));
+            }
+            if axis.len() > 200 {
+                return Err(Error::invalid(field, axis.len(), "at most 200 values"));
+            }
+            let mut sorted = axis.clone();
+            sorted.sort_by(f64::total_cmp);
+            if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+                return Err(Error::invalid(field, w[0], "distinct values (a grid axis)"));
+            }
+        }
+        let mut legs = s.n_legs.clone();
+        legs.sort();
+        if let Some(w) = legs.windows(2).find(|w| w[0] == w[1]) {
+            return Err(Error::invalid(
+                "study.n_legs",
+                w[0],
+                "distinct values (a grid axis)",
+            ));
+        }
+        if let Some(n) = s.n_legs.iter().find(|n| **n > crate::config::MAX_LEGS) {
+            return Err(Error::invalid(
+                "study.n_legs",
+                n,
+                format!("at most {} legs", crate::config::MAX_LEGS),
+            ));
+        }
+        for (field, n) in [
+            ("study.n_pairs", s.n_pairs),
+            ("study.n_pairs_max", s.n_pairs_max),
+        ] {
+            if let Some(n) = n.filter(|n| *n == 0 || 2 * n > crate::config::MAX_LEGS) {
+                return Err(Error::invalid(
+                    field,
+                    n,
+                    format!("an integer in [1, {}]", crate::config::MAX_LEGS / 2),
+                ));
+            }
+        }
+        self.problem.validate_settings()?;
         let base = |seq: Vec<String>, t_max: TimeSpec| {
             let mut p = self.problem.clone();
             p.sequence = seq;
