@@ -51,8 +51,8 @@ enum Command {
         /// IPOPT print level 0–12 (overrides `solver.print_level`; output goes to stdout).
         #[arg(long)]
         print_level: Option<i32>,
-        /// Starting point: `default` (seeded default guesses), `ballistic` (the ballistic
-        /// Aldrin-type cycler, simple Earth–Mars chains), `mit` (the multi-impulse optimum of
+        /// Starting point: `default` (seeded default guesses), `ballistic` (a ballistic
+        /// Aldrin-type chain of Lambert arcs, any alternating A, B, …, A chain), `mit` (the multi-impulse optimum of
         /// the same chain, impulses turned into steering) or the path of an earlier
         /// `solution.json` / study cell file. With a warm start, trial 0 starts from it and
         /// the other trials from seeded perturbations of it.
@@ -320,7 +320,8 @@ fn solve(
     let report = SolutionReport::new(&chain, &cfg, &ms, best);
     if !quiet && !ms.trials[best].converged {
         eprintln!(
-            "note: the best trial stopped on its {} before the minimum-β stop test held:              β = {:.6} is a validated cycler, not a proven minimum (raise solver.proximal_rounds)",
+            "note: the best trial stopped on its {} before the minimum-β stop test held: β = {:.6} \
+             is a validated cycler, not a proven minimum (raise solver.proximal_rounds)",
             ms.trials[best].stop.name().replace('_', " "),
             ms.trials[best].beta
         );

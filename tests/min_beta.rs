@@ -89,3 +89,43 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
     assert!(t.beta < 0.01, "β = {}", t.beta);
     assert!(t.converged, "{:?} {:?}", t.stop, t.history);
 }
+
+/// The committed relaxed cell of the rerun S3 grid (simple Earth–Mars, v∞ ≤ 8 / 12 km/s) is
+/// a fixed point: re-solved from its reported optimum, β does not fall by > 1e-4 relative.
+#[test]
+fn committed_near_ballistic_cell_is_a_fixed_point() {
+    use sailcycler::study::{read_cell, StudyConfig};
+    let root = env!("CARGO_MANIFEST_DIR");
+    let cfg = StudyConfig::from_toml(
+        &std::fs::read_to_string(format!(
+            "{root}/papers/sail-cyclers/configs/session/s3-simple-earth-mars-coarse-seeds.toml"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let dir = std::path::Path::new(root)
+        .join("papers/sail-cyclers/results/s3-simple-earth-mars-coarse-seeds");
+    let cell = cfg
+        .cells()
+        .unwrap()
+        .into_iter()
+        .find(|c| c.key == "a2_b2")
+        .unwrap();
+    let r = read_cell(&dir, "a2_b2").expect("committed cell");
+    assert_eq!(r.converged, Some(true), "{}", r.source);
+    let beta = r.beta.unwrap();
+    assert!(beta < 0.01, "{beta}");
+    let chain = cell.problem.to_chain().unwrap();
+    let p = &cell.problem;
+    let again = solve_from(&chain, r.x.unwrap(), 0, &p.solver, &p.integrator).unwrap();
+    eprintln!(
+        "a2_b2: committed β = {beta}, re-solved {} ({:?})",
+        again.beta, again.stop
+    );
+    assert!(again.is_feasible());
+    assert!(
+        again.beta >= beta * (1.0 - 1e-4),
+        "re-solve lowered β from {beta} to {}",
+        again.beta
+    );
+}

@@ -13,7 +13,7 @@ name = "seeds test"
 planets = ["Earth", "Mars"]
 n_pairs = 1
 vinf_upper_a_km_s = [3.0, 6.0]
-vinf_upper_b_km_s = [3.0, 6.0]
+vinf_upper_b_km_s = [3.0, 10.0]
 trials = 1
 seeds = ["continuation", "ballistic", "mit"]
 sweeps = 1
@@ -29,12 +29,12 @@ fn seeds_sweeps_cross_model_and_fingerprint() {
     let cfg = StudyConfig::from_toml(GRID).unwrap();
     let dir = tempfile::tempdir().unwrap();
     run_study(&cfg, dir.path(), Shard::ALL, |_, _, _| {}).unwrap();
-    // one trial per seed kind even with trials = 1: the cell without dependencies has the
-    // ballistic and MIT seeds, the others the continuation seeds too
-    let first = read_cell(dir.path(), "a0_b0").unwrap();
-    assert_eq!(first.trials.len(), 2, "{:?}", first.trials);
-    let last = read_cell(dir.path(), "a1_b1").unwrap();
-    assert_eq!(last.trials.len(), 4, "{:?}", last.trials);
+    // one trial per seed even with trials = 1; the ballistic cycler (v∞ 6.5 km/s at Earth,
+    // 9.7 km/s at Mars) seeds only the cell whose bounds it nearly fits (6 / 10 km/s)
+    let trials = |k: &str| read_cell(dir.path(), k).unwrap().trials.len();
+    assert_eq!(trials("a0_b0"), 1, "MIT only");
+    assert_eq!(trials("a0_b1"), 2, "MIT + (a0_b0)");
+    assert_eq!(trials("a1_b1"), 4, "ballistic + MIT + (a0_b1), (a1_b0)");
     for key in ["a0_b0", "a0_b1", "a1_b0", "a1_b1"] {
         let r = read_cell(dir.path(), key).unwrap();
         assert!(r.beta.is_some(), "{key} infeasible");

@@ -101,10 +101,11 @@ fn mit_of(chain: &Chain) -> Result<MitProblem> {
     MitProblem::new(chain.clone(), chain.shape.n_seg)
 }
 
-/// The sail start from a ballistic chain: the simple model's reference for its Earth–Mars
-/// chains, else the best candidate of the chain search (errors name the problem field that
-/// makes the chain unsearchable, e.g. a non-alternating `sequence[j]`).
-pub fn ballistic_start(chain: &Chain) -> Result<Vec<f64>> {
+/// The ballistic chain of `chain` as an impulse-free MIT vector: the simple model's
+/// reference for its Earth–Mars chains, else the best candidate of the chain search (errors
+/// name the problem field that makes the chain unsearchable, e.g. a non-alternating
+/// `sequence[j]`).
+pub fn ballistic_chain(chain: &Chain) -> Result<(MitProblem, Vec<f64>)> {
     let p = mit_of(chain)?;
     let xm = if has_simple_reference(chain) {
         ballistic_warm_start(&p, &ballistic::compute()?)?
@@ -112,6 +113,24 @@ pub fn ballistic_start(chain: &Chain) -> Result<Vec<f64>> {
         let best = ballistic::search_chain(chain, &ballistic::SearchSettings::default())?;
         seed_warm_start(&p, &best[0])?
     };
+    Ok((p, xm))
+}
+
+/// Largest excess of an MIT vector's excess speeds over the chain's upper bounds [VU]: how
+/// far clamping moves a start built from it (0 when every |v∞| is within its bound).
+pub fn speed_bound_excess(chain: &Chain, mit: &MitProblem, xm: &[f64]) -> f64 {
+    (0..chain.n_legs())
+        .flat_map(|k| [(mit.v_out(k), k), (mit.v_in(k + 1), k + 1)])
+        .map(|(col, node)| {
+            let v = Vector3::from_column_slice(&xm[col..col + 3]).norm();
+            (v - chain.speed_bounds[node].upper).max(0.0)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The sail start from the ballistic chain ([`ballistic_chain`]).
+pub fn ballistic_start(chain: &Chain) -> Result<Vec<f64>> {
+    let (p, xm) = ballistic_chain(chain)?;
     from_mit(chain, &p, &xm)
 }
 

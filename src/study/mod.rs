@@ -103,7 +103,8 @@ pub struct StudySpec {
     pub initial_solution: Option<PathBuf>,
     /// Seed kinds of every cell's multi-start (default `["continuation"]`): `continuation`
     /// (the dependency cells' solutions, or `initial_solution`), `ballistic` (the ballistic
-    /// Aldrin-type cycler; simple Earth–Mars chains only, skipped elsewhere), `mit` (the
+    /// Aldrin-type chain of Lambert arcs; skipped where its v∞ exceed the cell's bounds by
+    /// more than [`BALLISTIC_SEED_SLACK_KM_S`]), `mit` (the
     /// multi-impulse optimum of the cell's own chain, impulses turned into steering). Trials
     /// start from each seed once, then from seeded perturbations of them in turn.
     #[serde(default = "default_seeds")]
@@ -130,6 +131,10 @@ pub enum SeedKind {
     /// The MIT optimum of the cell's chain.
     Mit,
 }
+
+/// A ballistic seed is used only where its excess speeds exceed the cell's upper bounds by
+/// at most this much [km/s].
+pub const BALLISTIC_SEED_SLACK_KM_S: f64 = 2.0;
 
 fn default_seeds() -> Vec<SeedKind> {
     vec![SeedKind::Continuation]
@@ -717,7 +722,13 @@ pub fn solve_cell(
         warm.clear();
     }
     if seeds.contains(&SeedKind::Ballistic) && warm_start::has_ballistic_reference(&chain) {
-        warm.push(warm_start::ballistic_start(&chain)?);
+        // a ballistic chain far outside the cell's v∞ bounds, clamped into them, is no
+        // longer near any cycler: its trial would only climb to β_max
+        let (p, xm) = warm_start::ballistic_chain(&chain)?;
+        let slack = chain.system.units().kms_to_nd(BALLISTIC_SEED_SLACK_KM_S);
+        if warm_start::speed_bound_excess(&chain, &p, &xm) <= slack {
+            warm.push(warm_start::from_mit(&chain, &p, &xm)?);
+        }
     }
     let mut mit_dv = None;
     if seeds.contains(&SeedKind::Mit) {
