@@ -490,6 +490,15 @@ fn merge(
 
 fn trial() -> sailcycler::Result<()> {
     use std::io::Read;
+    // a trial child ends with its parent (a killed study): the watchdog sees the process
+    // re-parented and exits instead of solving on for nobody
+    let parent = std::os::unix::process::parent_id();
+    std::thread::spawn(move || loop {
+        std::thread::sleep(std::time::Duration::from_millis(500));
+        if std::os::unix::process::parent_id() != parent {
+            std::process::exit(3);
+        }
+    });
     let mut text = String::new();
     std::io::stdin()
         .read_to_string(&mut text)

@@ -112,3 +112,25 @@ fn seeds_sweeps_cross_model_and_fingerprint() {
     same.problem.solver.proximal_rounds = 7;
     run_study(&same, dir.path(), Shard::ALL, |_, _, _| {}).unwrap();
 }
+
+/// A second run of the same shard into a folder whose lock is held by a live process is
+/// refused before any work, naming the lock and the process.
+#[test]
+fn a_results_folder_takes_one_run_per_shard() {
+    let cfg = StudyConfig::from_toml(GRID).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let lock = dir.path().join(".lock-shard-1-of-1");
+    // pid 1 is always alive (init) and is not this process
+    std::fs::write(&lock, "1").unwrap();
+    let err = run_study(&cfg, dir.path(), Shard::ALL, |_, _, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(".lock-shard-1-of-1") && err.contains("process 1"),
+        "{err}"
+    );
+    assert!(
+        read_cell(dir.path(), "a0_b0").is_none(),
+        "no work before the refusal"
+    );
+}

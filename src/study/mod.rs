@@ -849,6 +849,7 @@ pub fn run_study(
     mut progress: impl FnMut(usize, usize, &CellResult),
 ) -> Result<Vec<CellResult>> {
     let cells = cfg.cells()?;
+    let _lock = RunLock::acquire(out, shard)?;
     write_atomic(
         &out.join("study.toml"),
         toml::to_string(cfg)
@@ -893,6 +894,46 @@ pub fn run_study(
         results.push(r);
     }
     Ok(results)
+}
+
+/// The lock of one shard of a run on its results folder: `OUT/.lock-shard-I-of-N` holds the
+/// process id; a second run of the same shard into the same folder is refused while that
+/// process lives (a lock left by a dead process is taken over). Shards of one study share
+/// a folder, so each shard has its own lock. Removed when the run ends.
+struct RunLock {
+    path: PathBuf,
+}
+
+impl RunLock {
+    fn acquire(out: &Path, shard: Shard) -> Result<Self> {
+        let io = |path: &Path, source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        };
+        std::fs::create_dir_all(out).map_err(|e| io(out, e))?;
+        let path = out.join(format!(".lock-shard-{}-of-{}", shard.index, shard.count));
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            if let Ok(pid) = text.trim().parse::<u32>() {
+                let alive = Path::new(&format!("/proc/{pid}")).exists();
+                if alive && pid != std::process::id() {
+                    return Err(Error::invalid(
+                        path.display().to_string(),
+                        format!("held by process {pid}"),
+                        "one run per shard and results folder at a time (wait for it, or \
+                         stop it, then re-run: finished cells are kept)",
+                    ));
+                }
+            }
+        }
+        write_atomic(&path, std::process::id().to_string().as_bytes())?;
+        Ok(Self { path })
+    }
+}
+
+impl Drop for RunLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
 }
 
 /// Block until another shard has written cell `key` into `out` (polling once a second).

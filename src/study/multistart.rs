@@ -19,7 +19,7 @@ use crate::chain::Chain;
 use crate::config::ProblemConfig;
 use crate::error::{Error, Result};
 use crate::nlp::guess::{default_guess, perturb, PerturbationSizes};
-use crate::nlp::solve::{solve_from, MultiStart, TrialOutcome};
+use crate::nlp::solve::{solve_from, MultiStart, StopReason, TrialOutcome};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -70,6 +70,43 @@ pub fn run_trial_request(req: &TrialRequest) -> Result<TrialReply> {
         x: outcome.x.clone(),
         outcome,
     })
+}
+
+/// Run a trial in a child process; a child that dies (killed, crashed, unreadable reply) is
+/// run once more, and if it dies again the trial is recorded as failed — status
+/// `child process failed: …` naming the cell and trial, no validated point — so the cell
+/// and the study go on.
+fn trial_in_child(exe: &PathBuf, req: &TrialRequest, key: &str) -> TrialOutcome {
+    let mut last_error = String::new();
+    for _attempt in 0..2 {
+        match trial_in_process(exe, req) {
+            Ok(t) => return t,
+            Err(e) => {
+                eprintln!(
+                    "cell {key}, trial {}: the `trial` child process failed: {e}",
+                    req.trial
+                );
+                last_error = e.to_string();
+            }
+        }
+    }
+    TrialOutcome {
+        trial: req.trial,
+        status: format!("child process failed: {last_error}"),
+        converged: false,
+        stop: StopReason::SolverFailure,
+        // the start's β (slot `Layout::beta()` = 0 of every layout): no solve happened
+        beta: req.start.first().copied().unwrap_or(0.0),
+        iterations: 0,
+        rounds: 0,
+        final_weight: req.problem.solver.proximal_weight,
+        kkt_residual: f64::NAN,
+        wall_time_s: 0.0,
+        failed_evaluations: 0,
+        history: Vec::new(),
+        validation: None,
+        x: req.start.clone(),
+    }
 }
 
 fn trial_in_process(exe: &PathBuf, req: &TrialRequest) -> Result<TrialOutcome> {
@@ -160,14 +197,15 @@ pub fn run_cell(
         .into_par_iter()
         .enumerate()
         .map(|(i, x0)| match TRIAL_EXE.get() {
-            Some(exe) => trial_in_process(
+            Some(exe) => Ok(trial_in_child(
                 exe,
                 &TrialRequest {
                     problem: cfg.clone(),
                     start: x0,
                     trial: i,
                 },
-            ),
+                key,
+            )),
             None => solve_from(chain, x0, i, &cfg.solver, &cfg.integrator),
         })
         .collect::<Result<Vec<_>>>()?;
