@@ -786,21 +786,8 @@ pub fn solve_cell(
     };
     // neighbours' solutions are feasible for the relaxed bounds: keep them as candidates
     for (key, x) in neighbours {
-        let v = validate(
-            &chain,
-            &x,
-            cell.problem.integrator.validation_tol,
-            cell.problem.integrator.feasibility_tol,
-        )?;
-        let beta = x[chain.layout().beta()];
-        if v.feasible && result.beta.is_none_or(|b| beta < b) {
-            result.beta = Some(beta);
-            result.source = format!("neighbour {key}");
-            result.status = "neighbour solution".into();
-            result.converged = Some(false);
-            result.max_violation = Some(v.max_violation);
-            result.x = Some(x);
-        }
+        let source = format!("neighbour {key}");
+        keep_if_better(&mut result, &chain, cell, x, &source, "neighbour solution")?;
     }
     if let Some(r) = cfg
         .study
@@ -809,21 +796,8 @@ pub fn solve_cell(
         .and_then(|dir| read_cell_at(dir, cell.axes))
     {
         if let Some(x) = r.x.filter(|x| x.len() == chain.layout().len()) {
-            let v = validate(
-                &chain,
-                &x,
-                cell.problem.integrator.validation_tol,
-                cell.problem.integrator.feasibility_tol,
-            )?;
-            let beta = x[chain.layout().beta()];
-            if v.feasible && result.beta.is_none_or(|b| beta < b) {
-                result.beta = Some(beta);
-                result.source = "previous run".into();
-                result.status = "previous run's solution".into();
-                result.converged = Some(false);
-                result.max_violation = Some(v.max_violation);
-                result.x = Some(x);
-            }
+            let status = "previous run's solution";
+            keep_if_better(&mut result, &chain, cell, x, "previous run", status)?;
         }
     }
     if let (Some(dv), Some(x)) = (mit_dv, &result.x) {
@@ -831,6 +805,30 @@ pub fn solve_cell(
     }
     result.wall_time_s = started.elapsed().as_secs_f64();
     Ok(result)
+}
+
+/// Report the candidate solution `x` (a neighbour's, an earlier run's) for the cell if it is
+/// validated feasible and of lower β than the cell's current result.
+fn keep_if_better(
+    result: &mut CellResult,
+    chain: &Chain,
+    cell: &CellSpec,
+    x: Vec<f64>,
+    source: &str,
+    status: &str,
+) -> Result<()> {
+    let integ = &cell.problem.integrator;
+    let v = validate(chain, &x, integ.validation_tol, integ.feasibility_tol)?;
+    let beta = x[chain.layout().beta()];
+    if v.feasible && result.beta.is_none_or(|b| beta < b) {
+        result.beta = Some(beta);
+        result.source = source.to_string();
+        result.status = status.to_string();
+        result.converged = Some(false);
+        result.max_violation = Some(v.max_violation);
+        result.x = Some(x);
+    }
+    Ok(())
 }
 
 /// Run (or resume) a study into `out`: cells of this shard without a result file are
