@@ -117,7 +117,7 @@ fn sequence_shorter_than_two_encounters() {
 
 #[test]
 fn zero_segments() {
-    assert_rejected(&replace("n_seg = 10", "n_seg = 0"), &["n_seg", "≥ 1"]);
+    assert_rejected(&replace("n_seg = 10", "n_seg = 0"), &["n_seg", "[1, 200]"]);
 }
 
 #[test]
@@ -147,7 +147,7 @@ fn non_positive_t_max() {
     ] {
         assert_rejected(
             &replace("{ synodic_periods = 2 }", bad),
-            &["t_max", "positive"],
+            &["t_max", "0 < "],
         );
     }
 }
@@ -251,7 +251,7 @@ fn bad_periapsis_values() {
 fn zero_trials() {
     assert_rejected(
         &format!("{VALID}\n[guess]\ntrials = 0\n"),
-        &["guess.trials", "≥ 1"],
+        &["guess.trials", "[1, 10000]"],
     );
 }
 

@@ -35,7 +35,7 @@ def main(new, olds):
         r = n[axes]
         earlier = [c.get(axes, {}).get("beta") for c in o]
         known = [b for b in earlier if b is not None]
-        gain = "" if not known or r["beta"] is None else f"{min(known) / r['beta']:.2f}×"
+        gain = "" if not known or r["beta"] is None else f"{min(known) / r['beta']:.3f}×"
         cm = r.get("cross_model") or {}
         conv = {True: "yes", False: "no", None: "–"}[r.get("converged")]
         row = [f"{axes[0]:g} / {axes[1]:g}", fmt(r["beta"]), conv, r["source"],
