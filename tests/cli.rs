@@ -145,10 +145,7 @@ fn non_positive_t_max() {
         "{ synodic_periods = -1.5 }",
         "{ orbital_periods = 0 }",
     ] {
-        assert_rejected(
-            &replace("{ synodic_periods = 2 }", bad),
-            &["t_max", "0 < "],
-        );
+        assert_rejected(&replace("{ synodic_periods = 2 }", bad), &["t_max", "0 < "]);
     }
 }
 
