@@ -113,6 +113,10 @@ enum Command {
         /// Skip the figures.
         #[arg(long)]
         no_figures: bool,
+        /// Merge even if some cells are in no shard (they are named); without it that is an
+        /// error and nothing is written.
+        #[arg(long)]
+        partial: bool,
     },
     /// Run one multi-start trial given as JSON on stdin (used internally by `study`).
     #[command(hide = true)]
@@ -475,10 +479,14 @@ fn merge(
     out: PathBuf,
     shards: Vec<PathBuf>,
     no_figures: bool,
+    partial: bool,
 ) -> sailcycler::Result<()> {
     let cfg = read_study(&config)?;
     let dirs: Vec<&Path> = shards.iter().map(|p| p.as_path()).collect();
-    let s = sailcycler::study::outputs::merge(&cfg, &dirs, &out, !no_figures)?;
+    let (s, skipped) = sailcycler::study::outputs::merge(&cfg, &dirs, &out, !no_figures, partial)?;
+    for f in &skipped {
+        eprintln!("skipped {f}");
+    }
     eprintln!(
         "merged {} of {} cells into {}",
         s.finished,
@@ -539,7 +547,8 @@ fn main() -> ExitCode {
             out,
             shards,
             no_figures,
-        } => merge(config, out, shards, no_figures),
+            partial,
+        } => merge(config, out, shards, no_figures, partial),
         Command::Solve {
             problem,
             out,

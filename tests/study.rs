@@ -142,7 +142,25 @@ fn shards_merged_equal_the_unsharded_run() {
     );
     run(&cfg, a.path(), "1/2".parse().unwrap());
     run(&cfg, b.path(), "2/2".parse().unwrap());
-    let s = outputs::merge(&cfg, &[a.path(), b.path()], merged.path(), false).unwrap();
+    // one shard alone is missing cells: refused, nothing written, the missing cells named
+    let lone = tempfile::tempdir().unwrap();
+    let err = outputs::merge(&cfg, &[a.path()], lone.path(), false, false)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("missing") && err.contains("n3_v1"), "{err}");
+    assert!(
+        !lone.path().join("cells").exists(),
+        "a failed merge writes nothing"
+    );
+    // … unless partial; a stray file in a shard is skipped and named
+    std::fs::write(a.path().join("cells/stray.json"), "{}").unwrap();
+    let (p, skipped) = outputs::merge(&cfg, &[a.path()], lone.path(), false, true).unwrap();
+    assert!(p.finished < 3);
+    assert!(
+        skipped.iter().any(|f| f.contains("stray.json")),
+        "{skipped:?}"
+    );
+    let (s, _) = outputs::merge(&cfg, &[a.path(), b.path()], merged.path(), false, false).unwrap();
     assert_eq!(s.finished, 3);
     for k in ["n3_v0.5", "n3_v1", "n3_v1.5"] {
         let (x, y) = (

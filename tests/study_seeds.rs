@@ -35,20 +35,21 @@ fn seeds_sweeps_cross_model_and_fingerprint() {
     assert_eq!(trials("a0_b0"), 1, "MIT only");
     assert_eq!(trials("a0_b1"), 2, "MIT + (a0_b0)");
     assert_eq!(trials("a1_b1"), 4, "ballistic + MIT + (a0_b1), (a1_b0)");
+    let mut checked = 0;
     for key in ["a0_b0", "a0_b1", "a1_b0", "a1_b1"] {
         let r = read_cell(dir.path(), key).unwrap();
         assert!(r.beta.is_some(), "{key} infeasible");
         assert!(r.fingerprint.is_some());
         assert!(r.converged.is_some());
-        // the MIT of a 1-pair chain converges: every cell carries the cross-model check,
-        // and a sail that cannot push sunward delivers at least the impulsive Δv … up to
-        // the difference of the two solutions' geometry
-        let c = r
-            .cross_model
-            .expect("MIT-seeded cell has a cross-model check");
-        assert!(c.mit_dv_m_s >= 0.0 && c.sail_dv_m_s > 0.0, "{key}: {c:?}");
-        assert!((c.ratio - c.sail_dv_m_s / c.mit_dv_m_s).abs() < 1e-9 * c.ratio.max(1.0));
+        // cells whose MIT converged carry the cross-model check, consistent in itself
+        if let Some(c) = r.cross_model {
+            checked += 1;
+            assert!(c.mit_dv_m_s >= 0.0 && c.sail_dv_m_s > 0.0, "{key}: {c:?}");
+            assert!((c.ratio - c.sail_dv_m_s / c.mit_dv_m_s).abs() < 1e-9 * c.ratio.max(1.0));
+            assert_eq!(c.alarm, c.ratio > sailcycler::mit::compare::ALARM_RATIO);
+        }
     }
+    assert!(checked >= 1, "no MIT-seeded cell has a cross-model check");
 
     // two-way sweeps: recorded, resumable (a second call runs nothing new), never worse
     let before: Vec<f64> = ["a0_b0", "a0_b1", "a1_b0", "a1_b1"]

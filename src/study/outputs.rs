@@ -287,14 +287,24 @@ fn cell_figure(cells: &[super::CellSpec], r: &CellResult, dir: &Path, name: &str
     )
 }
 
-/// Merge the cell files of shard directories into `out` (copies every cell file not yet
-/// in `out`; the study configs must be identical) and write the outputs.
+/// Merge the cell files of shard directories into `out` and write the outputs.
+///
+/// Every shard must hold the same study (`study.toml`) and only cells of it (fingerprints);
+/// the merged cells are first collected in memory and written only when every shard has
+/// been read, so a failed merge leaves `out` as it was. Files in a shard's `cells/` that are
+/// not cells of the study, or duplicates of a cell already merged, are skipped and named in
+/// the returned list. Unless `partial`, a cell missing from every shard (and from `out`) is
+/// an error naming the missing cells.
 pub fn merge(
     cfg: &StudyConfig,
     shards: &[&Path],
     out: &Path,
     figures: bool,
-) -> Result<StudySummary> {
+    partial: bool,
+) -> Result<(StudySummary, Vec<String>)> {
+    let cells = cfg.cells()?;
+    let mut merged: Vec<(String, CellResult)> = Vec::new();
+    let mut skipped = Vec::new();
     for dir in shards {
         let text = std::fs::read_to_string(dir.join("study.toml")).map_err(|source| Error::Io {
             path: dir.join("study.toml").display().to_string(),
@@ -310,14 +320,43 @@ pub fn merge(
                 "the same study file in every shard",
             ));
         }
-        for cell in cfg.cells()? {
-            if let Some(r) = read_cell(dir, &cell.key) {
-                check_fingerprint(&cell, &r, dir)?;
-                if read_cell(out, &cell.key).is_none() {
-                    write_json(&cell_path(out, &cell.key), &r)?;
+        let listing = std::fs::read_dir(dir.join("cells")).map_err(|source| Error::Io {
+            path: dir.join("cells").display().to_string(),
+            source,
+        })?;
+        for entry in listing.filter_map(|e| e.ok()) {
+            let path = entry.path();
+            let key = path.file_stem().map(|k| k.to_string_lossy().into_owned());
+            let cell = key
+                .as_ref()
+                .and_then(|k| cells.iter().find(|c| &c.key == k));
+            let already =
+                |k: &str| merged.iter().any(|(m, _)| m == k) || read_cell(out, k).is_some();
+            match (cell, read_cell_file(&path)) {
+                (Some(cell), Some(r)) if !already(&cell.key) => {
+                    check_fingerprint(cell, &r, dir)?;
+                    merged.push((cell.key.clone(), r));
                 }
+                (Some(_), Some(_)) => skipped.push(format!("{} (duplicate)", path.display())),
+                (None, _) => skipped.push(format!("{} (not a cell of this study)", path.display())),
+                (Some(_), None) => skipped.push(format!("{} (unreadable)", path.display())),
             }
         }
+    }
+    let missing: Vec<&str> = cells
+        .iter()
+        .filter(|c| read_cell(out, &c.key).is_none() && !merged.iter().any(|(k, _)| k == &c.key))
+        .map(|c| c.key.as_str())
+        .collect();
+    if !missing.is_empty() && !partial {
+        return Err(Error::invalid(
+            "merge",
+            format!("{} cells missing: {}", missing.len(), missing.join(", ")),
+            "every cell in some shard (or --partial to merge what there is)",
+        ));
+    }
+    for (key, r) in &merged {
+        write_json(&cell_path(out, key), r)?;
     }
     write_atomic(
         &out.join("study.toml"),
@@ -325,5 +364,10 @@ pub fn merge(
             .map_err(|e| Error::invalid("study", e, "serialisable"))?
             .as_bytes(),
     )?;
-    write_outputs(cfg, out, figures)
+    Ok((write_outputs(cfg, out, figures)?, skipped))
+}
+
+/// A cell file at `path`, if it parses.
+fn read_cell_file(path: &Path) -> Option<CellResult> {
+    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
