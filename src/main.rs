@@ -30,8 +30,8 @@ struct Cli {
 enum Command {
     /// Solve one minimum-β cycler problem described by a TOML file.
     ///
-    /// Schema: see the
-    /// `sailcycler::config` docs and `examples/*.toml`). Runs a seeded multi-start, validates
+    /// Schema: the `sailcycler::config` docs, `docs/` and `examples/*.toml`. Runs a seeded
+    /// multi-start (from `--warm-start` / `guess.warm_start` when given), validates
     /// every trial by an independent tight-tolerance re-propagation, and writes
     /// `solution.json` plus trajectory figures (`trajectory_xy.{png,svg}`,
     /// `trajectory_r.{png,svg}`) to the output directory. Exits non-zero when no trial
@@ -65,8 +65,8 @@ enum Command {
     },
     /// Run (or resume) a cycler study (self-cycler grid, extension, v∞ continuation).
     ///
-    /// Studies: self-cycler grid, stop-over extension or v∞
-    /// continuation) described by a study TOML file (see `papers/sail-cyclers/configs/`).
+    /// A self-cycler grid, stop-over extension or v∞ continuation described by a study
+    /// TOML file (see `docs/studies.md` and `papers/sail-cyclers/configs/`).
     /// Each finished cell is written atomically to OUT/cells/<key>.json; re-running the
     /// same command after an interruption (Ctrl-C, kill -9) skips finished cells. Writes
     /// OUT/grid.csv, OUT/summary.json and figures under OUT/figures/.
@@ -131,10 +131,10 @@ enum Command {
     },
     /// Solve the multi-impulse comparator (MIT, docs/studies.md) of a problem TOML.
     ///
-    /// Same schema as
-    /// `solve`; `n_seg` = impulses per leg) by sequential convex programming (clarabel),
-    /// cross-check it with IPOPT on a smoothed ℓ1 objective, and write `solution.json` and
-    /// `trajectory_xy.{png,svg}` (impulses marked) to the output directory.
+    /// Same schema as `solve` (`n_seg` = impulses per leg). Solves it by sequential convex
+    /// programming (clarabel), cross-checks it with IPOPT on a smoothed ℓ1 objective, and
+    /// writes `solution.json` and `trajectory_xy.{png,svg}` (impulses marked) to the output
+    /// directory.
     Mit {
         /// The problem file (TOML).
         problem: PathBuf,
