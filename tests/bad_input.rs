@@ -3,21 +3,13 @@
 
 use std::process::{Command, Output};
 
+#[path = "common/stopover.rs"]
+mod stopover;
+
 const BIN: &str = env!("CARGO_BIN_EXE_sailcycler");
 
 /// The stop-over example; a case appends or replaces one thing.
-const PROBLEM: &str = r#"system = "simple"
-sequence = ["Earth", "Mars", "Earth"]
-n_seg = 10
-cut = 0.5
-t_max = { synodic_periods = 2 }
-
-[vinf.Earth]
-upper_km_s = 0.0
-
-[vinf.Mars]
-upper_km_s = 0.0
-"#;
+const PROBLEM: &str = stopover::STOPOVER;
 
 /// A small continuation study; a case appends to `[study]` or replaces one thing.
 const STUDY: &str = r#"[study]

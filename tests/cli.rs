@@ -5,21 +5,13 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+#[path = "common/stopover.rs"]
+mod stopover;
+
 const BIN: &str = env!("CARGO_BIN_EXE_sailcycler");
 
 /// A valid problem (the stop-over example); each test changes one thing.
-const VALID: &str = r#"system = "simple"
-sequence = ["Earth", "Mars", "Earth"]
-n_seg = 10
-cut = 0.5
-t_max = { synodic_periods = 2 }
-
-[vinf.Earth]
-upper_km_s = 0.0
-
-[vinf.Mars]
-upper_km_s = 0.0
-"#;
+const VALID: &str = stopover::STOPOVER;
 
 fn run(args: &[&str]) -> Output {
     Command::new(BIN)

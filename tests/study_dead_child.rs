@@ -4,23 +4,12 @@
 
 use sailcycler::study::{multistart, StudyConfig};
 
+#[path = "common/one_cell.rs"]
+mod one_cell;
+
 #[test]
 fn dead_trial_children_are_recorded_not_fatal() {
-    let cfg = StudyConfig::from_toml(
-        r#"
-[study]
-kind = "self_cycler"
-name = "test"
-planet = "Earth"
-n_legs = [3]
-vinf_lower_km_s = [1.0]
-trials = 2
-[problem]
-system = "simple"
-n_seg = 3
-"#,
-    )
-    .unwrap();
+    let cfg = StudyConfig::from_toml(one_cell::ONE_CELL).unwrap();
     let cell = &cfg.cells().unwrap()[0];
     let chain = cell.problem.to_chain().unwrap();
     // a "sailcycler" that always dies at once: every attempt fails
