@@ -479,6 +479,118 @@ pub fn check_chain(chain: &crate::chain::Chain, x: &[f64], h: f64) -> Result<Vec
         .collect())
 }
 
+/// Thresholds of the Hessian of the Lagrangian: the coloured central differences of the
+/// analytic Jacobian (step 1e-5 s_j, integrator at its tolerance) vs hyper-dual second
+/// derivatives (exact for the discretised constraints) and vs plain column-by-column central
+/// differences of `Jᵀλ` (the same differences without the colouring).
+pub const HESSIAN: Thresholds = Thresholds {
+    rtol_ad: 1e-6,
+    atol_ad: 1e-9,
+    rtol_fd: 1e-6,
+    atol_fd: 1e-9,
+};
+
+/// The coloured finite-difference Hessian of `λᵀ g` ([`crate::nlp::hessian`]) vs
+/// hyper-dual second derivatives of the generic constraints and vs uncoloured central
+/// differences, one block per constraint family (λ random on that family, zero elsewhere):
+/// leg mismatches, flyby rows, direction norms. Every pair of variables is compared, so an
+/// entry missing from the structure shows as an error too. Dense n × n: for small chains.
+pub fn check_chain_hessian(
+    chain: &crate::chain::Chain,
+    x: &[f64],
+    seed: u64,
+) -> Result<Vec<BlockCheck>> {
+    use crate::nlp::hessian::ColouredHessian;
+    use num_dual::HyperDual64;
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let rows = chain.rows();
+    let n = chain.layout().len();
+    let scales = crate::nlp::problem::variable_scales(chain);
+    let hessian = ColouredHessian::new(chain, &scales, chain.tol.rtol);
+    let structure = chain.jacobian_structure();
+    let mismatch: Vec<usize> = (0..chain.n_legs())
+        .flat_map(|k| {
+            let first = rows.mismatch(k);
+            first..first + 6
+        })
+        .collect();
+    let flyby: Vec<usize> = rows
+        .flyby_nodes
+        .iter()
+        .flat_map(|&j| [rows.flyby_equality(j), rows.flyby_inequality(j)])
+        .collect();
+    let norms: Vec<usize> = (0..chain.n_legs())
+        .flat_map(|j| [rows.norm_out(j), rows.norm_in(j + 1)])
+        .collect();
+    let mut out = Vec::new();
+    for (name, family) in [
+        ("NLP ∇²(λᵀ mc)", mismatch),
+        ("NLP ∇²(λᵀ flyby)", flyby),
+        ("NLP ∇²(λᵀ |d̂|²)", norms),
+    ] {
+        if family.is_empty() {
+            continue;
+        }
+        let mut lambda = vec![0.0; rows.len()];
+        for &r in &family {
+            lambda[r] = rng.random_range(-1.0..1.0);
+        }
+        let mut coloured = vec![0.0; n * n];
+        let values = hessian.values(chain, x, &lambda, &mut Vec::new())?;
+        for (&(i, j), v) in hessian.structure().iter().zip(values) {
+            coloured[i * n + j] = v;
+            coloured[j * n + i] = v;
+        }
+        let mut ad = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..=i {
+                let xh: Vec<HyperDual64> = x
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &v)| HyperDual64::new(v, f64::from(k == i), f64::from(k == j), 0.0))
+                    .collect();
+                let g = chain.constraints(&xh, &chain.tol)?;
+                let v: f64 = g.iter().zip(&lambda).map(|(g, l)| l * g.eps1eps2).sum();
+                ad[i * n + j] = v;
+                ad[j * n + i] = v;
+            }
+        }
+        let gradient = |q: &[f64]| -> Result<Vec<f64>> {
+            let mut vals = vec![0.0; structure.len()];
+            chain.jacobian_values(q, &mut vals, &mut Vec::new())?;
+            let mut g = vec![0.0; n];
+            for (&(r, c), v) in structure.iter().zip(&vals) {
+                g[c] += lambda[r] * v;
+            }
+            Ok(g)
+        };
+        let mut fd = vec![0.0; n * n];
+        let mut q = x.to_vec();
+        for j in 0..n {
+            let h = 1e-5 * scales[j];
+            q[j] = x[j] + h;
+            let gp = gradient(&q)?;
+            q[j] = x[j] - h;
+            let gm = gradient(&q)?;
+            q[j] = x[j];
+            for i in 0..n {
+                fd[i * n + j] = (gp[i] - gm[i]) / (2.0 * h);
+            }
+        }
+        let (abs_ad, rel_ad) = block_error(&coloured, &ad);
+        let (abs_fd, rel_fd) = block_error(&coloured, &fd);
+        out.push(BlockCheck {
+            name: name.to_string(),
+            abs_ad,
+            rel_ad,
+            abs_fd,
+            rel_fd,
+        });
+    }
+    Ok(out)
+}
+
 /// A seeded random point inside the bounds of a chain (β ∈ [0.01, 0.1], cone ∈ [0.1, 1.4],
 /// durations 70–95 % of T_max/N, speeds 0.01–0.2 VU, random non-unit directions), for
 /// Jacobian checks.

@@ -124,11 +124,14 @@ pub struct SolverConfig {
     pub lbfgs_history: u32,
     /// `mu_strategy` (monotone | adaptive).
     pub mu_strategy: String,
-    /// Initial weight ρ₀ of the proximal term (see `nlp::problem` and `docs/nlp.md`).
-    pub proximal_weight: f64,
+    /// Initial weight ρ₀ of the proximal term (see `nlp::problem` and `docs/nlp.md`);
+    /// unset: 1e-9 with the finite-difference Hessian (Newton steps need no proximal term
+    /// but a trace of curvature in exactly flat directions), 1e-2 with the quasi-Newton one.
+    pub proximal_weight: Option<f64>,
     /// Smallest weight ρ_min: the minimum-β stop test is only checked on a round solved
-    /// with ρ ≤ ρ_min, where the proximal term no longer holds β back.
-    pub proximal_weight_min: f64,
+    /// with ρ ≤ ρ_min, where the proximal term no longer holds β back; unset: 1e-9 with
+    /// the finite-difference Hessian, 1e-4 with the quasi-Newton one.
+    pub proximal_weight_min: Option<f64>,
     /// Factor γ > 1 by which ρ shrinks after a successful round (and grows after a failed one).
     pub proximal_weight_factor: f64,
     /// Maximum number of proximal-point rounds; stopping on this cap is reported as
@@ -144,6 +147,37 @@ pub struct SolverConfig {
     /// Largest extrapolation θ_max of the accelerated proximal rounds at ρ_min (the next
     /// anchor is `x + θ (x − x_prev)`); 0 switches the acceleration off.
     pub proximal_extrapolation: f64,
+    /// Second-order information IPOPT uses: its limited-memory quasi-Newton approximation,
+    /// or the Hessian of the Lagrangian by coloured central differences of the analytic
+    /// Jacobian (`nlp::hessian`).
+    pub hessian: HessianMode,
+    /// With `hessian = "finite-difference"`: integrator tolerance of the Jacobian
+    /// evaluations the Hessian is differenced from (the Newton steps need far less accuracy
+    /// than the constraints; never tighter than `integrator.tol` is useful).
+    pub hessian_tol: f64,
+}
+
+impl SolverConfig {
+    /// `(ρ₀, ρ_min)`: the configured proximal weights, or the defaults of the Hessian mode.
+    pub fn proximal_weights(&self) -> (f64, f64) {
+        let (w0, wmin): (f64, f64) = match self.hessian {
+            HessianMode::FiniteDifference => (1e-9, 1e-9),
+            HessianMode::LimitedMemory => (1e-2, 1e-4),
+        };
+        let w0 = self.proximal_weight.unwrap_or(w0);
+        (w0, self.proximal_weight_min.unwrap_or(wmin.min(w0)))
+    }
+}
+
+/// Which Hessian of the Lagrangian IPOPT works with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HessianMode {
+    /// IPOPT's limited-memory quasi-Newton (L-BFGS) approximation.
+    LimitedMemory,
+    /// Coloured central differences of the analytic constraint Jacobian (docs/nlp.md).
+    #[default]
+    FiniteDifference,
 }
 
 impl Default for SolverConfig {
@@ -161,13 +195,15 @@ impl Default for SolverConfig {
             scaling: "gradient-based".into(),
             lbfgs_history: 30,
             mu_strategy: "adaptive".into(),
-            proximal_weight: 1e-2,
-            proximal_weight_min: 1e-4,
+            proximal_weight: None,
+            proximal_weight_min: None,
             proximal_weight_factor: 10.0,
             proximal_rounds: 40,
             proximal_beta_tol: 1e-5,
             round_max_iter: 500,
             proximal_extrapolation: 0.9,
+            hessian: HessianMode::FiniteDifference,
+            hessian_tol: 1e-8,
         }
     }
 }
@@ -396,19 +432,21 @@ impl ProblemConfig {
             "0.001 ≤ seconds ≤ 1e7",
         )?;
         count("solver.lbfgs_history", v.lbfgs_history as u64, 1, 1000)?;
-        range(
-            "solver.proximal_weight",
-            v.proximal_weight,
-            1e-12,
-            1e6,
-            "1e-12 ≤ ρ₀ ≤ 1e6",
-        )?;
+        let (w0, wmin) = v.proximal_weights();
+        range("solver.proximal_weight", w0, 1e-12, 1e6, "1e-12 ≤ ρ₀ ≤ 1e6")?;
         range(
             "solver.proximal_weight_min",
-            v.proximal_weight_min,
+            wmin,
             1e-12,
-            v.proximal_weight,
+            w0,
             "1e-12 ≤ ρ_min ≤ proximal_weight",
+        )?;
+        range(
+            "solver.hessian_tol",
+            v.hessian_tol,
+            1e-15,
+            1e-3,
+            "1e-15 ≤ tolerance ≤ 1e-3",
         )?;
         range(
             "solver.proximal_weight_factor",

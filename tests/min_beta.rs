@@ -3,7 +3,7 @@
 //! 1e-4 (relative); from the MIT seed the simple Earth–Mars 7-pair cycler with relaxed v∞
 //! bounds reaches β < 0.01 (an order of magnitude below the default-guess continuation).
 
-use sailcycler::config::ProblemConfig;
+use sailcycler::config::{HessianMode, ProblemConfig};
 use sailcycler::nlp::solve::{solve_from, StopReason};
 use sailcycler::nlp::warm_start;
 
@@ -22,7 +22,10 @@ fn default_start(cfg: &ProblemConfig) -> Vec<f64> {
 
 #[test]
 fn round_cap_is_not_convergence() {
+    // the quasi-Newton mode, whose rounds are short proximal steps: two rounds both succeed
+    // while β still falls
     let mut cfg = example("earth_self_cycler.toml");
+    cfg.solver.hessian = HessianMode::LimitedMemory;
     cfg.solver.proximal_rounds = 2;
     let chain = cfg.to_chain().unwrap();
     let t = solve_from(&chain, default_start(&cfg), 0, &cfg.solver, &cfg.integrator).unwrap();
@@ -45,6 +48,22 @@ fn round_cap_is_not_convergence() {
         .fold(f64::INFINITY, f64::min);
     assert_eq!(t.beta, best);
     assert!(t.is_feasible());
+}
+
+#[test]
+fn one_newton_round_is_not_convergence() {
+    // the Newton mode converges only when a second round, re-solved from the first one's
+    // solution, confirms β: a single round is a round cap whatever IPOPT reports
+    let mut cfg = example("earth_self_cycler.toml");
+    assert_eq!(cfg.solver.hessian, HessianMode::FiniteDifference);
+    cfg.solver.proximal_rounds = 1;
+    let chain = cfg.to_chain().unwrap();
+    let t = solve_from(&chain, default_start(&cfg), 0, &cfg.solver, &cfg.integrator).unwrap();
+    assert_eq!(t.history.len(), 1);
+    assert_eq!(t.history[0].status, "Solve_Succeeded");
+    assert!(t.history[0].hessians > 0, "the Hessian was used");
+    assert_eq!(t.stop, StopReason::RoundCap);
+    assert!(!t.converged);
 }
 
 /// Solve to convergence, then re-solve from the optimum: β must not drop by > 1e-4 relative.

@@ -7,6 +7,7 @@
 //! otherwise) and are solved with [`ipopt::solve`].
 
 pub mod guess;
+pub mod hessian;
 pub mod ipopt;
 pub mod problem;
 pub mod solve;

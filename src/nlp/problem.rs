@@ -18,6 +18,7 @@
 //! asks for the Jacobian at the point whose constraints it has just evaluated). The Hessian
 //! is IPOPT's limited-memory quasi-Newton approximation.
 
+use super::hessian::ColouredHessian;
 use super::ipopt::NlpProblem;
 use crate::chain::Chain;
 use crate::leg::LegJacobian;
@@ -32,6 +33,8 @@ pub struct ChainNlp<'a> {
     work: Vec<LegJacobian>,
     structure_len: usize,
     cache: Option<Evaluation>,
+    hessian: Option<ColouredHessian>,
+    hessian_evaluations: usize,
     /// Number of constraint evaluations that failed (e.g. singular frame, integrator failure).
     pub failed_evaluations: usize,
 }
@@ -62,8 +65,23 @@ impl<'a> ChainNlp<'a> {
             work: Vec::new(),
             structure_len,
             cache: None,
+            hessian: None,
+            hessian_evaluations: 0,
             failed_evaluations: 0,
         }
+    }
+
+    /// Give IPOPT the coloured finite-difference Hessian of the Lagrangian
+    /// ([`ColouredHessian`]), its Jacobian differences propagated with integrator tolerance
+    /// `tol`, instead of its quasi-Newton approximation.
+    pub fn with_difference_hessian(mut self, tol: f64) -> Self {
+        self.hessian = Some(ColouredHessian::new(self.chain, &self.scale, tol));
+        self
+    }
+
+    /// Number of Hessian evaluations IPOPT asked for (0 without an exact Hessian).
+    pub fn hessian_evaluations(&self) -> usize {
+        self.hessian_evaluations
     }
 
     /// `R(x)`; adds `ρ ∇R` into `grad` when given.
@@ -182,6 +200,32 @@ impl NlpProblem for ChainNlp<'_> {
                 true
             }
             None => false,
+        }
+    }
+    fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
+        self.hessian.as_ref().map(|h| h.structure().to_vec())
+    }
+    /// `σ ρ S⁻² (diagonal of the proximal term; β is linear) + Σ_r λ_r ∇²g_r`.
+    fn hessian_values(&mut self, x: &[f64], obj_factor: f64, lambda: &[f64], vals: &mut [f64]) -> bool {
+        let Some(h) = self.hessian.as_ref() else {
+            return false;
+        };
+        self.hessian_evaluations += 1;
+        match h.values(self.chain, x, lambda, &mut self.work) {
+            Ok(v) => {
+                for ((out, v), &(i, j)) in vals.iter_mut().zip(v).zip(h.structure()) {
+                    *out = if i == j {
+                        v + obj_factor * self.rho / (self.scale[i] * self.scale[i])
+                    } else {
+                        v
+                    };
+                }
+                true
+            }
+            Err(_) => {
+                self.failed_evaluations += 1;
+                false
+            }
         }
     }
 }

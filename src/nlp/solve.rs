@@ -6,7 +6,7 @@ use super::ipopt::{self, IpoptOptions, OptionValue};
 use super::problem::ChainNlp;
 use super::validate::{validate, Validation};
 use crate::chain::Chain;
-use crate::config::{IntegratorConfig, ProblemConfig, SolverConfig};
+use crate::config::{HessianMode, IntegratorConfig, ProblemConfig, SolverConfig};
 use crate::error::Result;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -51,6 +51,9 @@ pub struct RoundRecord {
     pub beta: f64,
     /// Validated feasible.
     pub feasible: bool,
+    /// Hessian evaluations of the round (0 with the quasi-Newton approximation).
+    #[serde(default)]
+    pub hessians: usize,
 }
 
 /// Outcome of one trial.
@@ -184,11 +187,12 @@ pub fn solve_from(
     let beta_slot = chain.layout().beta();
     let scales = super::problem::variable_scales(chain);
     let gamma = solver.proximal_weight_factor;
-    let rho_max = solver.proximal_weight * gamma * gamma;
+    let (rho0, rho_min) = solver.proximal_weights();
+    let rho_max = rho0 * gamma * gamma;
     let check = |x: &[f64]| validate(chain, x, integ.validation_tol, integ.feasibility_tol).ok();
     let mut centre = start;
     let mut centre_beta = f64::INFINITY;
-    let mut rho = solver.proximal_weight;
+    let mut rho = rho0;
     let (mut iterations, mut wall, mut failed, mut rounds) = (0, 0.0, 0, 0);
     let mut best: Option<Point> = None;
     let mut last: Option<(Vec<f64>, String, Option<Validation>, f64)> = None;
@@ -202,12 +206,15 @@ pub fn solve_from(
     let mut anchor: Option<Vec<f64>> = None;
     let mut streak = 0usize;
     // smallest weight currently tried (raised after a failed round) and the successes there
-    let mut floor = solver.proximal_weight_min;
+    let mut floor = rho_min;
     let mut floor_successes = 0;
     let (lo, hi) = chain.variable_bounds();
     for round in 0..solver.proximal_rounds.max(1) {
         let anchored = anchor.take().unwrap_or_else(|| centre.clone());
         let mut nlp = ChainNlp::with_centre(chain, centre.clone(), anchored.clone(), rho);
+        if solver.hessian == HessianMode::FiniteDifference {
+            nlp = nlp.with_difference_hessian(solver.hessian_tol.max(integ.tol));
+        }
         let s = ipopt::solve(&mut nlp, &options)?;
         rounds += 1;
         iterations += s.iterations;
@@ -238,6 +245,7 @@ pub fn solve_from(
             iterations: s.iterations,
             beta,
             feasible,
+            hessians: nlp.hessian_evaluations(),
         });
         last = Some((
             s.x.clone(),
@@ -251,17 +259,17 @@ pub fn solve_from(
             failures_at_max = 0;
             let settled =
                 (beta - centre_beta).abs() <= solver.proximal_beta_tol * beta.abs().max(1e-6);
-            if settled && rho <= solver.proximal_weight_min * (1.0 + 1e-12) {
+            if settled && rho <= rho_min * (1.0 + 1e-12) {
                 stop = StopReason::Converged;
                 settled_beta = beta;
                 break;
             }
             let at_floor = rho <= floor * (1.0 + 1e-12);
-            if at_floor && floor > solver.proximal_weight_min * (1.0 + 1e-12) {
+            if at_floor && floor > rho_min * (1.0 + 1e-12) {
                 // after FLOOR_RETRY successes at a raised floor, try a smaller weight again
                 floor_successes += 1;
                 if floor_successes >= FLOOR_RETRY {
-                    floor = (floor / gamma).max(solver.proximal_weight_min);
+                    floor = (floor / gamma).max(rho_min);
                     floor_successes = 0;
                 }
             }

@@ -130,6 +130,9 @@ pub enum SeedKind {
     Ballistic,
     /// The MIT optimum of the cell's chain.
     Mit,
+    /// The solution of the same cell in `previous_run` (re-solved from, not only kept as a
+    /// candidate).
+    Previous,
 }
 
 /// A ballistic seed is used only where its excess speeds exceed the cell's upper bounds by
@@ -378,6 +381,13 @@ impl StudyConfig {
                 format!("{:?}", s.warm_from_neighbours),
                 "absent unless kind = \"self_cycler\" (extension and continuation cells \
                  always warm-start from their predecessors)",
+            ));
+        }
+        if s.seeds.contains(&SeedKind::Previous) && s.previous_run.is_none() {
+            return Err(Error::invalid(
+                "study.seeds",
+                "\"previous\"",
+                "only together with study.previous_run (the folder whose cells seed the trials)",
             ));
         }
         if s.sweeps > 0 && !matches!(s.kind, StudyKind::Continuation) {
@@ -738,6 +748,16 @@ pub fn solve_cell(
             mit_dv = converged.then_some(dv);
         }
     }
+    let previous = cfg
+        .study
+        .previous_run
+        .as_ref()
+        .and_then(|dir| read_cell_at(dir, cell.axes))
+        .and_then(|r| r.x)
+        .filter(|x| x.len() == chain.layout().len());
+    if let (true, Some(x)) = (seeds.contains(&SeedKind::Previous), &previous) {
+        warm.push(x.clone());
+    }
     for dep in &cell.deps {
         if let (Some(r), Some(spec)) = (read_cell(out, dep), all.iter().find(|c| &c.key == dep)) {
             if let Some(x) = &r.x {
@@ -789,16 +809,9 @@ pub fn solve_cell(
         let source = format!("neighbour {key}");
         keep_if_better(&mut result, &chain, cell, x, &source, "neighbour solution")?;
     }
-    if let Some(r) = cfg
-        .study
-        .previous_run
-        .as_ref()
-        .and_then(|dir| read_cell_at(dir, cell.axes))
-    {
-        if let Some(x) = r.x.filter(|x| x.len() == chain.layout().len()) {
-            let status = "previous run's solution";
-            keep_if_better(&mut result, &chain, cell, x, "previous run", status)?;
-        }
+    if let Some(x) = previous {
+        let status = "previous run's solution";
+        keep_if_better(&mut result, &chain, cell, x, "previous run", status)?;
     }
     if let (Some(dv), Some(x)) = (mit_dv, &result.x) {
         result.cross_model = Some(CrossModel::new(&chain, x, dv)?);

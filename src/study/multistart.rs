@@ -99,7 +99,7 @@ fn trial_in_child(exe: &PathBuf, req: &TrialRequest, key: &str) -> TrialOutcome 
         beta: req.start.first().copied().unwrap_or(0.0),
         iterations: 0,
         rounds: 0,
-        final_weight: req.problem.solver.proximal_weight,
+        final_weight: req.problem.solver.proximal_weights().0,
         kkt_residual: f64::NAN,
         wall_time_s: 0.0,
         failed_evaluations: 0,

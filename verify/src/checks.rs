@@ -233,20 +233,22 @@ pub fn ephemerides(table: &mut Table, cases: usize, seed: u64) -> Result<()> {
     Ok(())
 }
 
+/// The small chains of the whole-NLP checks: a flyby chain, a self-cycler and a stop-over.
+const NLP_PROBLEMS: [(&str, &str); 3] = [
+    ("simple E-M-E", "system = \"simple\"\nsequence = [\"Earth\", \"Mars\", \"Earth\"]\nn_seg = 4\ncut = 0.5\nt_max = { synodic_periods = 2 }"),
+    ("solar E-E-E-E", "system = \"solar\"\nsequence = [\"Earth\", \"Earth\", \"Earth\", \"Earth\"]\nn_seg = 3\ncut = 0.34\nt_max = { orbital_periods = 1 }"),
+    (
+        "altaira Eden-Yavin-Eden stop-over",
+        "system = \"altaira\"\nsequence = [\"Eden\", \"Yavin\", \"Eden\"]\nn_seg = 3\ncut = 0.7\nt_max = { synodic_periods = 1 }\n[vinf.Yavin]\nupper_km_s = 0.0",
+    ),
+];
+
 /// The whole-NLP constraint Jacobian (`Chain::jacobian_values`, scattered to dense) vs AD
 /// and FD of the generic constraint vector, per variable group, on seeded random points of
 /// three chains: simple Earth–Mars–Earth (flyby at Mars), a solar Earth self-cycler, and an
 /// altaira Eden–Yavin–Eden stop-over (flyby rows left out).
 pub fn nlp(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> Result<()> {
-    let problems = [
-        ("simple E-M-E", "system = \"simple\"\nsequence = [\"Earth\", \"Mars\", \"Earth\"]\nn_seg = 4\ncut = 0.5\nt_max = { synodic_periods = 2 }"),
-        ("solar E-E-E-E", "system = \"solar\"\nsequence = [\"Earth\", \"Earth\", \"Earth\", \"Earth\"]\nn_seg = 3\ncut = 0.34\nt_max = { orbital_periods = 1 }"),
-        (
-            "altaira Eden-Yavin-Eden stop-over",
-            "system = \"altaira\"\nsequence = [\"Eden\", \"Yavin\", \"Eden\"]\nn_seg = 3\ncut = 0.7\nt_max = { synodic_periods = 1 }\n[vinf.Yavin]\nupper_km_s = 0.0",
-        ),
-    ];
-    for (name, text) in problems {
+    for (name, text) in NLP_PROBLEMS {
         let mut chain = sailcycler::config::ProblemConfig::from_toml(text)?.to_chain()?;
         chain.tol = *tol;
         for k in 0..cases.min(5) as u64 {
@@ -257,6 +259,28 @@ pub fn nlp(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> Resu
                     &format!("{name}, point {}", seed + k),
                     &b,
                     Thresholds::PROPAGATED,
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The Hessian of the Lagrangian (`nlp::hessian`, coloured central differences of the
+/// analytic Jacobian) vs hyper-dual second derivatives and uncoloured differences, per
+/// constraint family, on the small chains of [`nlp`].
+pub fn hessian(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> Result<()> {
+    for (name, text) in NLP_PROBLEMS {
+        let mut chain = sailcycler::config::ProblemConfig::from_toml(text)?.to_chain()?;
+        chain.tol = *tol;
+        for k in 0..cases.min(2) as u64 {
+            let x = sailcycler::check::random_chain_point(&chain, seed + k);
+            for b in sailcycler::check::check_chain_hessian(&chain, &x, seed + k)? {
+                table.add(
+                    "hessian",
+                    &format!("{name}, point {}", seed + k),
+                    &b,
+                    sailcycler::check::HESSIAN,
                 );
             }
         }

@@ -84,6 +84,7 @@ fn run(args: &Args, tol: &Tolerances) -> sailcycler::Result<Table> {
     checks::softmax_grid(&mut table, args.legs, args.seed, args.n_seg);
     checks::ephemerides(&mut table, args.legs, args.seed)?;
     checks::nlp(&mut table, args.legs, args.seed, tol)?;
+    checks::hessian(&mut table, args.legs, args.seed, tol)?;
     checks::kepler(&mut table, args.legs, args.seed)?;
     checks::mit(&mut table, args.legs, args.seed)?;
     Ok(table)

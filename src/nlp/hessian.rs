@@ -1,0 +1,210 @@
+//! Hessian of the constraint part of the Lagrangian by coloured central differences of the
+//! analytic Jacobian (docs/nlp.md#second-order-information).
+//!
+//! IPOPT's exact-Hessian mode asks for `H = σ ∇²f + Σ_r λ_r ∇²g_r`. The chain's constraint
+//! gradient is known exactly (the variational propagation of [`Chain::jacobian_values`]), so
+//! the constraint part is the Jacobian of `G(x) = J(x)ᵀ λ`, here by central differences:
+//!
+//! ```text
+//! H d ≈ (G(x + h d) − G(x − h d)) / 2,     d = Σ_{j ∈ colour} h_j e_j
+//! ```
+//!
+//! One pair of Jacobian evaluations gives every column of a *colour*: a set of columns no two
+//! of which have a non-zero in the same row of `H`, so each entry of the difference belongs to
+//! exactly one column. The structure of `H` is the union over the non-linear constraint rows of
+//! the pairs of columns in that row. β, t0 and the leg durations touch every later leg, and any
+//! column sharing a row with them would conflict with everything; they are *dense* columns,
+//! each its own colour, and the entries of their rows are read from their own columns
+//! (symmetry of `H`). The remaining columns are coloured greedily, ignoring conflicts through
+//! dense rows. For a 14-leg chain (534 variables) this is ~60 colours, i.e. ~120 Jacobian
+//! evaluations per Hessian.
+//!
+//! This is second-order information to measure what Newton steps gain over the quasi-Newton
+//! iteration (benches/NLP.md); its accuracy is that of the differences (step `h_j = 1e-5 s_j`
+//! with the variable scales `s_j`, relative error ~1e-7 at integrator tolerance 1e-12), and
+//! `tests/hessian.rs` checks it against hyper-dual numbers through the generic constraints.
+
+use std::collections::BTreeSet;
+
+use crate::chain::Chain;
+use crate::error::Result;
+use crate::leg::LegJacobian;
+use crate::propagate::Tolerances;
+
+/// Relative central-difference step (times the variable scale).
+const STEP: f64 = 1e-5;
+
+/// Where an entry of `H` is read: the colour whose difference holds it, the component of
+/// that difference, and the column whose step divides it.
+#[derive(Debug, Clone, Copy)]
+struct Source {
+    colour: usize,
+    component: usize,
+    column: usize,
+}
+
+/// Coloured central-difference Hessian of `λᵀ g(x)` for one chain.
+#[derive(Debug, Clone)]
+pub struct ColouredHessian {
+    n: usize,
+    entries: Vec<(usize, usize)>,
+    sources: Vec<Source>,
+    colours: Vec<Vec<usize>>,
+    jac_structure: Vec<(usize, usize)>,
+    steps: Vec<f64>,
+    tol: Tolerances,
+}
+
+impl ColouredHessian {
+    /// The sparsity pattern and colouring for `chain` (variable scales `scales` set the
+    /// steps); the differenced Jacobians are propagated with integrator tolerance `tol`.
+    pub fn new(chain: &Chain, scales: &[f64], tol: f64) -> Self {
+        let n = chain.layout().len();
+        let jac_structure = chain.jacobian_structure();
+        let linear_row = chain.rows().total_time();
+        let m = chain.rows().len();
+        let mut row_cols: Vec<Vec<usize>> = vec![Vec::new(); m];
+        for &(r, c) in &jac_structure {
+            if r != linear_row {
+                row_cols[r].push(c);
+            }
+        }
+        let mut adj: Vec<BTreeSet<usize>> = (0..n).map(|j| BTreeSet::from([j])).collect();
+        for cols in &row_cols {
+            for &a in cols {
+                adj[a].extend(cols.iter().copied());
+            }
+        }
+        let l = chain.layout();
+        let mut dense = vec![false; n];
+        dense[l.beta()] = true;
+        dense[l.t0()] = true;
+        for k in 0..chain.n_legs() {
+            dense[l.duration(k)] = true;
+        }
+        let mut colour_of = vec![usize::MAX; n];
+        let mut colours: Vec<Vec<usize>> = Vec::new();
+        for j in (0..n).filter(|&j| dense[j]) {
+            colour_of[j] = colours.len();
+            colours.push(vec![j]);
+        }
+        let first_sparse = colours.len();
+        for j in (0..n).filter(|&j| !dense[j]) {
+            let mut forbidden = BTreeSet::new();
+            for &r in adj[j].iter().filter(|&&r| !dense[r]) {
+                for &k in adj[r].iter().filter(|&&k| !dense[k] && colour_of[k] != usize::MAX) {
+                    forbidden.insert(colour_of[k]);
+                }
+            }
+            let c = (first_sparse..)
+                .find(|c| !forbidden.contains(c))
+                .expect("an unused colour exists");
+            if c == colours.len() {
+                colours.push(Vec::new());
+            }
+            colours[c].push(j);
+            colour_of[j] = c;
+        }
+        let mut entries = Vec::new();
+        let mut sources = Vec::new();
+        for (i, a) in adj.iter().enumerate() {
+            for &j in a.range(..=i) {
+                entries.push((i, j));
+                sources.push(if dense[j] || !dense[i] {
+                    Source {
+                        colour: colour_of[j],
+                        component: i,
+                        column: j,
+                    }
+                } else {
+                    Source {
+                        colour: colour_of[i],
+                        component: j,
+                        column: i,
+                    }
+                });
+            }
+        }
+        let steps = scales.iter().map(|s| STEP * s).collect();
+        Self {
+            n,
+            entries,
+            sources,
+            colours,
+            jac_structure,
+            steps,
+            tol: Tolerances::new(tol),
+        }
+    }
+
+    /// Lower-triangle structure `(row, col)`, `row ≥ col`; every diagonal entry is present.
+    pub fn structure(&self) -> &[(usize, usize)] {
+        &self.entries
+    }
+
+    /// Number of colours (pairs of Jacobian evaluations per Hessian).
+    pub fn colours(&self) -> usize {
+        self.colours.len()
+    }
+
+    /// Recompute the Jacobian differences of every colour at `x`.
+    fn differentiate(
+        &self,
+        chain: &Chain,
+        x: &[f64],
+        work: &mut Vec<LegJacobian>,
+    ) -> Result<Vec<Vec<f64>>> {
+        let mut chain = chain.clone();
+        chain.tol = self.tol;
+        let nnz = self.jac_structure.len();
+        let (mut plus, mut minus) = (vec![0.0; nnz], vec![0.0; nnz]);
+        let mut xp = x.to_vec();
+        let mut diffs = Vec::with_capacity(self.colours.len());
+        for colour in &self.colours {
+            for &j in colour {
+                xp[j] = x[j] + self.steps[j];
+            }
+            chain.jacobian_values(&xp, &mut plus, work)?;
+            for &j in colour {
+                xp[j] = x[j] - self.steps[j];
+            }
+            chain.jacobian_values(&xp, &mut minus, work)?;
+            for &j in colour {
+                xp[j] = x[j];
+            }
+            diffs.push(plus.iter().zip(&minus).map(|(p, q)| 0.5 * (p - q)).collect());
+        }
+        Ok(diffs)
+    }
+
+    /// The entries of `Σ_r λ_r ∇²g_r` in the order of [`Self::structure`], from the
+    /// Jacobian differences `diffs` (one per colour, in the order of the Jacobian structure).
+    fn recover(&self, diffs: &[Vec<f64>], lambda: &[f64]) -> Vec<f64> {
+        let grads: Vec<Vec<f64>> = diffs
+            .iter()
+            .map(|d| {
+                let mut g = vec![0.0; self.n];
+                for (&(r, c), v) in self.jac_structure.iter().zip(d) {
+                    g[c] += lambda[r] * v;
+                }
+                g
+            })
+            .collect();
+        self.sources
+            .iter()
+            .map(|s| grads[s.colour][s.component] / self.steps[s.column])
+            .collect()
+    }
+
+    /// The entries of `Σ_r λ_r ∇²g_r(x)` in the order of [`Self::structure`], differentiated
+    /// afresh at `x`.
+    pub fn values(
+        &self,
+        chain: &Chain,
+        x: &[f64],
+        lambda: &[f64],
+        work: &mut Vec<LegJacobian>,
+    ) -> Result<Vec<f64>> {
+        Ok(self.recover(&self.differentiate(chain, x, work)?, lambda))
+    }
+}
