@@ -43,14 +43,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .num_threads(threads)
             .build()?;
         let t = Instant::now();
-        let ms = pool.install(|| {
+        let (ms, _) = pool.install(|| {
             multistart::run_cell(
                 &chain,
                 &spec.problem,
                 &spec.key,
                 &warm,
-                trials,
-                0,
+                multistart::TrialPlan {
+                    trials,
+                    fresh: 0,
+                    stale: 0,
+                },
                 &cfg.study.perturbation,
             )
         })?;

@@ -155,6 +155,20 @@ pub struct SolverConfig {
     /// evaluations the Hessian is differenced from (the Newton steps need far less accuracy
     /// than the constraints; never tighter than `integrator.tol` is useful).
     pub hessian_tol: f64,
+    /// The interior-point solver: Debian's Ipopt (default) or the pure-Rust ripopt (needs
+    /// the cargo feature `ripopt`).
+    pub backend: Backend,
+}
+
+/// The interior-point solver of the NLP rounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Backend {
+    /// The system Ipopt (C interface, MUMPS).
+    #[default]
+    Ipopt,
+    /// ripopt, a pure-Rust primal-dual interior-point solver (cargo feature `ripopt`).
+    Ripopt,
 }
 
 impl SolverConfig {
@@ -204,6 +218,7 @@ impl Default for SolverConfig {
             proximal_extrapolation: 0.9,
             hessian: HessianMode::FiniteDifference,
             hessian_tol: 1e-8,
+            backend: Backend::Ipopt,
         }
     }
 }
@@ -441,6 +456,13 @@ impl ProblemConfig {
             w0,
             "1e-12 ≤ ρ_min ≤ proximal_weight",
         )?;
+        if v.backend == Backend::Ripopt && !cfg!(feature = "ripopt") {
+            return Err(Error::invalid(
+                "solver.backend",
+                "\"ripopt\"",
+                "\"ipopt\" (this binary was built without the cargo feature `ripopt`)",
+            ));
+        }
         range(
             "solver.hessian_tol",
             v.hessian_tol,

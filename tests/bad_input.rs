@@ -92,6 +92,24 @@ fn problem_files() {
         (append("t0_window_days = [0.0, 1e300]"), "t0_window_days"),
         (append("t0_window_days = [10.0, 0.0]"), "t0_window_days"),
         (append("beta_max = 0"), "beta_max"),
+        (
+            with(
+                PROBLEM,
+                "cut = 0.5",
+                "cut = 0.5\nr_p_min = { rule = \"altitude\", altitude_km = 1e12 }",
+            ),
+            "r_p_min.altitude_km",
+        ),
+        (
+            with(
+                PROBLEM,
+                "cut = 0.5",
+                "cut = 0.5\nr_p_min = { rule = \"radius_factor\", factor = 1e6 }",
+            ),
+            "r_p_min.factor",
+        ),
+        (append("[solver]\nhessian = \"exact\""), "hessian"),
+        (append("[solver]\nhessian_tol = 0"), "solver.hessian_tol"),
         (append("beta_max = nan"), "beta_max"),
         (append("min_leg_fraction = 0"), "min_leg_fraction"),
         (append("[guess]\nbeta = nan"), "guess.beta"),
@@ -218,6 +236,24 @@ fn study_files() {
         (add("sweeps = 1000"), "study.sweeps"),
         (add("seeds = [\"magic\"]"), "seeds"),
         (with(STUDY, "n_seg = 4", "n_seg = 100000"), "n_seg"),
+        // fields every cell sets are refused, not silently overwritten
+        (
+            format!("{STUDY}sequence = [\"Earth\", \"Mars\"]\n"),
+            "problem.sequence",
+        ),
+        (
+            format!("{STUDY}t_max = {{ days = 100 }}\n"),
+            "problem.t_max",
+        ),
+        (
+            format!("{STUDY}[problem.vinf.Earth]\nupper_km_s = 1.0\n"),
+            "problem.vinf",
+        ),
+        (
+            format!("{STUDY}[problem.guess]\nwarm_start = \"mit\"\n"),
+            "problem.guess.warm_start",
+        ),
+        (add("seeds = [\"previous\"]"), "study.seeds"),
         (
             format!("{STUDY}[problem.solver]\nproximal_weight = nan\n"),
             "solver.proximal_weight",

@@ -239,6 +239,42 @@ fn self_cycler_cells_warm_start_from_the_lower_v_inf_neighbour() {
 }
 
 #[test]
+fn a_batch_that_does_not_improve_stops_the_cell() {
+    let cfg = StudyConfig::from_toml(SELF_CYCLER).unwrap();
+    let cell = &cfg.cells().unwrap()[1];
+    let chain = cell.problem.to_chain().unwrap();
+    let plan = |trials, stale| multistart::TrialPlan {
+        trials,
+        fresh: 0,
+        stale,
+    };
+    let run = |warm: &[Vec<f64>], p| {
+        multistart::run_cell(
+            &chain,
+            &cell.problem,
+            &cell.key,
+            warm,
+            p,
+            &cfg.study.perturbation,
+        )
+        .unwrap()
+    };
+    let (first, _) = run(&[], plan(1, 0));
+    let x = first.best_trial().expect("a feasible trial").x.clone();
+    // four trials from the same solution, batches of one: the second batch repeats the first
+    // one's β exactly, so the cell stops there
+    let (ms, skipped) = run(&vec![x; 4], plan(4, 1));
+    assert_eq!(
+        ms.trials.len(),
+        2,
+        "{:?}",
+        ms.trials.iter().map(|t| t.beta).collect::<Vec<_>>()
+    );
+    assert_eq!(skipped, 2);
+    assert_eq!(ms.trials[0].beta, ms.trials[1].beta);
+}
+
+#[test]
 fn multistart_with_a_fixed_seed_is_reproducible() {
     let cfg = StudyConfig::from_toml(SELF_CYCLER).unwrap();
     let cell = &cfg.cells().unwrap()[1];
@@ -249,13 +285,17 @@ fn multistart_with_a_fixed_seed_is_reproducible() {
             &cell.problem,
             &cell.key,
             &[],
-            1,
-            0,
+            multistart::TrialPlan {
+                trials: 1,
+                fresh: 0,
+                stale: 0,
+            },
             &cfg.study.perturbation,
         )
         .unwrap()
     };
-    let (r1, r2) = (run(), run());
+    let ((r1, skipped), (r2, _)) = (run(), run());
+    assert_eq!(skipped, 0);
     assert_eq!(r1.best, r2.best);
     for (a, b) in r1.trials.iter().zip(&r2.trials) {
         assert_eq!(a.x, b.x);

@@ -14,13 +14,16 @@ fn dead_trial_children_are_recorded_not_fatal() {
     let chain = cell.problem.to_chain().unwrap();
     // a "sailcycler" that always dies at once: every attempt fails
     multistart::use_processes("/bin/false".into());
-    let ms = multistart::run_cell(
+    let (ms, _) = multistart::run_cell(
         &chain,
         &cell.problem,
         &cell.key,
         &[],
-        2,
-        0,
+        multistart::TrialPlan {
+            trials: 2,
+            fresh: 0,
+            stale: 0,
+        },
         &cfg.study.perturbation,
     )
     .expect("a dead child does not stop the cell");

@@ -17,11 +17,15 @@ fn process_trials_equal_thread_trials() {
             &cell.problem,
             &cell.key,
             &[],
-            2,
-            0,
+            multistart::TrialPlan {
+                trials: 2,
+                fresh: 0,
+                stale: 0,
+            },
             &cfg.study.perturbation,
         )
         .unwrap()
+        .0
     };
     let threads = run();
     multistart::use_processes(env!("CARGO_BIN_EXE_sailcycler").into());

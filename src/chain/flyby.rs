@@ -40,27 +40,36 @@ impl Default for PeriapsisRule {
     }
 }
 
+/// Largest periapsis factor k: beyond ~1000 radii a "flyby" is outside any planet's sphere
+/// of influence, and the turning it allows is nil.
+pub const MAX_RADIUS_FACTOR: f64 = 1000.0;
+
+/// Largest periapsis altitude [km] (≈ 7 Earth Hill-sphere radii).
+pub const MAX_ALTITUDE_KM: f64 = 1e7;
+
 impl PeriapsisRule {
     /// `r_p,min` in km for a planet of radius `radius_km`.
     pub fn min_radius_km(&self, radius_km: f64) -> Result<f64> {
         match *self {
-            PeriapsisRule::RadiusFactor { factor } if factor >= 1.0 && factor.is_finite() => {
+            PeriapsisRule::RadiusFactor { factor }
+                if (1.0..=MAX_RADIUS_FACTOR).contains(&factor) =>
+            {
                 Ok(factor * radius_km)
             }
             PeriapsisRule::RadiusFactor { factor } => Err(Error::invalid(
                 "r_p_min.factor",
                 factor,
-                "a finite factor ≥ 1",
+                format!("1 ≤ factor ≤ {MAX_RADIUS_FACTOR}"),
             )),
             PeriapsisRule::Altitude { altitude_km }
-                if altitude_km >= 0.0 && altitude_km.is_finite() =>
+                if (0.0..=MAX_ALTITUDE_KM).contains(&altitude_km) =>
             {
                 Ok(radius_km + altitude_km)
             }
             PeriapsisRule::Altitude { altitude_km } => Err(Error::invalid(
                 "r_p_min.altitude_km",
                 altitude_km,
-                "a finite altitude ≥ 0 km",
+                format!("0 ≤ altitude ≤ {MAX_ALTITUDE_KM:e} km"),
             )),
         }
     }

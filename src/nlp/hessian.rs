@@ -92,7 +92,10 @@ impl ColouredHessian {
         for j in (0..n).filter(|&j| !dense[j]) {
             let mut forbidden = BTreeSet::new();
             for &r in adj[j].iter().filter(|&&r| !dense[r]) {
-                for &k in adj[r].iter().filter(|&&k| !dense[k] && colour_of[k] != usize::MAX) {
+                for &k in adj[r]
+                    .iter()
+                    .filter(|&&k| !dense[k] && colour_of[k] != usize::MAX)
+                {
                     forbidden.insert(colour_of[k]);
                 }
             }
@@ -172,7 +175,12 @@ impl ColouredHessian {
             for &j in colour {
                 xp[j] = x[j];
             }
-            diffs.push(plus.iter().zip(&minus).map(|(p, q)| 0.5 * (p - q)).collect());
+            diffs.push(
+                plus.iter()
+                    .zip(&minus)
+                    .map(|(p, q)| 0.5 * (p - q))
+                    .collect(),
+            );
         }
         Ok(diffs)
     }

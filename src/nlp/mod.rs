@@ -10,6 +10,8 @@ pub mod guess;
 pub mod hessian;
 pub mod ipopt;
 pub mod problem;
+#[cfg(feature = "ripopt")]
+pub mod ripopt;
 pub mod solve;
 pub mod validate;
 pub mod warm_start;

@@ -206,7 +206,13 @@ impl NlpProblem for ChainNlp<'_> {
         self.hessian.as_ref().map(|h| h.structure().to_vec())
     }
     /// `σ ρ S⁻² (diagonal of the proximal term; β is linear) + Σ_r λ_r ∇²g_r`.
-    fn hessian_values(&mut self, x: &[f64], obj_factor: f64, lambda: &[f64], vals: &mut [f64]) -> bool {
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        obj_factor: f64,
+        lambda: &[f64],
+        vals: &mut [f64],
+    ) -> bool {
         let Some(h) = self.hessian.as_ref() else {
             return false;
         };

@@ -6,7 +6,7 @@ use super::ipopt::{self, IpoptOptions, OptionValue};
 use super::problem::ChainNlp;
 use super::validate::{validate, Validation};
 use crate::chain::Chain;
-use crate::config::{HessianMode, IntegratorConfig, ProblemConfig, SolverConfig};
+use crate::config::{Backend, HessianMode, IntegratorConfig, ProblemConfig, SolverConfig};
 use crate::error::Result;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -215,7 +215,19 @@ pub fn solve_from(
         if solver.hessian == HessianMode::FiniteDifference {
             nlp = nlp.with_difference_hessian(solver.hessian_tol.max(integ.tol));
         }
-        let s = ipopt::solve(&mut nlp, &options)?;
+        let s = match solver.backend {
+            Backend::Ipopt => ipopt::solve(&mut nlp, &options)?,
+            #[cfg(feature = "ripopt")]
+            Backend::Ripopt => super::ripopt::solve(&mut nlp, &options)?,
+            #[cfg(not(feature = "ripopt"))]
+            Backend::Ripopt => {
+                return Err(crate::Error::invalid(
+                    "solver.backend",
+                    "\"ripopt\"",
+                    "\"ipopt\" (built without the cargo feature `ripopt`)",
+                ))
+            }
+        };
         rounds += 1;
         iterations += s.iterations;
         wall += s.wall_time.as_secs_f64();
@@ -253,12 +265,13 @@ pub fn solve_from(
             validation,
             residual,
         ));
-        // a "successful" round may jump to another basin with a higher β: not progress
-        let success = success && beta <= centre_beta;
+        // a "successful" round may jump to another basin with a higher β: not progress —
+        // unless β is back within the stop test's tolerance of the centre's (a re-solve
+        // that confirms the centre up to rounding)
+        let settled = (beta - centre_beta).abs() <= solver.proximal_beta_tol * beta.abs().max(1e-6);
+        let success = success && (beta <= centre_beta || settled);
         if success {
             failures_at_max = 0;
-            let settled =
-                (beta - centre_beta).abs() <= solver.proximal_beta_tol * beta.abs().max(1e-6);
             if settled && rho <= rho_min * (1.0 + 1e-12) {
                 stop = StopReason::Converged;
                 settled_beta = beta;

@@ -93,6 +93,11 @@ pub struct StudySpec {
     /// solution family; fresh starts can reach the near-ballistic family at large v∞ bounds.
     #[serde(default)]
     pub fresh_trials: usize,
+    /// Stop a cell's multi-start early: trials run in batches of this many, and the cell stops
+    /// after a batch that did not lower the best β (0, the default: run every trial). See
+    /// `multistart::run_cell`; each cell records how many trials it skipped.
+    #[serde(default)]
+    pub stale_trials: usize,
     /// Self-cycler only: warm-start cell (Nℓ, v∞_j) from the solution of (Nℓ, v∞_{j−1})
     /// (default true). That solution violates the raised v∞ bound only slightly, so it is a
     /// far better start than a default guess at large v∞; `false` solves every cell from
@@ -198,6 +203,9 @@ pub struct CellResult {
     pub converged: Option<bool>,
     /// Number of validated-feasible trials.
     pub feasible_trials: usize,
+    /// Trials not run because a batch of `study.stale_trials` trials did not improve β.
+    #[serde(default)]
+    pub skipped_trials: usize,
     /// Fingerprint of the cell's problem ([`cell_fingerprint`]); resume and merge refuse a
     /// cell file whose fingerprint differs (absent in files written before it existed).
     #[serde(default)]
@@ -302,6 +310,7 @@ impl StudyConfig {
         for (field, n) in [
             ("study.trials", s.trials),
             ("study.fresh_trials", s.fresh_trials),
+            ("study.stale_trials", s.stale_trials),
         ] {
             let lo = usize::from(field == "study.trials");
             if n < lo || n > MAX_TRIALS {
@@ -381,6 +390,39 @@ impl StudyConfig {
                 format!("{:?}", s.warm_from_neighbours),
                 "absent unless kind = \"self_cycler\" (extension and continuation cells \
                  always warm-start from their predecessors)",
+            ));
+        }
+        // the fields every cell sets would be silently overwritten: refuse them
+        let t = &self.problem;
+        let set_by_cells = "absent: every cell of a study sets it (the sequence, T_max and v∞ \
+                            bounds from the study axes; the starts from study.seeds)";
+        if !t.sequence.is_empty() {
+            return Err(Error::invalid(
+                "problem.sequence",
+                format!("{:?}", t.sequence),
+                set_by_cells,
+            ));
+        }
+        if t.t_max != crate::config::TimeSpec::default() {
+            return Err(Error::invalid(
+                "problem.t_max",
+                format!("{:?}", t.t_max),
+                set_by_cells,
+            ));
+        }
+        if !t.vinf.is_empty() {
+            let names: Vec<&String> = t.vinf.keys().collect();
+            return Err(Error::invalid(
+                "problem.vinf",
+                format!("{names:?}"),
+                set_by_cells,
+            ));
+        }
+        if t.guess.warm_start != "default" {
+            return Err(Error::invalid(
+                "problem.guess.warm_start",
+                format!("{:?}", t.guess.warm_start),
+                set_by_cells,
             ));
         }
         if s.seeds.contains(&SeedKind::Previous) && s.previous_run.is_none() {
@@ -772,13 +814,16 @@ pub fn solve_cell(
             }
         }
     }
-    let ms = multistart::run_cell(
+    let (ms, skipped_trials) = multistart::run_cell(
         &chain,
         &cell.problem,
         &cell.key,
         &warm,
-        cfg.study.trials.max(warm.len()),
-        cfg.study.fresh_trials,
+        multistart::TrialPlan {
+            trials: cfg.study.trials.max(warm.len()),
+            fresh: cfg.study.fresh_trials,
+            stale: cfg.study.stale_trials,
+        },
         &cfg.study.perturbation,
     )?;
     let trials: Vec<TrialSummary> = ms.trials.iter().map(TrialSummary::from).collect();
@@ -797,6 +842,7 @@ pub fn solve_cell(
             .and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
         converged: ms.best_trial().map(|t| t.converged),
         feasible_trials,
+        skipped_trials,
         fingerprint: Some(cell_fingerprint(cell)),
         sweep: 0,
         cross_model: None,

@@ -182,32 +182,75 @@ pub fn trial_starts(
         .collect()
 }
 
+/// How many trials a cell runs ([`trial_starts`]) and the early-stop batch ([`run_cell`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TrialPlan {
+    /// Trials from the warm starts (seeded default guesses without any).
+    pub trials: usize,
+    /// Further trials from seeded default guesses.
+    pub fresh: usize,
+    /// Early-stop batch size k (`study.stale_trials`; 0: run every trial).
+    pub stale: usize,
+}
+
 /// Run the trials of one cell in parallel and pick the best validated-feasible one.
+///
+/// With `stale = k > 0` the trials run in batches of k, in trial order (each batch in
+/// parallel), and the cell stops after the first batch (not the first one) that did not lower
+/// the best validated-feasible β by more than [`STALE_IMPROVEMENT`] relative; the number of
+/// trials not run is returned with the outcome. The rule depends only on the trials'
+/// outcomes in index order, not on the number of cores.
 pub fn run_cell(
     chain: &Chain,
     cfg: &ProblemConfig,
     key: &str,
     warm: &[Vec<f64>],
-    trials: usize,
-    fresh: usize,
+    plan: TrialPlan,
     sizes: &PerturbationSizes,
-) -> Result<MultiStart> {
+) -> Result<(MultiStart, usize)> {
+    let TrialPlan {
+        trials,
+        fresh,
+        stale,
+    } = plan;
     let starts = trial_starts(chain, cfg, key, warm, trials, fresh, sizes);
-    let outcomes = starts
-        .into_par_iter()
-        .enumerate()
-        .map(|(i, x0)| match TRIAL_EXE.get() {
-            Some(exe) => Ok(trial_in_child(
-                exe,
-                &TrialRequest {
-                    problem: cfg.clone(),
-                    start: x0,
-                    trial: i,
-                },
-                key,
-            )),
-            None => solve_from(chain, x0, i, &cfg.solver, &cfg.integrator),
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Ok(MultiStart::from_trials(outcomes))
+    let total = starts.len();
+    let batch = if stale == 0 { total.max(1) } else { stale };
+    let run = |(i, x0): (usize, Vec<f64>)| match TRIAL_EXE.get() {
+        Some(exe) => Ok(trial_in_child(
+            exe,
+            &TrialRequest {
+                problem: cfg.clone(),
+                start: x0,
+                trial: i,
+            },
+            key,
+        )),
+        None => solve_from(chain, x0, i, &cfg.solver, &cfg.integrator),
+    };
+    let best_beta = |outcomes: &[TrialOutcome]| {
+        outcomes
+            .iter()
+            .filter(|t| t.is_feasible())
+            .map(|t| t.beta)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut outcomes: Vec<TrialOutcome> = Vec::with_capacity(total);
+    let mut starts = starts.into_iter().enumerate().peekable();
+    while starts.peek().is_some() {
+        let before = best_beta(&outcomes);
+        let chunk: Vec<_> = starts.by_ref().take(batch).collect();
+        outcomes.extend(chunk.into_par_iter().map(run).collect::<Result<Vec<_>>>()?);
+        let after = best_beta(&outcomes);
+        let improved = !before.is_finite() || after < before * (1.0 - STALE_IMPROVEMENT);
+        if stale > 0 && !improved {
+            break;
+        }
+    }
+    let skipped = total - outcomes.len();
+    Ok((MultiStart::from_trials(outcomes), skipped))
 }
+
+/// Relative decrease of the best β below which a batch of trials counts as no improvement
+/// (`study.stale_trials`).
+pub const STALE_IMPROVEMENT: f64 = 1e-6;

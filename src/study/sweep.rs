@@ -168,13 +168,16 @@ fn visit(
         return Ok(0.0);
     }
     let key = format!("{}#sweep{sweep}", cell.key);
-    let ms = multistart::run_cell(
+    let (ms, _) = multistart::run_cell(
         &chain,
         &cell.problem,
         &key,
         &warm,
-        warm.len(),
-        0,
+        multistart::TrialPlan {
+            trials: warm.len(),
+            fresh: 0,
+            stale: 0,
+        },
         &cfg.study.perturbation,
     )?;
     let offset = result.trials.len();

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Newton (finite-difference Hessian of the Lagrangian, the default) vs quasi-Newton (L-BFGS)
+# minimum-β solves, with Ipopt and with ripopt, one trial each, on the example problems and on
+# re-solves of committed study cells: β, stop reason, rounds, iterations, Hessian evaluations,
+# wall time. Prints a Markdown table (benches/NLP.md). Builds with `--features ripopt`.
+# Usage: benches/hessian_modes.sh [OUT_DIR]     (~40 min on 2 cores; resumable in OUT_DIR)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --quiet --features ripopt --bin sailcycler
+out="${1:-$(mktemp -d)}"
+mkdir -p "$out"
+# a private copy: later builds must not replace the binary under a running benchmark
+bin="$out/sailcycler"
+cp target/release/sailcycler "$bin"
+R=papers/sail-cyclers/results
+seq14='["Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth"]'
+seq16='["Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden"]'
+cat > "$out/solar-8-12.toml" <<TOML
+system = "solar"
+sequence = $seq14
+n_seg = 10
+cut = 0.5
+t_max = { synodic_periods = 7 }
+r_p_min = { rule = "radius_factor", factor = 1.1 }
+[vinf.Earth]
+upper_km_s = 8.0
+[vinf.Mars]
+upper_km_s = 12.0
+TOML
+cat > "$out/altaira-10-12.toml" <<TOML
+system = "altaira"
+sequence = $seq16
+n_seg = 10
+cut = 0.5
+t_max = { synodic_periods = 8 }
+r_p_min = { rule = "radius_factor", factor = 1.1 }
+[vinf.Eden]
+upper_km_s = 10.0
+[vinf.Yavin]
+upper_km_s = 12.0
+TOML
+# name | problem file | warm start
+cases=(
+  "Earth self-cycler (3 legs), default guess|examples/earth_self_cycler.toml|default"
+  "Earth–Mars stop-over (2 legs), default guess|examples/earth_mars_stopover.toml|default"
+  "near-ballistic Earth–Mars (14 legs), MIT seed|examples/earth_mars_near_ballistic.toml|mit"
+  "solar Earth–Mars 8/12 km/s (14 legs), from the session-5 cell|$out/solar-8-12.toml|$R/s3-solar-earth-mars-coarse-seeds/cells/a2_b2.json"
+  "altaira Eden–Yavin 10/12 km/s (16 legs), from the session-5 cell|$out/altaira-10-12.toml|$R/s3-altaira-eden-yavin-coarse-seeds/cells/a2_b2.json"
+)
+echo "| problem | backend | Hessian | β | stop | rounds | iterations | Hessian evaluations | wall [s] |"
+echo "|---|---|---|---|---|---|---|---|---|"
+i=0
+for c in "${cases[@]}"; do
+  IFS='|' read -r name file warm <<<"$c"
+  for backend in ipopt ripopt; do
+    for mode in limited-memory finite-difference; do
+      i=$((i + 1))
+      p="$out/case$i.toml"
+      { cat "$file"; printf '\n[solver]\nbackend = "%s"\nhessian = "%s"\n' "$backend" "$mode"; } > "$p"
+      # resumable: a case with a result is not run again
+      [ -e "$out/case$i/solution.json" ] ||
+        "$bin" solve "$p" --trials 1 --warm-start "$warm" --out "$out/case$i" >/dev/null 2>&1 || true
+      python3 - "$out/case$i/solution.json" "$name" "$backend" "$mode" <<'PY'
+import json, sys
+path, name, backend, mode = sys.argv[1:]
+try:
+    d = json.load(open(path))
+except OSError:
+    print(f"| {name} | {backend} | {mode} | no feasible trial | | | | | |"); sys.exit()
+t = d["solver"]["trials"][0]
+h = sum(r.get("hessians", 0) for r in t["history"])
+print(f"| {name} | {backend} | {mode} | {t['beta']:.7f} | {t['stop']} | {t['rounds']} | {t['iterations']} | {h} | {t['wall_time_s']:.1f} |")
+PY
+    done
+  done
+done
