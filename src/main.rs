@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use sailcycler::config::ProblemConfig;
-use sailcycler::nlp::solve::multi_start;
+use sailcycler::nlp::solve::{multi_start, StopReason};
 use sailcycler::nlp::warm_start::{self, WarmStart};
 use sailcycler::report::{output, plots, solution::SolutionReport};
 use sailcycler::system::{sail, StarSystem, SYSTEM_NAMES};
@@ -323,9 +323,16 @@ fn solve(
     };
     let report = SolutionReport::new(&chain, &cfg, &ms, best);
     if !quiet && !ms.trials[best].converged {
+        let hint = match ms.trials[best].stop {
+            StopReason::SolverFailure => {
+                "IPOPT failed repeatedly at the largest proximal weight; more trials or another \
+                 warm start may converge"
+            }
+            _ => "raise solver.proximal_rounds",
+        };
         eprintln!(
             "note: the best trial stopped on its {} before the minimum-β stop test held: β = {:.6} \
-             is a validated cycler, not a proven minimum (raise solver.proximal_rounds)",
+             is a validated cycler, not a proven minimum ({hint})",
             ms.trials[best].stop.name().replace('_', " "),
             ms.trials[best].beta
         );

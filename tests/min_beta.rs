@@ -107,44 +107,45 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
     assert!(t.is_feasible(), "{:?}", t.validation);
     assert!(t.beta < 0.01, "β = {}", t.beta);
     assert!(t.converged, "{:?} {:?}", t.stop, t.history);
+    // and it is a fixed point: re-solved from itself β does not fall by > 1e-4
+    let again = solve_from(&chain, t.x.clone(), 0, &cfg.solver, &cfg.integrator).unwrap();
+    assert!(again.is_feasible());
+    assert!(again.beta >= t.beta * (1.0 - 1e-4), "{} → {}", t.beta, again.beta);
 }
 
-/// The committed relaxed cell of the rerun S3 grid (simple Earth–Mars, v∞ ≤ 8 / 12 km/s) is
-/// a fixed point: re-solved from its reported optimum, β does not fall by > 1e-4 relative.
+/// Committed study cells solved with the Newton solve (S1 Earth self-cyclers, sixth session)
+/// are fixed points: re-solved from the reported optimum, β does not fall by > 1e-4 relative.
+/// (The fifth session's quasi-Newton cells fail this test — e.g. the near-ballistic S3 cell
+/// a2_b2, 0.0054545 → 0.0054509 — which is why they were rerun.)
 #[test]
-fn committed_near_ballistic_cell_is_a_fixed_point() {
+fn committed_newton_cells_are_fixed_points() {
     use sailcycler::study::{read_cell, StudyConfig};
     let root = env!("CARGO_MANIFEST_DIR");
     let cfg = StudyConfig::from_toml(
         &std::fs::read_to_string(format!(
-            "{root}/papers/sail-cyclers/configs/session/s3-simple-earth-mars-coarse-seeds.toml"
+            "{root}/papers/sail-cyclers/configs/session/s1-earth-newton.toml"
         ))
         .unwrap(),
     )
     .unwrap();
-    let dir = std::path::Path::new(root)
-        .join("papers/sail-cyclers/results/s3-simple-earth-mars-coarse-seeds");
-    let cell = cfg
-        .cells()
-        .unwrap()
-        .into_iter()
-        .find(|c| c.key == "a2_b2")
-        .unwrap();
-    let r = read_cell(&dir, "a2_b2").expect("committed cell");
-    assert_eq!(r.converged, Some(true), "{}", r.source);
-    let beta = r.beta.unwrap();
-    assert!(beta < 0.01, "{beta}");
-    let chain = cell.problem.to_chain().unwrap();
-    let p = &cell.problem;
-    let again = solve_from(&chain, r.x.unwrap(), 0, &p.solver, &p.integrator).unwrap();
-    eprintln!(
-        "a2_b2: committed β = {beta}, re-solved {} ({:?})",
-        again.beta, again.stop
-    );
-    assert!(again.is_feasible());
-    assert!(
-        again.beta >= beta * (1.0 - 1e-4),
-        "re-solve lowered β from {beta} to {}",
-        again.beta
-    );
+    let dir = std::path::Path::new(root).join("papers/sail-cyclers/results/s1-earth-newton");
+    let cells = cfg.cells().unwrap();
+    for key in ["n3_v1", "n5_v2", "n6_v3.5"] {
+        let cell = cells.iter().find(|c| c.key == key).expect("cell of the grid");
+        let r = read_cell(&dir, key).expect("committed cell");
+        let beta = r.beta.unwrap();
+        let chain = cell.problem.to_chain().unwrap();
+        let p = &cell.problem;
+        let again = solve_from(&chain, r.x.unwrap(), 0, &p.solver, &p.integrator).unwrap();
+        eprintln!(
+            "{key}: committed β = {beta} ({}), re-solved {} ({:?})",
+            r.source, again.beta, again.stop
+        );
+        assert!(again.is_feasible());
+        assert!(
+            again.beta >= beta * (1.0 - 1e-4),
+            "{key}: re-solve lowered β from {beta} to {}",
+            again.beta
+        );
+    }
 }

@@ -13,12 +13,13 @@ run() { # config (relative to configs/) and results directory name
   /usr/bin/time -a -o papers/sail-cyclers/results/times-session-6.txt -f "$2: %e s wall" \
     "$dir/sailcycler" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" --quiet
 }
+# S1 first (cheap with Newton steps), then the S3 coarse grids (their stop-over cells are slow), then S2
+run session/s1-earth-newton.toml s1-earth-newton
+run session/s1-venus-newton.toml s1-venus-newton
+run session/s1-eden-newton.toml s1-eden-newton
 run session/s3-simple-earth-mars-coarse-newton.toml s3-simple-earth-mars-coarse-newton
 run session/s3-solar-earth-mars-coarse-newton.toml s3-solar-earth-mars-coarse-newton
 run session/s3-altaira-eden-yavin-coarse-newton.toml s3-altaira-eden-yavin-coarse-newton
 run session/s2-simple-earth-mars-newton.toml s2-simple-earth-mars-newton
-run session/s1-earth-newton.toml s1-earth-newton
 run session/s2-solar-earth-mars-newton.toml s2-solar-earth-mars-newton
 run session/s2-altaira-eden-yavin-newton.toml s2-altaira-eden-yavin-newton
-run session/s1-venus-newton.toml s1-venus-newton
-run session/s1-eden-newton.toml s1-eden-newton
