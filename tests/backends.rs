@@ -5,7 +5,10 @@
 use sailcycler::config::{Backend, ProblemConfig};
 
 fn self_cycler() -> ProblemConfig {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/earth_self_cycler.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/earth_self_cycler.toml"
+    );
     ProblemConfig::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
@@ -26,16 +29,26 @@ fn ripopt_and_ipopt_reach_the_same_minimum() {
             "{backend:?} {hessian:?}: β = {} ({:?}, {} iterations)",
             t.beta, t.stop, t.iterations
         );
-        assert!(t.is_feasible(), "{backend:?} {hessian:?}: {:?}", t.validation);
+        assert!(
+            t.is_feasible(),
+            "{backend:?} {hessian:?}: {:?}",
+            t.validation
+        );
         assert!(t.converged, "{backend:?} {hessian:?}: {:?}", t.history);
         t.beta
     };
     let ipopt = solve(Backend::Ipopt, HessianMode::FiniteDifference);
     let ripopt = solve(Backend::Ripopt, HessianMode::FiniteDifference);
-    assert!((ripopt - ipopt).abs() <= 1e-5 * ipopt, "{ripopt} vs {ipopt}");
+    assert!(
+        (ripopt - ipopt).abs() <= 1e-5 * ipopt,
+        "{ripopt} vs {ipopt}"
+    );
     // ripopt's own quasi-Newton mode converges too (to the L-BFGS schedule's point)
     let lbfgs = solve(Backend::Ripopt, HessianMode::LimitedMemory);
-    assert!(lbfgs >= ipopt * (1.0 - 1e-5), "{lbfgs} below the Newton minimum {ipopt}");
+    assert!(
+        lbfgs >= ipopt * (1.0 - 1e-5),
+        "{lbfgs} below the Newton minimum {ipopt}"
+    );
 }
 
 #[cfg(not(feature = "ripopt"))]
@@ -44,7 +57,10 @@ fn ripopt_is_refused_without_the_feature() {
     let mut cfg = self_cycler();
     cfg.solver.backend = Backend::Ripopt;
     let err = cfg.to_chain().unwrap_err().to_string();
-    assert!(err.contains("solver.backend") && err.contains("ripopt"), "{err}");
+    assert!(
+        err.contains("solver.backend") && err.contains("ripopt"),
+        "{err}"
+    );
 }
 
 #[test]

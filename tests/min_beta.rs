@@ -110,7 +110,12 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
     // and it is a fixed point: re-solved from itself β does not fall by > 1e-4
     let again = solve_from(&chain, t.x.clone(), 0, &cfg.solver, &cfg.integrator).unwrap();
     assert!(again.is_feasible());
-    assert!(again.beta >= t.beta * (1.0 - 1e-4), "{} → {}", t.beta, again.beta);
+    assert!(
+        again.beta >= t.beta * (1.0 - 1e-4),
+        "{} → {}",
+        t.beta,
+        again.beta
+    );
 }
 
 /// Committed study cells solved with the Newton solve (S1 Earth self-cyclers, sixth session)
@@ -131,7 +136,10 @@ fn committed_newton_cells_are_fixed_points() {
     let dir = std::path::Path::new(root).join("papers/sail-cyclers/results/s1-earth-newton");
     let cells = cfg.cells().unwrap();
     for key in ["n3_v1", "n5_v2", "n6_v3.5"] {
-        let cell = cells.iter().find(|c| c.key == key).expect("cell of the grid");
+        let cell = cells
+            .iter()
+            .find(|c| c.key == key)
+            .expect("cell of the grid");
         let r = read_cell(&dir, key).expect("committed cell");
         let beta = r.beta.unwrap();
         let chain = cell.problem.to_chain().unwrap();
@@ -147,5 +155,27 @@ fn committed_newton_cells_are_fixed_points() {
             "{key}: re-solve lowered β from {beta} to {}",
             again.beta
         );
+    }
+}
+
+/// A trial never returns a worse point than the feasible start it was given: with one IPOPT
+/// iteration allowed, the re-solve of an optimum returns the optimum itself (status "start")
+/// or a validated point of no higher β.
+#[test]
+fn a_feasible_start_is_never_lost() {
+    let mut cfg = example("earth_self_cycler.toml");
+    let chain = cfg.to_chain().unwrap();
+    let first = solve_from(&chain, default_start(&cfg), 0, &cfg.solver, &cfg.integrator).unwrap();
+    assert!(first.is_feasible());
+    cfg.solver.max_iter = 1;
+    cfg.solver.proximal_rounds = 1;
+    let again = solve_from(&chain, first.x.clone(), 0, &cfg.solver, &cfg.integrator).unwrap();
+    assert_eq!(again.history[0].status, "Maximum_Iterations_Exceeded");
+    assert!(again.is_feasible(), "{:?}", again.validation);
+    assert!(again.beta <= first.beta, "{} > {}", again.beta, first.beta);
+    assert!(!again.converged);
+    if again.beta == first.beta {
+        assert_eq!(again.status, "start");
+        assert_eq!(again.x, first.x);
     }
 }

@@ -175,8 +175,8 @@ struct Point {
 /// reported as [`StopReason::RoundCap`], not converged.
 ///
 /// Every candidate point is validated independently; the returned point is the
-/// **lowest-β validated-feasible** point of all rounds (not the last round), or the last
-/// round's point if none validates.
+/// **lowest-β validated-feasible** point of the start and all rounds (not the last round),
+/// or the last round's point if none validates (status `"start"` if it is the start).
 pub fn solve_from(
     chain: &Chain,
     start: Vec<f64>,
@@ -190,11 +190,21 @@ pub fn solve_from(
     let (rho0, rho_min) = solver.proximal_weights();
     let rho_max = rho0 * gamma * gamma;
     let check = |x: &[f64]| validate(chain, x, integ.validation_tol, integ.feasibility_tol).ok();
-    let mut centre = start;
+    let mut centre = start.clone();
     let mut centre_beta = f64::INFINITY;
     let mut rho = rho0;
     let (mut iterations, mut wall, mut failed, mut rounds) = (0, 0.0, 0, 0);
-    let mut best: Option<Point> = None;
+    // a validated-feasible start is a candidate too: a trial never returns a worse point than
+    // the one it was given (a warm start from an earlier solution, a neighbour's solution)
+    let mut best: Option<Point> = check(&start)
+        .filter(|v| v.feasible)
+        .map(|validation| Point {
+            beta: start[beta_slot],
+            x: start.clone(),
+            status: "start".to_string(),
+            validation,
+            kkt_residual: f64::NAN,
+        });
     let mut last: Option<(Vec<f64>, String, Option<Validation>, f64)> = None;
     let mut failures_at_max = 0;
     let mut stop = StopReason::RoundCap;
