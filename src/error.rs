@@ -12,8 +12,11 @@ pub enum Error {
     /// An input value is out of its allowed range.
     #[error("invalid input `{field}` = {value}: allowed {allowed}")]
     InvalidInput {
+        /// The field, e.g. `solver.tol` or `study.trials`.
         field: String,
+        /// The value given.
         value: String,
+        /// The allowed range or set.
         allowed: String,
     },
     /// The adaptive integrator could not meet the requested tolerance.
@@ -23,11 +26,20 @@ pub enum Error {
     /// result with IPOPT's status).
     #[error("IPOPT setup: {0}")]
     Ipopt(#[from] crate::nlp::ipopt::IpoptError),
-    /// Reading or writing a file.
-    #[error("{path}: {source}")]
+    /// Reading or writing a file (or a pseudo-file such as stdin).
+    #[error("{}: {source}", path.display())]
     Io {
-        path: String,
+        /// The file.
+        path: std::path::PathBuf,
+        /// What went wrong.
         source: std::io::Error,
+    },
+    /// No trial of a solve reached a validated-feasible point; `statuses` lists every
+    /// trial's IPOPT status.
+    #[error("no trial converged to a validated feasible point (trial statuses: {statuses})")]
+    NoFeasibleTrial {
+        /// The trials' statuses, comma-separated.
+        statuses: String,
     },
     /// Drawing a figure.
     #[error("figure: {0}")]
@@ -35,8 +47,11 @@ pub enum Error {
     /// An unknown name (system, planet, sail, …).
     #[error("unknown {kind} `{name}`: known are {known}")]
     Unknown {
+        /// What was looked up (`system`, `planet`, `sail`, …).
         kind: &'static str,
+        /// The name given.
         name: String,
+        /// The names that exist.
         known: String,
     },
     /// The universal Kepler equation could not be solved (degenerate or non-finite arc).

@@ -239,7 +239,7 @@ fn info(system: Option<String>) -> sailcycler::Result<()> {
 
 fn read_problem(path: &Path) -> sailcycler::Result<ProblemConfig> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
+        path: path.into(),
         source,
     })?;
     ProblemConfig::from_toml(&text)
@@ -315,11 +315,9 @@ fn solve(
     }
     let Some(best) = ms.best else {
         let statuses: Vec<String> = ms.trials.iter().map(|t| t.status.clone()).collect();
-        return Err(Error::invalid(
-            "solve",
-            statuses.join(", "),
-            "at least one trial converged by IPOPT and feasible in the independent validation",
-        ));
+        return Err(Error::NoFeasibleTrial {
+            statuses: statuses.join(", "),
+        });
     };
     let report = SolutionReport::new(&chain, &cfg, &ms, best);
     if !quiet && !ms.trials[best].converged {
@@ -360,7 +358,7 @@ fn solve(
 
 fn read_study(path: &Path) -> sailcycler::Result<sailcycler::study::StudyConfig> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
+        path: path.into(),
         source,
     })?;
     sailcycler::study::StudyConfig::from_toml(&text)
@@ -401,7 +399,7 @@ fn study(
             match removed {
                 Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
                     return Err(Error::Io {
-                        path: path.display().to_string(),
+                        path: path.into(),
                         source: e,
                     })
                 }

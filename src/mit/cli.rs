@@ -370,7 +370,7 @@ pub fn solve_problem(cfg: &ProblemConfig, opts: &MitOptions) -> Result<(MitProbl
 /// `sailcycler mit`: solve, cross-check, write `<out>/solution.json` and `<out>/trajectory_xy.{png,svg}`.
 pub fn run(problem: &Path, out: &Path, opts: &MitOptions) -> Result<MitReport> {
     let text = std::fs::read_to_string(problem).map_err(|source| Error::Io {
-        path: problem.display().to_string(),
+        path: problem.into(),
         source,
     })?;
     let cfg = ProblemConfig::from_toml(&text)?;
@@ -793,7 +793,7 @@ pub struct SeedsReport {
 /// `<out>/seeds.json`.
 pub fn run_seeds(problem: &Path, out: &Path, top: usize) -> Result<SeedsReport> {
     let text = std::fs::read_to_string(problem).map_err(|source| Error::Io {
-        path: problem.display().to_string(),
+        path: problem.into(),
         source,
     })?;
     let cfg = ProblemConfig::from_toml(&text)?;

@@ -163,7 +163,7 @@ pub fn mit_start(chain: &Chain) -> Result<Vec<f64>> {
 /// `x` of a study cell file; it must have this chain's layout. Clamped into the bounds.
 pub fn file_start(chain: &Chain, path: &Path) -> Result<Vec<f64>> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
+        path: path.into(),
         source,
     })?;
     let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {

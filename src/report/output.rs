@@ -8,7 +8,7 @@ use std::path::Path;
 /// Write `bytes` to `path` atomically (temporary file + fsync + rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let io = |source| Error::Io {
-        path: path.display().to_string(),
+        path: path.into(),
         source,
     };
     if let Some(dir) = path.parent() {
@@ -34,7 +34,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// Serialise `value` as pretty JSON and write it atomically.
 pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(|e| Error::Io {
-        path: path.display().to_string(),
+        path: path.into(),
         source: std::io::Error::other(e),
     })?;
     write_atomic(path, text.as_bytes())
@@ -56,7 +56,7 @@ pub fn stdout_line(args: std::fmt::Arguments<'_>) {
 /// command fails on an unusable output location before it starts any work.
 pub fn ensure_writable_dir(dir: &Path) -> Result<()> {
     let io = |source| Error::Io {
-        path: dir.display().to_string(),
+        path: dir.into(),
         source,
     };
     std::fs::create_dir_all(dir).map_err(io)?;

@@ -751,7 +751,7 @@ pub fn solve_cell(
     let mut neighbours = Vec::new();
     if let (true, Some(path)) = (cell.deps.is_empty(), &cfg.study.initial_solution) {
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.display().to_string(),
+            path: path.into(),
             source,
         })?;
         let r: CellResult = serde_json::from_str(&text)
@@ -964,7 +964,7 @@ struct RunLock {
 impl RunLock {
     fn acquire(out: &Path, shard: Shard) -> Result<Self> {
         let io = |path: &Path, source| Error::Io {
-            path: path.display().to_string(),
+            path: path.into(),
             source,
         };
         std::fs::create_dir_all(out).map_err(|e| io(out, e))?;

@@ -111,7 +111,7 @@ fn trial_in_child(exe: &PathBuf, req: &TrialRequest, key: &str) -> TrialOutcome 
 
 fn trial_in_process(exe: &PathBuf, req: &TrialRequest) -> Result<TrialOutcome> {
     let io = |e: std::io::Error| Error::Io {
-        path: exe.display().to_string(),
+        path: exe.into(),
         source: e,
     };
     let mut child = std::process::Command::new(exe)

@@ -168,7 +168,7 @@ fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult]) -> Resul
     let cells = cfg.cells()?;
     let fig_dir = out.join("figures");
     std::fs::create_dir_all(&fig_dir).map_err(|source| Error::Io {
-        path: fig_dir.display().to_string(),
+        path: fig_dir.clone(),
         source,
     })?;
     match s.kind {
@@ -307,7 +307,7 @@ pub fn merge(
     let mut skipped = Vec::new();
     for dir in shards {
         let text = std::fs::read_to_string(dir.join("study.toml")).map_err(|source| Error::Io {
-            path: dir.join("study.toml").display().to_string(),
+            path: dir.join("study.toml").into(),
             source,
         })?;
         let other: StudyConfig = toml::from_str(&text).map_err(|e| {
@@ -321,7 +321,7 @@ pub fn merge(
             ));
         }
         let listing = std::fs::read_dir(dir.join("cells")).map_err(|source| Error::Io {
-            path: dir.join("cells").display().to_string(),
+            path: dir.join("cells").into(),
             source,
         })?;
         for entry in listing.filter_map(|e| e.ok()) {
