@@ -307,7 +307,7 @@ pub fn merge(
     let mut skipped = Vec::new();
     for dir in shards {
         let text = std::fs::read_to_string(dir.join("study.toml")).map_err(|source| Error::Io {
-            path: dir.join("study.toml").into(),
+            path: dir.join("study.toml"),
             source,
         })?;
         let other: StudyConfig = toml::from_str(&text).map_err(|e| {
@@ -321,7 +321,7 @@ pub fn merge(
             ));
         }
         let listing = std::fs::read_dir(dir.join("cells")).map_err(|source| Error::Io {
-            path: dir.join("cells").into(),
+            path: dir.join("cells"),
             source,
         })?;
         for entry in listing.filter_map(|e| e.ok()) {
