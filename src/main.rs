@@ -398,10 +398,7 @@ fn study(
             };
             match removed {
                 Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                    return Err(Error::Io {
-                        path: path.into(),
-                        source: e,
-                    })
+                    return Err(Error::Io { path, source: e })
                 }
                 _ => {}
             }
