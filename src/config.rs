@@ -686,7 +686,9 @@ impl ProblemConfig {
             }
             None => (0.0, reference_period),
         };
-        if !(self.min_leg_fraction > 0.0 && self.min_leg_fraction * planets.len() as f64 <= 1.0) {
+        // N legs of at least fraction · T_max each must fit into T_max
+        let n_legs = planets.len().saturating_sub(1).max(1) as f64;
+        if !(self.min_leg_fraction > 0.0 && self.min_leg_fraction * n_legs <= 1.0 + 1e-12) {
             return Err(Error::invalid(
                 "min_leg_fraction",
                 self.min_leg_fraction,

@@ -45,7 +45,8 @@ enum Command {
         /// Number of multi-start trials (overrides `guess.trials`).
         #[arg(long)]
         trials: Option<usize>,
-        /// Seed of the first trial (overrides `guess.seed`; trial i uses seed + i).
+        /// Seed of the multi-start (overrides `guess.seed`; trial i draws from a generator seeded
+        /// by the seed and i, the rule of the studies, docs/seeds.md).
         #[arg(long)]
         seed: Option<u64>,
         /// IPOPT print level 0–12 (overrides `solver.print_level`; output goes to stdout).

@@ -202,6 +202,28 @@ fn problem_files() {
     }
 }
 
+/// Values at the edge of their range are accepted: `min_leg_fraction` is bounded by the
+/// number of legs (2 for the stop-over), not of encounters (3).
+#[test]
+fn edge_values_are_accepted() {
+    for f in ["0.3", "0.5"] {
+        let text = with(
+            PROBLEM,
+            "cut = 0.5",
+            &format!("cut = 0.5\nmin_leg_fraction = {f}"),
+        );
+        let cfg = sailcycler::config::ProblemConfig::from_toml(&text).unwrap();
+        assert!(cfg.to_chain().is_ok(), "min_leg_fraction = {f}");
+    }
+    let text = with(PROBLEM, "cut = 0.5", "cut = 0.5\nmin_leg_fraction = 0.51");
+    let cfg = sailcycler::config::ProblemConfig::from_toml(&text).unwrap();
+    assert!(cfg
+        .to_chain()
+        .unwrap_err()
+        .to_string()
+        .contains("min_leg_fraction"));
+}
+
 #[test]
 fn study_files() {
     let add = |extra: &str| with(STUDY, "trials = 1\n", &format!("trials = 1\n{extra}\n"));

@@ -135,7 +135,7 @@ fn committed_newton_cells_are_fixed_points() {
     .unwrap();
     let dir = std::path::Path::new(root).join("papers/sail-cyclers/results/s1-earth-newton");
     let cells = cfg.cells().unwrap();
-    for key in ["n3_v1", "n5_v2", "n6_v3.5"] {
+    for key in ["n3_v1", "n5_v2", "n7_v1.5"] {
         let cell = cells
             .iter()
             .find(|c| c.key == key)

@@ -275,6 +275,28 @@ fn a_batch_that_does_not_improve_stops_the_cell() {
 }
 
 #[test]
+fn solve_and_a_study_cell_draw_the_same_trials() {
+    let cfg = StudyConfig::from_toml(SELF_CYCLER).unwrap();
+    let cell = &cfg.cells().unwrap()[0];
+    let chain = cell.problem.to_chain().unwrap();
+    let mut problem = cell.problem.clone();
+    problem.guess.trials = 2;
+    let solved = sailcycler::nlp::solve::multi_start(&chain, &problem, None).unwrap();
+    let plan = multistart::TrialPlan {
+        trials: 2,
+        fresh: 0,
+        stale: 0,
+    };
+    let (cell_run, _) =
+        multistart::run_cell(&chain, &problem, "", &[], plan, &cfg.study.perturbation).unwrap();
+    assert_eq!(solved.trials.len(), 2);
+    for (a, b) in solved.trials.iter().zip(&cell_run.trials) {
+        assert_eq!(a.x, b.x);
+        assert_eq!(a.beta, b.beta);
+    }
+}
+
+#[test]
 fn multistart_with_a_fixed_seed_is_reproducible() {
     let cfg = StudyConfig::from_toml(SELF_CYCLER).unwrap();
     let cell = &cfg.cells().unwrap()[1];

@@ -59,7 +59,7 @@ impl PeriapsisRule {
             PeriapsisRule::RadiusFactor { factor } => Err(Error::invalid(
                 "r_p_min.factor",
                 factor,
-                format!("1 ≤ factor ≤ {MAX_RADIUS_FACTOR}"),
+                format!("a factor ≥ 1 and ≤ {MAX_RADIUS_FACTOR}"),
             )),
             PeriapsisRule::Altitude { altitude_km }
                 if (0.0..=MAX_ALTITUDE_KM).contains(&altitude_km) =>
@@ -69,7 +69,7 @@ impl PeriapsisRule {
             PeriapsisRule::Altitude { altitude_km } => Err(Error::invalid(
                 "r_p_min.altitude_km",
                 altitude_km,
-                format!("0 ≤ altitude ≤ {MAX_ALTITUDE_KM:e} km"),
+                format!("an altitude ≥ 0 and ≤ {MAX_ALTITUDE_KM:e} km"),
             )),
         }
     }

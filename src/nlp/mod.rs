@@ -9,6 +9,7 @@
 pub mod guess;
 pub mod hessian;
 pub mod ipopt;
+pub mod multistart;
 pub mod problem;
 #[cfg(feature = "ripopt")]
 pub mod ripopt;

@@ -1,16 +1,13 @@
 //! Solving a chain: one IPOPT solve from a starting point, followed by the independent
-//! validation; and a seeded multi-start over several trials run in parallel (rayon).
+//! validation; and the multi-start of `sailcycler solve` (the engine is [`super::multistart`]).
 
-use super::guess::{default_guess, perturb, PerturbationSizes};
+use super::guess::PerturbationSizes;
 use super::ipopt::{self, IpoptOptions, OptionValue};
 use super::problem::ChainNlp;
 use super::validate::{validate, Validation};
 use crate::chain::Chain;
 use crate::config::{Backend, HessianMode, IntegratorConfig, ProblemConfig, SolverConfig};
 use crate::error::Result;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde::Serialize;
 
 /// Why the minimum-β iteration of a trial stopped.
@@ -404,23 +401,21 @@ impl MultiStart {
     }
 }
 
-/// Multi-start: trial `i` draws from `ChaCha8(cfg.guess.seed + i)`. Without a warm start
-/// every trial starts from a seeded default guess; with one, trial 0 starts from it and the
-/// others from seeded perturbations of it (default [`PerturbationSizes`]).
+/// Multi-start of `sailcycler solve`: [`super::multistart::run_cell`] with the key `""`
+/// and `guess.trials` trials. Without a warm start every trial starts from a seeded default
+/// guess; with one, trial 0 starts from it and the others from seeded perturbations of it
+/// (default [`PerturbationSizes`]). Trials run as threads (or as child processes after
+/// [`super::multistart::use_processes`]).
 pub fn multi_start(chain: &Chain, cfg: &ProblemConfig, warm: Option<&[f64]>) -> Result<MultiStart> {
-    let trials = (0..cfg.guess.trials)
-        .into_par_iter()
-        .map(|i| {
-            let mut rng = ChaCha8Rng::seed_from_u64(cfg.guess.seed.wrapping_add(i as u64));
-            let start = match warm {
-                None => default_guess(chain, &cfg.guess, &mut rng),
-                Some(w) if i == 0 => w.to_vec(),
-                Some(w) => perturb(chain, w, &PerturbationSizes::default(), &mut rng),
-            };
-            solve_from(chain, start, i, &cfg.solver, &cfg.integrator)
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Ok(MultiStart::from_trials(trials))
+    let warm: Vec<Vec<f64>> = warm.map(|w| vec![w.to_vec()]).unwrap_or_default();
+    let plan = super::multistart::TrialPlan {
+        trials: cfg.guess.trials,
+        fresh: 0,
+        stale: 0,
+    };
+    let (ms, _) =
+        super::multistart::run_cell(chain, cfg, "", &warm, plan, &PerturbationSizes::default())?;
+    Ok(ms)
 }
 
 /// Multi-start from seeded default guesses ([`multi_start`] without a warm start).

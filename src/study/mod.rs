@@ -24,7 +24,7 @@
 //! feasible for the relaxed bounds), so a cell never reports a β worse than its neighbours'.
 //! Self-cycler cells are independent.
 
-pub mod multistart;
+pub use crate::nlp::multistart;
 pub mod outputs;
 pub mod sweep;
 

@@ -1,4 +1,5 @@
-//! The multi-start engine of the studies.
+//! The multi-start engine of `solve` and of the studies: one seeding rule, threads or child
+//! processes.
 //!
 //! A cell's trials are: every warm start given (e.g. the best solutions of neighbouring
 //! cells, mapped into this cell's layout), then seeded perturbations of them, or — without
@@ -12,8 +13,11 @@
 //! own executable) every trial runs in a child process (`sailcycler trial`, JSON over
 //! stdin/stdout) instead, so trials run truly in parallel; results are identical.
 //!
-//! Seeds: trial `i` of the cell with key `k` draws from `ChaCha8(seed ⊕ fnv1a(k) ⊕ i)`,
-//! so a cell's result does not depend on which shard or in which order it runs.
+//! Seeds: trial `i` of the cell with key `k` draws from `ChaCha8(seed ⊕ fnv1a(k) ⊕ i·φ)`,
+//! so a cell's result does not depend on which shard or in which order it runs. `sailcycler
+//! solve` ([`crate::nlp::solve::multi_start`]) is the same engine with the key `""`: a
+//! problem solved on its own and as a study cell of key `k` draw the same trials when the
+//! keys agree.
 
 use crate::chain::Chain;
 use crate::config::ProblemConfig;
