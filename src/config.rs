@@ -73,7 +73,7 @@ pub struct GuessConfig {
     pub trials: usize,
     /// Nominal β of the guess.
     pub beta: f64,
-    /// Cone angle of the guess [rad].
+    /// Cone angle of the guess \[rad\].
     pub cone: f64,
     /// Starting point of trial 0 (the others perturb it): `default` (seeded default
     /// guesses for every trial), `ballistic`, `mit` or the path of a solution file; see
@@ -116,7 +116,7 @@ pub struct SolverConfig {
     pub max_iter: u32,
     /// IPOPT print level (0 = silent).
     pub print_level: i32,
-    /// Maximum CPU time per solve [s].
+    /// Maximum CPU time per solve \[s\].
     pub max_cpu_time: f64,
     /// `nlp_scaling_method` (gradient-based | none).
     pub scaling: String,
@@ -262,7 +262,7 @@ pub struct ProblemConfig {
     /// Maximum total flight time (a study template may leave it out).
     #[serde(default)]
     pub t_max: TimeSpec,
-    /// Window of t0 [days]; default [0, the period that defines T_max's reference].
+    /// Window of t0 \[days\]; default \[0, the period that defines T_max's reference\].
     pub t0_window_days: Option<[f64; 2]>,
     /// Minimum periapsis rule (all planets).
     #[serde(default)]

@@ -104,7 +104,7 @@ pub fn state_rate<D: Scalar>(x: &SVector<D, 6>, mu: f64) -> SVector<D, 6> {
 /// `ġ = 1 − χ²C/r`, with `r = σ₀χ(1 − zS) + (1 − αr₀)χ²C + r₀`.
 /// For ellipses `Δt` is first reduced by whole periods `P = 2π/√(μα³)` to `|Δt| ≤ P/2`.
 ///
-/// Hyperbolic arcs whose Kepler-equation terms cancel by more than [`CANCELLATION_LIMIT`]
+/// Hyperbolic arcs whose Kepler-equation terms cancel by more than `CANCELLATION_LIMIT`
 /// (long swings through a close periapsis) are split into halves, `x(Δt) = x(Δt/2)∘x(Δt/2)`,
 /// recursively, to keep the round-off of `χ` small.
 ///

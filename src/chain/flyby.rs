@@ -29,7 +29,7 @@ pub enum PeriapsisRule {
     },
     /// `r_p,min = R + h` with the altitude `h` in km.
     Altitude {
-        /// The altitude h ≥ 0 [km].
+        /// The altitude h ≥ 0 \[km\].
         altitude_km: f64,
     },
 }
@@ -44,7 +44,7 @@ impl Default for PeriapsisRule {
 /// of influence, and the turning it allows is nil.
 pub const MAX_RADIUS_FACTOR: f64 = 1000.0;
 
-/// Largest periapsis altitude [km] (≈ 7 Earth Hill-sphere radii).
+/// Largest periapsis altitude \[km\] (≈ 7 Earth Hill-sphere radii).
 pub const MAX_ALTITUDE_KM: f64 = 1e7;
 
 impl PeriapsisRule {
@@ -149,7 +149,7 @@ pub fn turning_inequality_gradient(body: &FlybyBody, f: &FlybyVars<f64>) -> Flyb
     ]
 }
 
-/// Maximum turning angle `δ_max` [rad] for an incoming excess speed `v` (for reports; uses
+/// Maximum turning angle `δ_max` \[rad\] for an incoming excess speed `v` (for reports; uses
 /// `acos`, never inside the NLP).
 pub fn max_turning_angle(body: &FlybyBody, v: f64) -> f64 {
     let e = 1.0 + body.rp_over_mu * v * v;

@@ -42,15 +42,15 @@ pub struct Chain {
     pub planets: Vec<Planet>,
     /// Leg shape (n_seg, cut), the same for every leg.
     pub shape: LegShape,
-    /// Maximum total flight time T_max [TU].
+    /// Maximum total flight time T_max \[TU\].
     pub t_max: f64,
     /// Excess-speed bounds per node (index j = 0 … N).
     pub speed_bounds: Vec<SpeedBounds>,
     /// Flyby data per node (`r_p,min/μ`).
     pub bodies: Vec<FlybyBody>,
-    /// Window of the start epoch t0 [TU].
+    /// Window of the start epoch t0 \[TU\].
     pub t0_window: (f64, f64),
-    /// Lower bound of each leg duration [TU].
+    /// Lower bound of each leg duration \[TU\].
     pub min_leg_duration: f64,
     /// Upper bound of β.
     pub beta_max: f64,

@@ -23,9 +23,9 @@ pub const SINGULAR_FRAME_TOL: f64 = 1e-12;
 /// Constant controls of one ZOH segment plus the global sail strength.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SailControl<D> {
-    /// Cone angle `a` ∈ [0, π/2] [rad]: angle between n̂ and û_r.
+    /// Cone angle `a` ∈ \[0, π/2\] \[rad\]: angle between n̂ and û_r.
     pub cone: D,
-    /// Clock angle `c` [rad]: measured in the (û_h, û_t) plane from û_h towards û_t.
+    /// Clock angle `c` \[rad\]: measured in the (û_h, û_t) plane from û_h towards û_t.
     pub clock: D,
     /// Lightness number β ≥ 0.
     pub beta: D,

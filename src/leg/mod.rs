@@ -65,7 +65,7 @@ pub struct LegInput<'a, D> {
     pub x1: SVector<D, 6>,
     /// Grid node times `t_0 … t_n` (n + 1 values, non-decreasing).
     pub times: &'a [D],
-    /// Per-segment `[cone, clock]` (n values) [rad].
+    /// Per-segment `\[cone, clock\]` (n values) \[rad\].
     pub controls: &'a [[D; 2]],
     /// Global lightness number β.
     pub beta: D,

@@ -90,9 +90,9 @@ use nalgebra::{DMatrix, DVector, Vector3};
 pub const GRID_T0: usize = 120;
 /// Points of the T₁ grid (of the reference and of the chain search).
 pub const GRID_T1: usize = 120;
-/// Shortest A→B (and B→A) arc considered [days].
+/// Shortest A→B (and B→A) arc considered \[days\].
 pub const MIN_ARC_DAYS: f64 = 30.0;
-/// Jump at Mars [VU] below which a refined candidate of the reference counts as ballistic.
+/// Jump at Mars \[VU\] below which a refined candidate of the reference counts as ballistic.
 pub const BALLISTIC_TOL: f64 = 1e-9;
 
 /// One Lambert rev choice of a pair: revolutions and branches of the A→B and B→A arcs.
@@ -127,9 +127,9 @@ impl RevChoice {
 /// The two arcs of one pair starting at `t0` with A→B duration `t1` (non-dimensional).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pair {
-    /// Departure epoch at A [TU].
+    /// Departure epoch at A \[TU\].
     pub t0: f64,
-    /// A→B duration [TU].
+    /// A→B duration \[TU\].
     pub t1: f64,
     /// Heliocentric velocity leaving A.
     pub v_dep_a: Vector3<f64>,
@@ -169,7 +169,7 @@ pub struct Model {
     pub a: Planet,
     /// Planet B (Mars in the reference).
     pub b: Planet,
-    /// Synodic period A–B [TU].
+    /// Synodic period A–B \[TU\].
     pub synodic: f64,
 }
 
@@ -240,11 +240,11 @@ impl Model {
 pub struct Candidate {
     /// Rev choice.
     pub choice: RevChoice,
-    /// Departure epoch [TU] in [0, S).
+    /// Departure epoch \[TU\] in [0, S).
     pub t0: f64,
-    /// Earth→Mars duration [TU].
+    /// Earth→Mars duration \[TU\].
     pub t1: f64,
-    /// Remaining jump at Mars [VU].
+    /// Remaining jump at Mars \[VU\].
     pub mars_jump: f64,
 }
 
@@ -382,9 +382,9 @@ pub fn search(model: &Model) -> Result<Vec<Candidate>> {
 pub struct FlybyCost {
     /// The rule, e.g. "R + 200 km".
     pub rule: String,
-    /// r_p,min [km].
+    /// r_p,min \[km\].
     pub r_p_min_km: f64,
-    /// Maximum unpowered turn δ_max [deg].
+    /// Maximum unpowered turn δ_max \[deg\].
     pub max_turn_deg: f64,
     /// Δv per Earth flyby [m/s] (rotation of v∞ by δ − δ_max at constant magnitude).
     pub dv_per_flyby_m_s: f64,
@@ -403,16 +403,16 @@ pub struct Reference {
     pub candidates: Vec<Candidate>,
     /// The 7 pairs, p = 0 … 6, starting at `t0 + pS`.
     pub pairs: Vec<Pair>,
-    /// Excess speed at Earth departure / arrival, at Mars [VU].
+    /// Excess speed at Earth departure / arrival, at Mars \[VU\].
     pub vinf_earth: (f64, f64),
-    /// Excess speed at Mars [VU].
+    /// Excess speed at Mars \[VU\].
     pub vinf_mars: f64,
     /// Turn needed at each of the 7 Earth flybys (arrival of pair p, departure of pair p+1, the
-    /// last one wrapping to pair 0 of the next cycle) [rad].
+    /// last one wrapping to pair 0 of the next cycle) \[rad\].
     pub earth_turns: Vec<f64>,
-    /// Largest |v∞⁻| − |v∞⁺| at Earth over the flybys [VU].
+    /// Largest |v∞⁻| − |v∞⁺| at Earth over the flybys \[VU\].
     pub earth_speed_mismatch: f64,
-    /// Periapsis radius an unpowered flyby would need [km].
+    /// Periapsis radius an unpowered flyby would need \[km\].
     pub required_rp_km: f64,
     /// Costs for the r_p,min rules.
     pub costs: Vec<FlybyCost>,
@@ -421,7 +421,7 @@ pub struct Reference {
 /// Number of pairs of the cycle (7 synodic periods).
 pub const N_PAIRS: usize = 7;
 
-/// Flyby Δv [VU] for excess speed `v` [VU], needed turn `delta` [rad] and `body`: the chord
+/// Flyby Δv \[VU\] for excess speed `v` \[VU\], needed turn `delta` \[rad\] and `body`: the chord
 /// `2 v sin(max(0, δ − δ_max(v))/2)` of the rotation beyond the unpowered turn.
 pub fn flyby_dv(body: &FlybyBody, v: f64, delta: f64) -> f64 {
     let phi = (delta - max_turning_angle(body, v)).max(0.0);
@@ -542,7 +542,7 @@ fn earth_vinf(
 /// Relative slack of `T_max ≥ nS` accepted by the chain search.
 pub const PERIOD_SLACK: f64 = 1e-9;
 /// Refined points of one rev choice closer than this in t0 and every duration are one
-/// candidate, the one of smaller deficit [days]: the refinement crawls along flat valleys of
+/// candidate, the one of smaller deficit \[days\]: the refinement crawls along flat valleys of
 /// `|c|` in the eccentric models and stops at slightly different points of one valley.
 pub const DEDUP_DAYS: f64 = 5.0;
 /// Deficits within this of each other [VU] rank as equal (then shorter `T_0`, earlier t0).
@@ -639,9 +639,9 @@ impl SearchSettings {
 /// The excess velocities of a chain flown on Lambert arcs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LambertChain {
-    /// Node epochs `t_j` [TU], j = 0 … N.
+    /// Node epochs `t_j` \[TU\], j = 0 … N.
     pub epochs: Vec<f64>,
-    /// Per leg k: `[v∞⁺_k, v∞⁻_{k+1}]` [VU] (the MIT's order).
+    /// Per leg k: `\[v∞⁺_k, v∞⁻_{k+1}\]` \[VU\] (the MIT's order).
     pub vinf: Vec<[Vector3<f64>; 2]>,
 }
 
@@ -652,7 +652,7 @@ impl LambertChain {
     }
 }
 
-/// The deficit of a Lambert chain, see the module doc [VU].
+/// The deficit of a Lambert chain, see the module doc \[VU\].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Deficit {
     /// `D_B`: velocity jumps at the B nodes.
@@ -679,13 +679,13 @@ pub struct ChainCandidate {
     pub choice: RevChoice,
     /// Start epoch [TU since the system epoch].
     pub t0: f64,
-    /// Leg durations `T_0 … T_{N−1}` [TU].
+    /// Leg durations `T_0 … T_{N−1}` \[TU\].
     pub durations: Vec<f64>,
     /// The Lambert arcs' excess velocities.
     pub arcs: LambertChain,
     /// The deficit.
     pub deficit: Deficit,
-    /// `|c|` at the refined point [VU].
+    /// `|c|` at the refined point \[VU\].
     pub residual: f64,
 }
 
@@ -698,9 +698,9 @@ pub struct ChainModel<'a> {
     pub model: Model,
     /// Number of pairs n.
     pub n_pairs: usize,
-    /// Pair period `P = min(S, T_max/n)` [TU].
+    /// Pair period `P = min(S, T_max/n)` \[TU\].
     pub period: f64,
-    /// Shortest arc `T_lo` [TU].
+    /// Shortest arc `T_lo` \[TU\].
     pub min_arc: f64,
 }
 

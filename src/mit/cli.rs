@@ -139,15 +139,15 @@ pub struct ImpulseReport {
 pub struct NodeReport {
     /// Planet.
     pub planet: String,
-    /// Epoch [days].
+    /// Epoch \[days\].
     pub epoch_days: f64,
     /// |v∞⁻| [km/s] (none at the first node).
     pub vinf_in_km_s: Option<f64>,
     /// |v∞⁺| [km/s] (none at the last node).
     pub vinf_out_km_s: Option<f64>,
-    /// Turn ∠(v∞⁻, v∞⁺) [deg] (intermediate nodes).
+    /// Turn ∠(v∞⁻, v∞⁺) \[deg\] (intermediate nodes).
     pub turn_deg: Option<f64>,
-    /// δ_max(|v∞⁻|) at r_p,min [deg] (intermediate nodes).
+    /// δ_max(|v∞⁻|) at r_p,min \[deg\] (intermediate nodes).
     pub max_turn_deg: Option<f64>,
 }
 
@@ -164,9 +164,9 @@ pub struct HistoryReport {
     pub trust_radius: f64,
     /// Penalty μ.
     pub penalty: f64,
-    /// Predicted merit reduction [VU].
+    /// Predicted merit reduction \[VU\].
     pub predicted_reduction: f64,
-    /// Actual merit reduction [VU] (null if the trial failed).
+    /// Actual merit reduction \[VU\] (null if the trial failed).
     pub actual_reduction: Option<f64>,
     /// Step accepted.
     pub accepted: bool,
@@ -220,17 +220,17 @@ pub struct MitReport {
     pub total_dv_m_s: f64,
     /// Max constraint violation (non-dimensional).
     pub max_violation_nd: f64,
-    /// Independent re-propagation: largest arrival position mismatch [km].
+    /// Independent re-propagation: largest arrival position mismatch \[km\].
     pub repropagation_position_km: f64,
     /// Independent re-propagation: largest arrival velocity mismatch [m/s].
     pub repropagation_velocity_m_s: f64,
-    /// Start epoch [days].
+    /// Start epoch \[days\].
     pub t0_days: f64,
-    /// Leg durations [days].
+    /// Leg durations \[days\].
     pub leg_durations_days: Vec<f64>,
-    /// Total flight time [days].
+    /// Total flight time \[days\].
     pub total_time_days: f64,
-    /// T_max [days].
+    /// T_max \[days\].
     pub t_max_days: f64,
     /// Encounters.
     pub nodes: Vec<NodeReport>,
@@ -521,13 +521,13 @@ pub struct BallisticReport {
     pub model: String,
     /// Search description.
     pub search: String,
-    /// Departure epoch of pair 0 [days].
+    /// Departure epoch of pair 0 \[days\].
     pub t0_days: f64,
-    /// Earth→Mars duration [days].
+    /// Earth→Mars duration \[days\].
     pub earth_mars_days: f64,
-    /// Mars→Earth duration [days].
+    /// Mars→Earth duration \[days\].
     pub mars_earth_days: f64,
-    /// Synodic period [days].
+    /// Synodic period \[days\].
     pub synodic_period_days: f64,
     /// Revolutions (E→M, M→E) and branch of the M→E arc.
     pub revolutions: String,
@@ -541,11 +541,11 @@ pub struct BallisticReport {
     pub vinf_mars_km_s: f64,
     /// Velocity jump at Mars (ballistic: ~0) [m/s].
     pub mars_jump_m_s: f64,
-    /// Earth turning angle needed [deg] at each of the 7 flybys of a cycle.
+    /// Earth turning angle needed \[deg\] at each of the 7 flybys of a cycle.
     pub earth_turn_deg: Vec<f64>,
     /// Largest | |v∞⁻| − |v∞⁺| | at Earth [m/s].
     pub earth_speed_mismatch_m_s: f64,
-    /// Periapsis radius an unpowered flyby would need [km] (Earth R = 6378 km).
+    /// Periapsis radius an unpowered flyby would need \[km\] (Earth R = 6378 km).
     pub required_periapsis_km: f64,
     /// Δv per Earth flyby and per cycle for the r_p,min rules.
     pub flyby_costs: Vec<ballistic::FlybyCost>,
@@ -742,11 +742,11 @@ pub struct SeedReport {
     pub t0_days: f64,
     /// Start epoch as a TDB calendar date (none for a system without a calendar).
     pub t0_calendar_tdb: Option<String>,
-    /// Leg durations [days].
+    /// Leg durations \[days\].
     pub leg_durations_days: Vec<f64>,
-    /// Total flight time [days].
+    /// Total flight time \[days\].
     pub total_time_days: f64,
-    /// Encounters: epochs [days since the system epoch], |v∞| [km/s], turns [deg].
+    /// Encounters: epochs \[days since the system epoch\], |v∞| \[km/s\], turns \[deg\].
     pub nodes: Vec<NodeReport>,
     /// Deficit components [m/s].
     pub deficit_m_s: DeficitReport,
@@ -765,15 +765,15 @@ pub struct SeedsReport {
     pub sequence: Vec<String>,
     /// Pairs n of (A → B)ⁿ → A.
     pub n_pairs: usize,
-    /// Synodic period A–B [days].
+    /// Synodic period A–B \[days\].
     pub synodic_period_days: f64,
-    /// Pair period of the grid, min(S, T_max/n) [days].
+    /// Pair period of the grid, min(S, T_max/n) \[days\].
     pub pair_period_days: f64,
-    /// Shortest arc T_lo [days].
+    /// Shortest arc T_lo \[days\].
     pub shortest_arc_days: f64,
     /// t0 window [days since the system epoch].
     pub t0_window_days: [f64; 2],
-    /// T_max [days].
+    /// T_max \[days\].
     pub t_max_days: f64,
     /// Minimum periapsis rule.
     pub r_p_min: crate::chain::flyby::PeriapsisRule,

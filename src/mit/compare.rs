@@ -21,7 +21,7 @@ const SAMPLES_PER_SEGMENT: usize = 16;
 /// Ratio Δv_sail / Δv_MIT above which a cell is flagged.
 pub const ALARM_RATIO: f64 = 10.0;
 
-/// `Σ_k ∫ |a_sail| dt` of the solution `x` of `chain` [VU].
+/// `Σ_k ∫ |a_sail| dt` of the solution `x` of `chain` \[VU\].
 pub fn sail_delta_v(chain: &Chain, x: &[f64]) -> Result<f64> {
     let l = chain.layout();
     let beta = x[l.beta()];
@@ -65,7 +65,7 @@ pub struct CrossModel {
 }
 
 impl CrossModel {
-    /// Compare the solution `x` of `chain` with an MIT total Δv [VU].
+    /// Compare the solution `x` of `chain` with an MIT total Δv \[VU\].
     pub fn new(chain: &Chain, x: &[f64], mit_dv: f64) -> Result<Self> {
         let u = chain.system.units();
         let sail = sail_delta_v(chain, x)?;

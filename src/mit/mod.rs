@@ -76,7 +76,7 @@ pub struct Constraints<D> {
 pub struct SpeedBound {
     /// First column of the excess-velocity vector.
     pub col: usize,
-    /// The bound [VU].
+    /// The bound \[VU\].
     pub value: f64,
 }
 
@@ -236,7 +236,7 @@ impl MitProblem {
         Ok(Constraints { eq, ineq })
     }
 
-    /// Objective `Σ |Δv|` [VU].
+    /// Objective `Σ |Δv|` \[VU\].
     pub fn objective(&self, x: &[f64]) -> f64 {
         self.impulse_vectors(x).iter().map(|v| v.norm()).sum()
     }
@@ -483,7 +483,7 @@ fn unit(v: &Vector3<f64>) -> Vector3<f64> {
 /// Independent re-propagation of an MIT solution: every leg is propagated again from its
 /// departure state with the impulses applied, in `substeps` Kepler sub-arcs per half-coast
 /// (a different sequence of calls than the solver's), and the arrival state is compared
-/// with the planet's state plus v∞⁻. Returns the largest position [AU] and velocity [VU]
+/// with the planet's state plus v∞⁻. Returns the largest position \[AU\] and velocity \[VU\]
 /// mismatch.
 pub fn repropagate(p: &MitProblem, x: &[f64], substeps: usize) -> Result<(f64, f64)> {
     let t = p.node_epochs(x);

@@ -97,7 +97,7 @@ impl Default for ScpSettings {
 pub struct ScpIteration {
     /// Iteration number (0-based).
     pub iteration: usize,
-    /// Objective Σ|Δv| at the iterate before the step [VU].
+    /// Objective Σ|Δv| at the iterate before the step \[VU\].
     pub objective: f64,
     /// Max constraint violation at that iterate.
     pub violation: f64,
@@ -120,7 +120,7 @@ pub struct ScpIteration {
 pub struct ScpResult {
     /// Final iterate.
     pub x: Vec<f64>,
-    /// Objective Σ|Δv| [VU].
+    /// Objective Σ|Δv| \[VU\].
     pub objective: f64,
     /// Max constraint violation.
     pub violation: f64,

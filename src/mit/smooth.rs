@@ -31,11 +31,11 @@ pub struct SmoothResult {
     pub status: String,
     /// Iterations.
     pub iterations: usize,
-    /// Σ|Δv| at the IPOPT solution [VU].
+    /// Σ|Δv| at the IPOPT solution \[VU\].
     pub objective: f64,
     /// Max constraint violation at the IPOPT solution.
     pub violation: f64,
-    /// ε [VU].
+    /// ε \[VU\].
     pub eps: f64,
     /// The solution vector.
     #[serde(skip)]
@@ -43,7 +43,7 @@ pub struct SmoothResult {
 }
 
 impl<'a> SmoothMit<'a> {
-    /// The smooth NLP starting at `x0`, smoothing `eps` [VU].
+    /// The smooth NLP starting at `x0`, smoothing `eps` \[VU\].
     pub fn new(problem: &'a MitProblem, x0: &[f64], eps: f64) -> Result<Self> {
         let c = problem.constraints(x0)?;
         let (n_eq, n_ineq) = (c.eq.len(), c.ineq.len());

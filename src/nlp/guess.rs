@@ -63,7 +63,7 @@ pub fn default_guess(chain: &Chain, cfg: &GuessConfig, rng: &mut ChaCha8Rng) -> 
 pub struct PerturbationSizes {
     /// Relative change of β (multiplicative, `β·(1 + s·U(−1, 1))`).
     pub beta: f64,
-    /// Absolute change of the cone and clock angles [rad].
+    /// Absolute change of the cone and clock angles \[rad\].
     pub angles: f64,
     /// Relative change of the leg durations.
     pub durations: f64,
@@ -73,7 +73,7 @@ pub struct PerturbationSizes {
     pub speed_km_s: f64,
     /// Absolute change of the direction components (then renormalised).
     pub directions: f64,
-    /// Absolute change of t0 [days].
+    /// Absolute change of t0 \[days\].
     pub t0_days: f64,
 }
 

@@ -78,7 +78,7 @@ pub struct TrialOutcome {
     /// minimum-β problem at the returned point, `ρ max_i |x_i − x̄_i| / s_i²` (the gradient
     /// of β is 1): zero at an exact minimum.
     pub kkt_residual: f64,
-    /// Wall time of the solve [s].
+    /// Wall time of the solve \[s\].
     pub wall_time_s: f64,
     /// Constraint evaluations that failed inside the solve.
     pub failed_evaluations: usize,
@@ -160,7 +160,7 @@ struct Point {
 /// iterate is validated feasible with a lower β — grows the weight, `ρ ← min(ρ γ, ρ₀ γ²)`,
 /// and raises the floor `ρ_floor` (initially ρ_min) to that weight: the quasi-Newton
 /// iteration could not settle at the smaller one (flat directions, e.g. the clock angle of an
-/// edge-on segment); after [`FLOOR_RETRY`] successes at a raised floor it is lowered by γ
+/// edge-on segment); after `FLOOR_RETRY` successes at a raised floor it is lowered by γ
 /// again. Rounds at the floor are accelerated: the next anchor is extrapolated along the
 /// last step, `x̄ = x + θ (x − x_prev)`, `θ = min(θ_max, k/(k+3))` after k such rounds.
 ///

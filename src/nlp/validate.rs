@@ -25,7 +25,7 @@ pub struct Validation {
     pub feasibility_tol: f64,
     /// `max_violation ≤ feasibility_tol`.
     pub feasible: bool,
-    /// Per leg: |r_fwd(t_end) − r_arrival| [km] of the pure-forward diagnostic.
+    /// Per leg: |r_fwd(t_end) − r_arrival| \[km\] of the pure-forward diagnostic.
     pub position_error_km: Vec<f64>,
     /// Per leg: |v_fwd(t_end) − v_arrival| [m/s] of the pure-forward diagnostic.
     pub velocity_error_m_s: Vec<f64>,

@@ -116,7 +116,7 @@ pub fn ballistic_chain(chain: &Chain) -> Result<(MitProblem, Vec<f64>)> {
     Ok((p, xm))
 }
 
-/// Largest excess of an MIT vector's excess speeds over the chain's upper bounds [VU]: how
+/// Largest excess of an MIT vector's excess speeds over the chain's upper bounds \[VU\]: how
 /// far clamping moves a start built from it (0 when every |v∞| is within its bound).
 pub fn speed_bound_excess(chain: &Chain, mit: &MitProblem, xm: &[f64]) -> f64 {
     (0..chain.n_legs())
@@ -136,7 +136,7 @@ pub fn ballistic_start(chain: &Chain) -> Result<Vec<f64>> {
 
 /// Solve the MIT of `chain` (warm-started from the ballistic reference of the simple model's
 /// Earth–Mars chains, else from the Lambert chain) and return its decision vector, total
-/// Δv [VU] and whether the SCP converged.
+/// Δv \[VU\] and whether the SCP converged.
 pub fn solve_mit(chain: &Chain) -> Result<(MitProblem, Vec<f64>, f64, bool)> {
     let p = mit_of(chain)?;
     let x0 = if has_simple_reference(chain) {
@@ -206,7 +206,7 @@ pub fn start(chain: &Chain, ws: &WarmStart) -> Result<Option<Vec<f64>>> {
     })
 }
 
-/// Cone angle of the segments without an impulse to fly [rad]: nearly edge-on.
+/// Cone angle of the segments without an impulse to fly \[rad\]: nearly edge-on.
 pub const EDGE_ON_CONE: f64 = 1.3;
 /// β of a warm start from a ballistic chain.
 pub const BALLISTIC_BETA: f64 = 0.005;

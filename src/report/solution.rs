@@ -40,11 +40,11 @@ pub struct NodeReport {
     pub v_inf_in_magnitude_km_s: Option<f64>,
     /// |v∞⁺| [km/s].
     pub v_inf_out_magnitude_km_s: Option<f64>,
-    /// Turning angle between v∞⁻ and v∞⁺ [deg] (intermediate nodes).
+    /// Turning angle between v∞⁻ and v∞⁺ \[deg\] (intermediate nodes).
     pub turning_angle_deg: Option<f64>,
-    /// Largest turning angle allowed by r_p,min [deg] (intermediate nodes).
+    /// Largest turning angle allowed by r_p,min \[deg\] (intermediate nodes).
     pub max_turning_angle_deg: Option<f64>,
-    /// Minimum periapsis radius [km].
+    /// Minimum periapsis radius \[km\].
     pub r_p_min_km: f64,
 }
 
@@ -53,11 +53,11 @@ pub struct NodeReport {
 pub struct SegmentReport {
     /// Start [days since epoch].
     pub t_start_days: f64,
-    /// Duration [days].
+    /// Duration \[days\].
     pub duration_days: f64,
-    /// Cone angle [deg].
+    /// Cone angle \[deg\].
     pub cone_deg: f64,
-    /// Clock angle [deg].
+    /// Clock angle \[deg\].
     pub clock_deg: f64,
 }
 
@@ -72,7 +72,7 @@ pub struct LegReport {
     pub to: String,
     /// Departure [days since epoch].
     pub t_start_days: f64,
-    /// Duration [days].
+    /// Duration \[days\].
     pub duration_days: f64,
     /// Segments.
     pub segments: Vec<SegmentReport>,
@@ -92,7 +92,7 @@ pub struct SolverReport {
     pub status: String,
     /// IPOPT iterations of the best trial (summed over proximal rounds).
     pub iterations: usize,
-    /// Wall time of the best trial [s].
+    /// Wall time of the best trial \[s\].
     pub wall_time_s: f64,
     /// Every trial of the multi-start.
     pub trials: Vec<TrialOutcome>,
@@ -113,9 +113,9 @@ pub struct SolutionReport {
     pub characteristic_acceleration_mm_s2: f64,
     /// Catalogue sails of this system.
     pub known_sails: Vec<SailComparison>,
-    /// Total flight time [days] and its maximum.
+    /// Total flight time \[days\] and its maximum.
     pub total_time_days: f64,
-    /// T_max [days].
+    /// T_max \[days\].
     pub t_max_days: f64,
     /// Encounters.
     pub nodes: Vec<NodeReport>,

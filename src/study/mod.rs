@@ -217,7 +217,7 @@ pub struct CellResult {
     /// (cells with the `mit` seed whose SCP converged).
     #[serde(default)]
     pub cross_model: Option<CrossModel>,
-    /// Wall time of the cell [s].
+    /// Wall time of the cell \[s\].
     pub wall_time_s: f64,
     /// Every trial's outcome.
     pub trials: Vec<TrialSummary>,
@@ -244,7 +244,7 @@ pub struct TrialSummary {
     pub stop: Option<StopReason>,
     /// Iterations.
     pub iterations: usize,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_time_s: f64,
 }
 

@@ -26,7 +26,7 @@ pub struct StudySummary {
     pub finished: usize,
     /// Cells with a validated feasible solution.
     pub feasible: usize,
-    /// Sum of the cells' wall times [s].
+    /// Sum of the cells' wall times \[s\].
     pub total_cell_time_s: f64,
     /// Continuation: cells whose own trials did worse than a neighbour's solution.
     pub solver_worse_than_neighbour: usize,

@@ -36,7 +36,7 @@ pub struct SweepRecord {
     pub max_relative_gain: f64,
     /// Sum of the relative decreases.
     pub total_relative_gain: f64,
-    /// Wall time of the sweep [s].
+    /// Wall time of the sweep \[s\].
     pub wall_time_s: f64,
 }
 

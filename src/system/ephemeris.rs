@@ -21,24 +21,24 @@ use nalgebra::{Matrix3, SVector, Vector3};
 /// Classical orbital elements at the epoch (lengths in AU, angles in rad).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Elements {
-    /// Semi-major axis `a` [AU].
+    /// Semi-major axis `a` \[AU\].
     pub a: f64,
     /// Eccentricity `e` ∈ [0, 1).
     pub e: f64,
-    /// Inclination `i` [rad].
+    /// Inclination `i` \[rad\].
     pub i: f64,
-    /// Right ascension of the ascending node `Ω` [rad] (0 when undefined).
+    /// Right ascension of the ascending node `Ω` \[rad\] (0 when undefined).
     pub raan: f64,
-    /// Argument of periapsis `ω` [rad] (0 when undefined).
+    /// Argument of periapsis `ω` \[rad\] (0 when undefined).
     pub argp: f64,
-    /// True anomaly at the epoch `ν₀` [rad] (true longitude when Ω, ω are undefined).
+    /// True anomaly at the epoch `ν₀` \[rad\] (true longitude when Ω, ω are undefined).
     pub nu0: f64,
 }
 
 /// Position, velocity and acceleration of a body (non-dimensional).
 #[derive(Debug, Clone, Copy)]
 pub struct BodyState<D: Scalar> {
-    /// Position [L].
+    /// Position \[L\].
     pub r: Vector3<D>,
     /// Velocity [L/TU].
     pub v: Vector3<D>,
@@ -59,7 +59,7 @@ impl Elements {
         self.a.powf(-1.5)
     }
 
-    /// Orbital period `2π sqrt(a³/μ*)` [TU].
+    /// Orbital period `2π sqrt(a³/μ*)` \[TU\].
     pub fn period(&self) -> f64 {
         2.0 * std::f64::consts::PI / self.mean_motion()
     }

@@ -20,7 +20,7 @@ pub struct Planet {
     pub name: &'static str,
     /// Gravitational parameter μ_k [km³/s²].
     pub mu_km3_s2: f64,
-    /// Radius R_k [km].
+    /// Radius R_k \[km\].
     pub radius_km: f64,
     /// Orbital elements at the system epoch.
     pub elements: Elements,
@@ -31,7 +31,7 @@ impl Planet {
     pub fn state_at<D: Scalar>(&self, t: D) -> BodyState<D> {
         self.elements.state_at(t)
     }
-    /// Orbital period [TU].
+    /// Orbital period \[TU\].
     pub fn period(&self) -> f64 {
         self.elements.period()
     }
@@ -206,7 +206,7 @@ impl StarSystem {
             })
     }
 
-    /// Synodic period `1/|1/T_A − 1/T_B|` of two planets [TU].
+    /// Synodic period `1/|1/T_A − 1/T_B|` of two planets \[TU\].
     pub fn synodic_period(&self, a: &str, b: &str) -> Result<f64> {
         let ta = self.planet(a)?.period();
         let tb = self.planet(b)?.period();

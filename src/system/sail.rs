@@ -3,8 +3,8 @@
 //! ```text
 //! β = (2 C A / m) · r0² / μ*
 //! ```
-//! with `C` the radiation pressure at `r0` [N/m²], `A` the sail area [m²], `m` the spacecraft
-//! mass [kg]. `2 C A/m` is the characteristic acceleration `a_c` (face-on, ideal reflection,
+//! with `C` the radiation pressure at `r0` \[N/m²\], `A` the sail area \[m²\], `m` the spacecraft
+//! mass \[kg\]. `2 C A/m` is the characteristic acceleration `a_c` (face-on, ideal reflection,
 //! at r0) and `μ*/r0²` the star's gravity there, so β = a_c / g*(r0).
 
 use super::StarSystem;
@@ -16,9 +16,9 @@ pub struct KnownSail {
     pub name: &'static str,
     /// Star system the sail is evaluated in.
     pub system: &'static str,
-    /// Sail area [m²].
+    /// Sail area \[m²\].
     pub area_m2: f64,
-    /// Spacecraft mass [kg].
+    /// Spacecraft mass \[kg\].
     pub mass_kg: f64,
 }
 

@@ -22,7 +22,7 @@ pub struct RadiusFigure {
     /// Canvas size in pixels (width, height).
     pub size: (u32, u32),
     /// Unit of the time axis as shown, e.g. "days" or "years"; the axis reads
-    /// "t [<unit>]".
+    /// "t \[`<unit>`\]".
     pub time_unit: String,
     /// One curve per leg: points `[t, r]`, t in `time_unit`, r in AU.
     pub legs: Vec<Vec<[f64; 2]>>,
