@@ -3,41 +3,18 @@
 //! central differences, per constraint family, and its structure (lower triangle, no
 //! duplicates, every diagonal entry).
 
+#[path = "common/small_chains.rs"]
+mod small_chains;
+
 use sailcycler::check::{check_chain_hessian, random_chain_point, HESSIAN};
 use sailcycler::config::ProblemConfig;
 use sailcycler::nlp::hessian::ColouredHessian;
 use sailcycler::nlp::problem::variable_scales;
 
 const PROBLEMS: [(&str, u64); 3] = [
-    (
-        r#"system = "simple"
-sequence = ["Earth", "Mars", "Earth"]
-n_seg = 4
-cut = 0.5
-t_max = { synodic_periods = 2 }
-integrator = { tol = 1e-13 }"#,
-        1,
-    ),
-    (
-        r#"system = "solar"
-sequence = ["Earth", "Earth", "Earth", "Earth"]
-n_seg = 3
-cut = 0.34
-t_max = { orbital_periods = 1 }
-integrator = { tol = 1e-13 }"#,
-        2,
-    ),
-    (
-        r#"system = "altaira"
-sequence = ["Eden", "Yavin", "Eden"]
-n_seg = 3
-cut = 0.7
-t_max = { synodic_periods = 1 }
-integrator = { tol = 1e-13 }
-[vinf.Yavin]
-upper_km_s = 0.0"#,
-        3,
-    ),
+    small_chains::FLYBY,
+    small_chains::SELF_CYCLER,
+    small_chains::STOPOVER,
 ];
 
 #[test]

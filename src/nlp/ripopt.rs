@@ -190,11 +190,7 @@ pub fn solve<P: NlpProblem + ?Sized>(
             callback_panic: None,
         }),
         Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| (*s).to_owned())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "panic with a non-string payload".to_owned());
+            let msg = super::ipopt::panic_message(payload.as_ref());
             let mut x = vec![0.0; n];
             adapter.problem.borrow().initial_point(&mut x);
             Ok(IpoptSolution {

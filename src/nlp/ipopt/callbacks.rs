@@ -45,16 +45,20 @@ impl<P: NlpProblem + ?Sized> Session<'_, P> {
         match result {
             Ok(r) => Some(r),
             Err(payload) => {
-                let msg = payload
-                    .downcast_ref::<&str>()
-                    .map(|s| (*s).to_owned())
-                    .or_else(|| payload.downcast_ref::<String>().cloned())
-                    .unwrap_or_else(|| "panic with a non-string payload".to_owned());
-                self.panic = Some(msg);
+                self.panic = Some(panic_message(payload.as_ref()));
                 None
             }
         }
     }
+}
+
+/// The message of a caught panic (its `&str` or `String` payload).
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "panic with a non-string payload".to_owned())
 }
 
 /// Recover the session from Ipopt's `user_data`.
