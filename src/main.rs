@@ -379,7 +379,7 @@ fn study(
             path: "current executable".into(),
             source,
         })?;
-        sailcycler::study::multistart::use_processes(exe);
+        sailcycler::nlp::multistart::use_processes(exe);
     }
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     use std::io::IsTerminal;
@@ -517,9 +517,9 @@ fn trial() -> sailcycler::Result<()> {
             path: "stdin".into(),
             source,
         })?;
-    let req: sailcycler::study::multistart::TrialRequest = serde_json::from_str(&text)
+    let req: sailcycler::nlp::multistart::TrialRequest = serde_json::from_str(&text)
         .map_err(|e| Error::invalid("trial request", e, "a TrialRequest JSON"))?;
-    let reply = sailcycler::study::multistart::run_trial_request(&req)?;
+    let reply = sailcycler::nlp::multistart::run_trial_request(&req)?;
     out!(
         "{}",
         serde_json::to_string(&reply).map_err(|e| Error::invalid(
