@@ -105,6 +105,7 @@ pub use options::{IpoptOptions, OptionValue};
 pub use problem::NlpProblem;
 pub use status::{IpoptError, IpoptSolution, IpoptStatus};
 
+#[cfg(feature = "ripopt")]
 pub(crate) use callbacks::panic_message;
 use callbacks::{eval_f, eval_g, eval_grad_f, eval_h, eval_jac_g, intermediate, Session};
 use ffi::Index;
