@@ -507,7 +507,7 @@ pub fn check_chain_hessian(
     let rows = chain.rows();
     let n = chain.layout().len();
     let scales = crate::nlp::problem::variable_scales(chain);
-    let hessian = ColouredHessian::new(chain, &scales, chain.tol.rtol);
+    let mut hessian = ColouredHessian::new(chain, &scales, chain.tol.rtol);
     let structure = chain.jacobian_structure();
     let mismatch: Vec<usize> = (0..chain.n_legs())
         .flat_map(|k| {
@@ -537,7 +537,7 @@ pub fn check_chain_hessian(
             lambda[r] = rng.random_range(-1.0..1.0);
         }
         let mut coloured = vec![0.0; n * n];
-        let values = hessian.values(chain, x, &lambda, &mut Vec::new())?;
+        let values = hessian.values(x, &lambda, &mut Vec::new())?;
         for (&(i, j), v) in hessian.structure().iter().zip(values) {
             coloured[i * n + j] = v;
             coloured[j * n + i] = v;

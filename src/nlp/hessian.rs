@@ -43,7 +43,9 @@ struct Source {
     column: usize,
 }
 
-/// Coloured central-difference Hessian of `λᵀ g(x)` for one chain.
+/// Coloured central-difference Hessian of `λᵀ g(x)` for one chain. It owns its workspace
+/// (the chain at the Hessian's integrator tolerance, the perturbed point, two Jacobians, one
+/// difference of `Jᵀλ` per colour), so repeated evaluations allocate nothing.
 #[derive(Debug, Clone)]
 pub struct ColouredHessian {
     n: usize,
@@ -52,7 +54,12 @@ pub struct ColouredHessian {
     colours: Vec<Vec<usize>>,
     jac_structure: Vec<(usize, usize)>,
     steps: Vec<f64>,
-    tol: Tolerances,
+    chain: Chain,
+    point: Vec<f64>,
+    plus: Vec<f64>,
+    minus: Vec<f64>,
+    /// `(G(x + h d_c) − G(x − h d_c)) / 2` of colour c, at `c * n ..`.
+    grads: Vec<f64>,
 }
 
 impl ColouredHessian {
@@ -129,6 +136,10 @@ impl ColouredHessian {
             }
         }
         let steps = scales.iter().map(|s| STEP * s).collect();
+        let mut chain = chain.clone();
+        chain.tol = Tolerances::new(tol);
+        let nnz = jac_structure.len();
+        let grads = vec![0.0; colours.len() * n];
         Self {
             n,
             entries,
@@ -136,7 +147,11 @@ impl ColouredHessian {
             colours,
             jac_structure,
             steps,
-            tol: Tolerances::new(tol),
+            chain,
+            point: vec![0.0; n],
+            plus: vec![0.0; nnz],
+            minus: vec![0.0; nnz],
+            grads,
         }
     }
 
@@ -150,69 +165,55 @@ impl ColouredHessian {
         self.colours.len()
     }
 
-    /// Recompute the Jacobian differences of every colour at `x`.
-    fn differentiate(
-        &self,
-        chain: &Chain,
+    /// Write the entries of `Σ_r λ_r ∇²g_r(x)` into `out`, in the order of
+    /// [`Self::structure`]: for every colour c the difference of `G = Jᵀλ` at `x ± h d_c`
+    /// (two analytic Jacobian evaluations), then each entry read from its colour's difference.
+    pub fn values_into(
+        &mut self,
         x: &[f64],
+        lambda: &[f64],
         work: &mut Vec<LegJacobian>,
-    ) -> Result<Vec<Vec<f64>>> {
-        let mut chain = chain.clone();
-        chain.tol = self.tol;
-        let nnz = self.jac_structure.len();
-        let (mut plus, mut minus) = (vec![0.0; nnz], vec![0.0; nnz]);
-        let mut xp = x.to_vec();
-        let mut diffs = Vec::with_capacity(self.colours.len());
-        for colour in &self.colours {
+        out: &mut [f64],
+    ) -> Result<()> {
+        let n = self.n;
+        self.point.copy_from_slice(x);
+        for (c, colour) in self.colours.iter().enumerate() {
             for &j in colour {
-                xp[j] = x[j] + self.steps[j];
+                self.point[j] = x[j] + self.steps[j];
             }
-            chain.jacobian_values(&xp, &mut plus, work)?;
+            self.chain
+                .jacobian_values(&self.point, &mut self.plus, work)?;
             for &j in colour {
-                xp[j] = x[j] - self.steps[j];
+                self.point[j] = x[j] - self.steps[j];
             }
-            chain.jacobian_values(&xp, &mut minus, work)?;
+            self.chain
+                .jacobian_values(&self.point, &mut self.minus, work)?;
             for &j in colour {
-                xp[j] = x[j];
+                self.point[j] = x[j];
             }
-            diffs.push(
-                plus.iter()
-                    .zip(&minus)
-                    .map(|(p, q)| 0.5 * (p - q))
-                    .collect(),
-            );
+            let g = &mut self.grads[c * n..(c + 1) * n];
+            g.fill(0.0);
+            for ((&(r, col), p), q) in self.jac_structure.iter().zip(&self.plus).zip(&self.minus) {
+                // the same operations, in the same order, as differencing first
+                let d = 0.5 * (p - q);
+                g[col] += lambda[r] * d;
+            }
         }
-        Ok(diffs)
+        for (o, s) in out.iter_mut().zip(&self.sources) {
+            *o = self.grads[s.colour * n + s.component] / self.steps[s.column];
+        }
+        Ok(())
     }
 
-    /// The entries of `Σ_r λ_r ∇²g_r` in the order of [`Self::structure`], from the
-    /// Jacobian differences `diffs` (one per colour, in the order of the Jacobian structure).
-    fn recover(&self, diffs: &[Vec<f64>], lambda: &[f64]) -> Vec<f64> {
-        let grads: Vec<Vec<f64>> = diffs
-            .iter()
-            .map(|d| {
-                let mut g = vec![0.0; self.n];
-                for (&(r, c), v) in self.jac_structure.iter().zip(d) {
-                    g[c] += lambda[r] * v;
-                }
-                g
-            })
-            .collect();
-        self.sources
-            .iter()
-            .map(|s| grads[s.colour][s.component] / self.steps[s.column])
-            .collect()
-    }
-
-    /// The entries of `Σ_r λ_r ∇²g_r(x)` in the order of [`Self::structure`], differentiated
-    /// afresh at `x`.
+    /// [`Self::values_into`] into a new vector.
     pub fn values(
-        &self,
-        chain: &Chain,
+        &mut self,
         x: &[f64],
         lambda: &[f64],
         work: &mut Vec<LegJacobian>,
     ) -> Result<Vec<f64>> {
-        Ok(self.recover(&self.differentiate(chain, x, work)?, lambda))
+        let mut out = vec![0.0; self.entries.len()];
+        self.values_into(x, lambda, work, &mut out)?;
+        Ok(out)
     }
 }

@@ -213,26 +213,21 @@ impl NlpProblem for ChainNlp<'_> {
         lambda: &[f64],
         vals: &mut [f64],
     ) -> bool {
-        let Some(h) = self.hessian.as_ref() else {
+        let Some(h) = self.hessian.as_mut() else {
             return false;
         };
         self.hessian_evaluations += 1;
-        match h.values(self.chain, x, lambda, &mut self.work) {
-            Ok(v) => {
-                for ((out, v), &(i, j)) in vals.iter_mut().zip(v).zip(h.structure()) {
-                    *out = if i == j {
-                        v + obj_factor * self.rho / (self.scale[i] * self.scale[i])
-                    } else {
-                        v
-                    };
-                }
-                true
-            }
-            Err(_) => {
-                self.failed_evaluations += 1;
-                false
+        if h.values_into(x, lambda, &mut self.work, vals).is_err() {
+            self.failed_evaluations += 1;
+            return false;
+        }
+        // the proximal term's diagonal σ ρ / s_i² (β itself is linear)
+        for (v, &(i, j)) in vals.iter_mut().zip(h.structure()) {
+            if i == j {
+                *v += obj_factor * self.rho / (self.scale[i] * self.scale[i]);
             }
         }
+        true
     }
 }
 
