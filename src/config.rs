@@ -171,6 +171,20 @@ pub enum Backend {
     Ripopt,
 }
 
+impl Backend {
+    /// `Ok` if this binary contains the backend: ripopt only with the cargo feature `ripopt`.
+    pub fn ensure_built(self) -> Result<()> {
+        if self == Backend::Ripopt && !cfg!(feature = "ripopt") {
+            return Err(Error::invalid(
+                "solver.backend",
+                "\"ripopt\"",
+                "\"ipopt\" (this binary was built without the cargo feature `ripopt`)",
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl SolverConfig {
     /// `(ρ₀, ρ_min)`: the configured proximal weights, or the defaults of the Hessian mode.
     pub fn proximal_weights(&self) -> (f64, f64) {
@@ -456,13 +470,7 @@ impl ProblemConfig {
             w0,
             "1e-12 ≤ ρ_min ≤ proximal_weight",
         )?;
-        if v.backend == Backend::Ripopt && !cfg!(feature = "ripopt") {
-            return Err(Error::invalid(
-                "solver.backend",
-                "\"ripopt\"",
-                "\"ipopt\" (this binary was built without the cargo feature `ripopt`)",
-            ));
-        }
+        v.backend.ensure_built()?;
         range(
             "solver.hessian_tol",
             v.hessian_tol,

@@ -2,31 +2,16 @@
 //! naming the cell and trial; the cell (and the study) goes on. Its own test binary:
 //! `use_processes` is process-wide.
 
-use sailcycler::study::{multistart, StudyConfig};
+use sailcycler::study::multistart;
 
 #[path = "common/one_cell.rs"]
 mod one_cell;
 
 #[test]
 fn dead_trial_children_are_recorded_not_fatal() {
-    let cfg = StudyConfig::from_toml(one_cell::ONE_CELL).unwrap();
-    let cell = &cfg.cells().unwrap()[0];
-    let chain = cell.problem.to_chain().unwrap();
     // a "sailcycler" that always dies at once: every attempt fails
     multistart::use_processes("/bin/false".into());
-    let (ms, _) = multistart::run_cell(
-        &chain,
-        &cell.problem,
-        &cell.key,
-        &[],
-        multistart::TrialPlan {
-            trials: 2,
-            fresh: 0,
-            stale: 0,
-        },
-        &cfg.study.perturbation,
-    )
-    .expect("a dead child does not stop the cell");
+    let ms = one_cell::run_cell().expect("a dead child does not stop the cell");
     assert_eq!(ms.trials.len(), 2);
     assert!(ms.best.is_none());
     for t in &ms.trials {

@@ -1,5 +1,5 @@
 //! Hessian of the constraint part of the Lagrangian by coloured central differences of the
-//! analytic Jacobian (docs/nlp.md#second-order-information).
+//! analytic Jacobian (docs/nlp.md#second-order-information-the-newton-solve).
 //!
 //! IPOPT's exact-Hessian mode asks for `H = σ ∇²f + Σ_r λ_r ∇²g_r`. The chain's constraint
 //! gradient is known exactly (the variational propagation of [`Chain::jacobian_values`]), so
@@ -19,10 +19,11 @@
 //! dense rows. For a 14-leg chain (534 variables) this is ~60 colours, i.e. ~120 Jacobian
 //! evaluations per Hessian.
 //!
-//! This is second-order information to measure what Newton steps gain over the quasi-Newton
-//! iteration (benches/NLP.md); its accuracy is that of the differences (step `h_j = 1e-5 s_j`
-//! with the variable scales `s_j`, relative error ~1e-7 at integrator tolerance 1e-12), and
-//! `tests/hessian.rs` checks it against hyper-dual numbers through the generic constraints.
+//! It is the second-order information of the default (Newton) minimum-β solve. Its accuracy is
+//! that of the differences (step `h_j = 1e-5 s_j` with the variable scales `s_j`): relative
+//! error ~1e-8 with the Jacobians at integrator tolerance 1e-13 (`tests/hessian.rs`, against
+//! hyper-dual numbers through the generic constraints); the solve differences Jacobians
+//! propagated at `solver.hessian_tol` (1e-8), enough for Newton steps.
 
 use std::collections::BTreeSet;
 

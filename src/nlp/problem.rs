@@ -16,7 +16,10 @@
 //! variational one of [`Chain::jacobian_values`]), so the Jacobian is the exact derivative of
 //! the discretised constraints IPOPT sees; values and Jacobian are cached per `x` (IPOPT
 //! asks for the Jacobian at the point whose constraints it has just evaluated). The Hessian
-//! is IPOPT's limited-memory quasi-Newton approximation.
+//! is the coloured finite-difference Hessian of the Lagrangian ([`ColouredHessian`], with the
+//! proximal term's diagonal added) when the problem is built
+//! [`with_difference_hessian`](ChainNlp::with_difference_hessian), otherwise IPOPT's
+//! limited-memory quasi-Newton approximation.
 
 use super::hessian::ColouredHessian;
 use super::ipopt::NlpProblem;

@@ -6,7 +6,7 @@ use super::ipopt::{self, IpoptOptions, OptionValue};
 use super::problem::ChainNlp;
 use super::validate::{validate, Validation};
 use crate::chain::Chain;
-use crate::config::{Backend, HessianMode, IntegratorConfig, ProblemConfig, SolverConfig};
+use crate::config::{HessianMode, IntegratorConfig, ProblemConfig, SolverConfig};
 use crate::error::Result;
 use serde::Serialize;
 
@@ -181,6 +181,7 @@ pub fn solve_from(
     solver: &SolverConfig,
     integ: &IntegratorConfig,
 ) -> Result<TrialOutcome> {
+    solver.backend.ensure_built()?;
     let beta_slot = chain.layout().beta();
     let scales = super::problem::variable_scales(chain);
     let gamma = solver.proximal_weight_factor;
@@ -222,18 +223,11 @@ pub fn solve_from(
         if solver.hessian == HessianMode::FiniteDifference {
             nlp = nlp.with_difference_hessian(solver.hessian_tol.max(integ.tol));
         }
+        // (a backend this binary lacks was refused before the first round)
         let s = match solver.backend {
-            Backend::Ipopt => ipopt::solve(&mut nlp, &options)?,
             #[cfg(feature = "ripopt")]
-            Backend::Ripopt => super::ripopt::solve(&mut nlp, &options)?,
-            #[cfg(not(feature = "ripopt"))]
-            Backend::Ripopt => {
-                return Err(crate::Error::invalid(
-                    "solver.backend",
-                    "\"ripopt\"",
-                    "\"ipopt\" (built without the cargo feature `ripopt`)",
-                ))
-            }
+            crate::config::Backend::Ripopt => super::ripopt::solve(&mut nlp, &options)?,
+            _ => ipopt::solve(&mut nlp, &options)?,
         };
         rounds += 1;
         iterations += s.iterations;

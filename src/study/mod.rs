@@ -394,36 +394,37 @@ impl StudyConfig {
         }
         // the fields every cell sets would be silently overwritten: refuse them
         let t = &self.problem;
-        let set_by_cells = "absent: every cell of a study sets it (the sequence, T_max and v∞ \
-                            bounds from the study axes; the starts from study.seeds)";
-        if !t.sequence.is_empty() {
-            return Err(Error::invalid(
+        let vinf_names: Vec<&String> = t.vinf.keys().collect();
+        for (field, set, value) in [
+            (
                 "problem.sequence",
+                !t.sequence.is_empty(),
                 format!("{:?}", t.sequence),
-                set_by_cells,
-            ));
-        }
-        if t.t_max != crate::config::TimeSpec::default() {
-            return Err(Error::invalid(
+            ),
+            (
                 "problem.t_max",
+                t.t_max != crate::config::TimeSpec::default(),
                 format!("{:?}", t.t_max),
-                set_by_cells,
-            ));
-        }
-        if !t.vinf.is_empty() {
-            let names: Vec<&String> = t.vinf.keys().collect();
-            return Err(Error::invalid(
+            ),
+            (
                 "problem.vinf",
-                format!("{names:?}"),
-                set_by_cells,
-            ));
-        }
-        if t.guess.warm_start != "default" {
-            return Err(Error::invalid(
+                !t.vinf.is_empty(),
+                format!("{vinf_names:?}"),
+            ),
+            (
                 "problem.guess.warm_start",
+                t.guess.warm_start != crate::config::GuessConfig::default().warm_start,
                 format!("{:?}", t.guess.warm_start),
-                set_by_cells,
-            ));
+            ),
+        ] {
+            if set {
+                return Err(Error::invalid(
+                    field,
+                    value,
+                    "absent: every cell of a study sets it (the sequence, T_max and v∞ bounds \
+                     from the study axes; the starts from study.seeds)",
+                ));
+            }
         }
         if s.seeds.contains(&SeedKind::Previous) && s.previous_run.is_none() {
             return Err(Error::invalid(

@@ -14,3 +14,25 @@ trials = 2
 system = "simple"
 n_seg = 3
 "#;
+
+/// Run the multi-start of the study's only cell: 2 trials from seeded default guesses.
+pub fn run_cell() -> sailcycler::Result<sailcycler::nlp::solve::MultiStart> {
+    use sailcycler::study::{multistart, StudyConfig};
+    let cfg = StudyConfig::from_toml(ONE_CELL)?;
+    let cell = &cfg.cells()?[0];
+    let chain = cell.problem.to_chain()?;
+    let plan = multistart::TrialPlan {
+        trials: 2,
+        fresh: 0,
+        stale: 0,
+    };
+    let (ms, _) = multistart::run_cell(
+        &chain,
+        &cell.problem,
+        &cell.key,
+        &[],
+        plan,
+        &cfg.study.perturbation,
+    )?;
+    Ok(ms)
+}
