@@ -177,6 +177,17 @@ impl SailsConfig {
         *self == Self::default()
     }
 
+    /// What a study minimises, for labels: `β` with one sail, otherwise the objective of the
+    /// two sails (`max(β_out, β_in)`, `β_out + β_in`, `w_out β_out + w_in β_in`).
+    pub fn objective_label(&self) -> &'static str {
+        match (self.mode, self.objective) {
+            (SailMode::Single, _) => "β",
+            (SailMode::PerClass, None | Some(ClassObjective::Max)) => "max(β_out, β_in)",
+            (SailMode::PerClass, Some(ClassObjective::Sum)) => "β_out + β_in",
+            (SailMode::PerClass, Some(ClassObjective::Weighted(_))) => "w_out β_out + w_in β_in",
+        }
+    }
+
     /// The resolved sails, every field checked: weights finite and > 0, no objective with a
     /// single sail.
     pub fn resolve(&self) -> Result<Sails> {

@@ -187,6 +187,19 @@ fn the_simple_model_repeats_exactly_after_the_cycle() {
     assert!(simple.iter().all(|&e| e < 1e-9), "{simple:?}");
     // eccentric orbits with fixed perihelia do not repeat as a rotation
     assert!(solar.iter().all(|&e| e > 1e-3), "{solar:?}");
+    // solution.json's planet_repeat_miss_au says the same of any point of a closed chain
+    use sailcycler::report::solution::SolutionReport;
+    for (system, repeats) in [("simple", true), ("solar", false)] {
+        let cfg = ProblemConfig::from_toml(&CLOSED.replace("\"simple\"", &format!("\"{system}\"")))
+            .unwrap();
+        let chain = cfg.to_chain().unwrap();
+        let x = random_chain_point(&chain, 3);
+        let miss = SolutionReport::of_solution(&chain, &cfg, &x, None, None)
+            .closure
+            .unwrap()
+            .planet_repeat_miss_au;
+        assert_eq!(miss < 1e-9, repeats, "{system}: miss {miss} AU");
+    }
 }
 
 #[test]
@@ -248,4 +261,19 @@ fn closing_costs_beta_and_closes_the_cycle() {
     let turn = rotated.angle(&out);
     let dmax = sailcycler::chain::flyby::max_turning_angle(&closed.bodies[0], x[i]);
     assert!(turn <= dmax + 1e-6, "turn {turn} > δ_max {dmax}");
+    // solution.json reports the same closure (and an open chain none)
+    use sailcycler::report::solution::SolutionReport;
+    let r = SolutionReport::of_solution(&closed, &cfg, x, None, None)
+        .closure
+        .expect("a closed chain reports its closure");
+    eprintln!("{r:?}");
+    assert_eq!(r.synodic_periods, 2);
+    assert!(r.closing_flyby);
+    assert!((r.total_time_days - r.cycle_time_days).abs() < 1e-6);
+    assert!((r.turning_angle_deg.unwrap() - turn.to_degrees()).abs() < 1e-9);
+    assert!((r.max_turning_angle_deg.unwrap() - dmax.to_degrees()).abs() < 1e-9);
+    assert!((r.v_inf_arrival_km_s - r.v_inf_departure_km_s).abs() < 1e-6);
+    assert!(r.planet_repeat_miss_au < 1e-9);
+    let open_report = SolutionReport::of_solution(&open, &open_cfg, &o.x, None, None);
+    assert!(open_report.closure.is_none());
 }

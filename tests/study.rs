@@ -346,3 +346,30 @@ fn multistart_with_a_fixed_seed_is_reproducible() {
     );
     assert_ne!(s1, s2);
 }
+
+#[test]
+fn a_study_of_separate_sails_labels_its_objective_and_reports_each_sail() {
+    let text = CONTINUATION.replace(
+        "vinf_upper_a_km_s = [2.0, 4.0]\nvinf_upper_b_km_s = [2.0, 4.0]\ntrials = 2",
+        "vinf_upper_a_km_s = [3.0]\nvinf_upper_b_km_s = [3.0]\ntrials = 1",
+    ) + "[problem.sails]\nmode = \"per_class\"\nobjective = \"sum\"\n";
+    let cfg = StudyConfig::from_toml(&text).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    run(&cfg, dir.path(), Shard::ALL);
+    outputs::write_outputs(&cfg, dir.path(), false).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("grid.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| {
+        let i = header.iter().position(|h| *h == name).unwrap_or_else(|| {
+            panic!("grid.csv has no column {name}: {header:?}");
+        });
+        row[i].parse::<f64>().unwrap()
+    };
+    assert!(!header.contains(&"beta"), "{header:?}");
+    let (objective, out, inb) = (col("objective"), col("beta_out"), col("beta_in"));
+    eprintln!("objective {objective}, β_out {out}, β_in {inb}");
+    assert!((objective - (out + inb)).abs() < 1e-9, "{csv}");
+    assert!(out > 0.0 && inb > 0.0);
+}

@@ -51,6 +51,36 @@ pub struct SailsReport {
     pub sails: [SailReport; 2],
 }
 
+/// The periodic closure at the solution (`[closure] mode = "periodic"`).
+#[derive(Debug, Clone, Serialize)]
+pub struct ClosureReport {
+    /// k, the cycle in synodic periods.
+    pub synodic_periods: u32,
+    /// The cycle time `k S` that `Σ T` must equal \[days\].
+    pub cycle_time_days: f64,
+    /// `Σ T` of the solution \[days\].
+    pub total_time_days: f64,
+    /// The first planet's mean rotation over the cycle, `n_A Σ T` mod 360° \[deg\].
+    pub rotation_deg: f64,
+    /// Whether the closing flyby rows are imposed (not at v∞ ≡ 0 at the first planet, where
+    /// the closure is the cycle time alone).
+    pub closing_flyby: bool,
+    /// `|v∞⁻|` at the last node \[km/s\].
+    pub v_inf_arrival_km_s: f64,
+    /// `|v∞⁺|` at node 0 \[km/s\].
+    pub v_inf_departure_km_s: f64,
+    /// Turning angle of the closing flyby: between the last node's arrival excess velocity
+    /// rotated by `−n_A Σ T` and node 0's departure \[deg\] (with closing rows and both speeds
+    /// non-zero).
+    pub turning_angle_deg: Option<f64>,
+    /// Largest turning angle r_p,min allows at the first planet for that arrival speed \[deg\].
+    pub max_turning_angle_deg: Option<f64>,
+    /// How far the first planet's geometry is from repeating: `|R(−n_A Σ T) r_A(t_N) −
+    /// r_A(t_0)|` \[AU\] (0 up to rounding in `simple`; not 0 with eccentric or inclined
+    /// orbits, where the closure is imposed in the co-rotating frame only).
+    pub planet_repeat_miss_au: f64,
+}
+
 /// One encounter.
 #[derive(Debug, Clone, Serialize)]
 pub struct NodeReport {
@@ -148,6 +178,9 @@ pub struct SolutionReport {
     pub sails: Option<SailsReport>,
     /// Catalogue sails of this system (compared with `beta`).
     pub known_sails: Vec<SailComparison>,
+    /// The periodic closure (absent for an open chain).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closure: Option<ClosureReport>,
     /// Total flight time \[days\] and its maximum.
     pub total_time_days: f64,
     /// T_max \[days\].
@@ -170,6 +203,37 @@ pub struct SolutionReport {
 
 fn angle_between(a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>) -> f64 {
     a.cross(b).norm().atan2(a.dot(b))
+}
+
+/// The closure at `x` (see [`ClosureReport`]).
+fn closure_report(chain: &Chain, x: &[f64], c: &crate::chain::Closure) -> ClosureReport {
+    let l = chain.layout();
+    let u = chain.system.units();
+    let n = chain.n_legs();
+    let total: f64 = (0..n).map(|k| x[l.duration(k)]).sum();
+    let theta = total * c.mean_motion;
+    // R(−θ): the rotation that carries the last node's frame back onto node 0's.
+    let rot = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), -theta);
+    let epochs = chain.node_epochs(x);
+    let first = &chain.planets[0];
+    let miss = (rot * first.state_at(epochs[n]).r - first.state_at(epochs[0]).r).norm();
+    let (i, o) = (l.v_in(n), l.v_out(0));
+    let dir = |s: usize| nalgebra::Vector3::new(x[s + 1], x[s + 2], x[s + 3]);
+    let speeds_nonzero = x[i] > 0.0 && x[o] > 0.0;
+    let with_turn = chain.has_closing_flyby() && speeds_nonzero;
+    ClosureReport {
+        synodic_periods: c.synodic_periods,
+        cycle_time_days: u.nd_to_days(c.cycle_time),
+        total_time_days: u.nd_to_days(total),
+        rotation_deg: theta.to_degrees().rem_euclid(360.0),
+        closing_flyby: chain.has_closing_flyby(),
+        v_inf_arrival_km_s: x[i] * u.velocity_km_s(),
+        v_inf_departure_km_s: x[o] * u.velocity_km_s(),
+        turning_angle_deg: with_turn.then(|| angle_between(&(rot * dir(i)), &dir(o)).to_degrees()),
+        max_turning_angle_deg: with_turn
+            .then(|| flyby::max_turning_angle(&chain.bodies[0], x[i]).to_degrees()),
+        planet_repeat_miss_au: miss * u.length_km() / crate::units::AU_KM,
+    }
 }
 
 impl SolutionReport {
@@ -317,6 +381,7 @@ impl SolutionReport {
             ),
             sails,
             known_sails,
+            closure: chain.closure.map(|c| closure_report(chain, x, &c)),
             total_time_days: u.nd_to_days((0..n_legs).map(|k| x[l.duration(k)]).sum()),
             t_max_days: u.nd_to_days(chain.t_max),
             nodes,

@@ -21,6 +21,7 @@ pub(super) fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult
         return departure_figures(cfg, &cells, &fig_dir, results);
     }
     let self_cycler = matches!(s.kind, StudyKind::SelfCycler { .. });
+    let objective = cfg.problem.sails.objective_label();
     // the two axes of a grid study's heatmap (none for the extension's line of cells)
     let grid = match &s.kind {
         StudyKind::SelfCycler {
@@ -62,7 +63,7 @@ pub(super) fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult
                 .map(|row| (0..xs.len()).map(|col| value(col, row)).collect())
                 .collect();
             let hm = HeatmapFigure {
-                title: format!("{}: minimum β", s.name),
+                title: format!("{}: minimum {}", s.name, objective),
                 size: (900, 700),
                 x: HeatmapAxis {
                     name: xname,
@@ -75,7 +76,7 @@ pub(super) fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult
                     values: ys,
                 },
                 values,
-                colorbar_label: "β".into(),
+                colorbar_label: objective.into(),
                 value_range: None,
                 annotate: Some(CellFormat::Fixed(4)),
                 missing_label: "no feasible solution".into(),
@@ -111,9 +112,9 @@ pub(super) fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult
                         title: format!("{}: stop-over cyclers", s.name),
                         size: (800, 500),
                         x_label: "synodic periods n_pairs".into(),
-                        y_label: "minimum β".into(),
+                        y_label: format!("minimum {objective}"),
                         series: vec![Series {
-                            name: "β".into(),
+                            name: objective.into(),
                             points,
                             joined: true,
                         }],
@@ -190,10 +191,14 @@ fn departure_figures(
     figure::line_plot(
         dir.join("beta_vs_departure"),
         &LinePlotFigure {
-            title: format!("{}: minimum β by departure", cfg.study.name),
+            title: format!(
+                "{}: minimum {} by departure",
+                cfg.study.name,
+                cfg.problem.sails.objective_label()
+            ),
             size: (900, 520),
             x_label: "departure (year, TDB)".into(),
-            y_label: "minimum β".into(),
+            y_label: format!("minimum {}", cfg.problem.sails.objective_label()),
             series,
             log_y: false,
         },

@@ -142,9 +142,20 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
         StudyKind::T0Sweep { .. } => ("slice_from_days", "unused"),
     };
     let sweep = matches!(cfg.study.kind, StudyKind::T0Sweep { .. });
-    let mut csv = format!("key,i,j,{xn},{yn},beta,solver_beta,converged,status,source,max_violation,feasible_trials,trials,wall_time_s,mit_dv_m_s,sail_dv_m_s,dv_ratio");
+    // With separate sails the minimised value is the objective (max, sum or weighted sum of
+    // the two β), not a lightness number: the columns say so, and each sail's β follows.
+    let per_class = cfg.problem.sails.mode == crate::config::SailMode::PerClass;
+    let (obj, solver_obj) = if per_class {
+        ("objective", "solver_objective")
+    } else {
+        ("beta", "solver_beta")
+    };
+    let mut csv = format!("key,i,j,{xn},{yn},{obj},{solver_obj},converged,status,source,max_violation,feasible_trials,trials,wall_time_s,mit_dv_m_s,sail_dv_m_s,dv_ratio");
     if sweep {
         csv.push_str(",slice_from,slice_to,departure,departure_days,departure_at_edge");
+    }
+    if per_class {
+        csv.push_str(",beta_out,beta_in");
     }
     csv.push('\n');
     for r in &results {
@@ -191,6 +202,16 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
                     .map_or(String::new(), |d| format!("{:.4}", d.days)),
                 departure.as_ref().map_or("", |d| d.at_edge),
             ));
+        }
+        if per_class {
+            let betas = match (cells.iter().find(|c| c.key == r.key), &r.x) {
+                (Some(c), Some(x)) => c.problem.to_chain()?.class_betas(x),
+                _ => None,
+            };
+            csv.push_str(&match betas {
+                Some([o, i]) => format!(",{o:.10},{i:.10}"),
+                None => ",,".to_string(),
+            });
         }
         csv.push('\n');
     }
