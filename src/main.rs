@@ -126,6 +126,31 @@ enum Command {
         #[arg(long)]
         partial: bool,
     },
+    /// Compare two studies' results folders cell by cell.
+    ///
+    /// Matches the cells of A (the reference) and B by key (the two studies must be of the
+    /// same kind and give a shared key the same axes), prints a Markdown table of each
+    /// cell's reported β (or, with separate sails, objective and each sail's β), whether it
+    /// converged, and the relative change B/A − 1, with a summary line. With --out also
+    /// writes compare.csv, compare.md and compare.{png,svg}: a heatmap of the change over a
+    /// two-dimensional grid, both sides' values against the varying axis over a line of
+    /// cells. E.g. open vs closed chains, one sail vs separate sails, a rerun vs the run it
+    /// replaces.
+    Compare {
+        /// The reference results folder (with its study.toml and cells/).
+        a: PathBuf,
+        /// The results folder compared with it.
+        b: PathBuf,
+        /// Labels of A and B, comma-separated [default: the folders' names].
+        #[arg(long, value_name = "A,B")]
+        labels: Option<String>,
+        /// Write compare.csv, compare.md and the figure to this directory.
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+        /// Skip the figure.
+        #[arg(long)]
+        no_figures: bool,
+    },
     /// Run one multi-start trial given as JSON on stdin (used internally by `study`).
     #[command(hide = true)]
     Trial,
@@ -206,6 +231,13 @@ fn main() -> ExitCode {
             fresh,
         } => cli::study::study(config, out, shard, quiet, no_figures, in_process, fresh),
         Command::Trial => cli::trial::trial(),
+        Command::Compare {
+            a,
+            b,
+            labels,
+            out,
+            no_figures,
+        } => cli::compare::run(a, b, labels, out, no_figures),
         Command::Merge {
             config,
             out,

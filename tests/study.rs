@@ -373,3 +373,45 @@ fn a_study_of_separate_sails_labels_its_objective_and_reports_each_sail() {
     assert!((objective - (out + inb)).abs() < 1e-9, "{csv}");
     assert!(out > 0.0 && inb > 0.0);
 }
+
+#[test]
+fn a_single_sail_run_seeds_and_bounds_a_separate_sails_study() {
+    let single_text = CONTINUATION.replace(
+        "vinf_upper_a_km_s = [2.0, 4.0]\nvinf_upper_b_km_s = [2.0, 4.0]\ntrials = 2",
+        "vinf_upper_a_km_s = [3.0]\nvinf_upper_b_km_s = [3.0]\ntrials = 1",
+    );
+    let single = StudyConfig::from_toml(&single_text).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("single"), dir.path().join("sum"));
+    run(&single, &a, Shard::ALL);
+    let beta = read_cell(&a, "a0_b0")
+        .and_then(|r| r.beta)
+        .expect("single-sail cell solved");
+    let sum_text = single_text.replace(
+        "trials = 1",
+        &format!(
+            "trials = 1\nseeds = [\"previous\"]\nprevious_run = \"{}\"",
+            a.display()
+        ),
+    ) + "[problem.sails]\nmode = \"per_class\"\nobjective = \"sum\"\n";
+    let sum = StudyConfig::from_toml(&sum_text).unwrap();
+    run(&sum, &b, Shard::ALL);
+    let r = read_cell(&b, "a0_b0").unwrap();
+    let chain = sum.cells().unwrap()[0].problem.to_chain().unwrap();
+    let x =
+        r.x.as_ref()
+            .expect("a feasible point: at least the single-sail one");
+    let objective = chain.objective(x);
+    eprintln!(
+        "single β {beta}, separate sails {:?}, source {}",
+        chain.class_betas(x),
+        r.source
+    );
+    // the reported value is the objective β_out + β_in of the reported point …
+    assert!((r.beta.unwrap() - objective).abs() < 1e-12, "{r:?}");
+    // … and never worse than the single sail flying both legs
+    assert!(
+        objective <= 2.0 * beta * (1.0 + 1e-9),
+        "{objective} > 2 × {beta}"
+    );
+}

@@ -2,6 +2,7 @@
 //! arguments and dispatches here.
 
 pub mod ballistic;
+pub mod compare;
 pub mod info;
 pub mod mit;
 pub mod solve;

@@ -25,6 +25,7 @@
 //! Self-cycler cells are independent.
 
 pub mod cells;
+pub mod compare;
 #[cfg(feature = "plots")]
 mod figures;
 pub use crate::nlp::multistart;

@@ -130,17 +130,22 @@ pub fn load_results(cfg: &StudyConfig, out: &Path) -> Result<Vec<CellResult>> {
         .collect())
 }
 
+/// The names of a study kind's two cell axes (grid.csv's `<x>,<y>` columns).
+pub fn axis_names(kind: &StudyKind) -> (&'static str, &'static str) {
+    match kind {
+        StudyKind::SelfCycler { .. } => ("n_legs", "vinf_lower_km_s"),
+        StudyKind::Extension { .. } => ("n_pairs", "unused"),
+        StudyKind::Continuation { .. } => ("vinf_upper_a_km_s", "vinf_upper_b_km_s"),
+        StudyKind::T0Sweep { .. } => ("slice_from_days", "unused"),
+    }
+}
+
 /// Write `grid.csv`, `summary.json`, the solution reports and (`figures`, which needs the
 /// `plots` feature) the figures from the cell files in `out`.
 pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<StudySummary> {
     let cells = cfg.cells()?;
     let results = load_results(cfg, out)?;
-    let (xn, yn) = match cfg.study.kind {
-        StudyKind::SelfCycler { .. } => ("n_legs", "vinf_lower_km_s"),
-        StudyKind::Extension { .. } => ("n_pairs", "unused"),
-        StudyKind::Continuation { .. } => ("vinf_upper_a_km_s", "vinf_upper_b_km_s"),
-        StudyKind::T0Sweep { .. } => ("slice_from_days", "unused"),
-    };
+    let (xn, yn) = axis_names(&cfg.study.kind);
     let sweep = matches!(cfg.study.kind, StudyKind::T0Sweep { .. });
     // With separate sails the minimised value is the objective (max, sum or weighted sum of
     // the two β), not a lightness number: the columns say so, and each sail's β follows.

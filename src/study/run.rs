@@ -174,7 +174,15 @@ pub fn solve_cell(
         .as_ref()
         .and_then(|dir| read_cell_at(dir, cell.axes))
         .and_then(|r| r.x)
-        .filter(|x| x.len() == chain.layout().len());
+        .and_then(|x| {
+            // the same layout, or a single-sail run seeding separate sails (both sails take
+            // its β: still feasible, so it also bounds the new cell's objective)
+            if x.len() == chain.layout().len() {
+                Some(x)
+            } else {
+                chain.from_single_sail(&x)
+            }
+        });
     if let (true, Some(x)) = (seeds.contains(&SeedKind::Previous), &previous) {
         warm.push(x.clone());
     }
@@ -271,7 +279,8 @@ fn keep_if_better(
 ) -> Result<()> {
     let integ = &cell.problem.integrator;
     let v = validate(chain, &x, integ.validation_tol, integ.feasibility_tol)?;
-    let beta = x[chain.layout().beta()];
+    // the minimised value: β, or with separate sails their objective
+    let beta = chain.objective(&x);
     if v.feasible && result.beta.is_none_or(|b| beta < b) {
         result.beta = Some(beta);
         result.source = source.to_string();
