@@ -110,7 +110,7 @@ fn trial_in_child(exe: &PathBuf, req: &TrialRequest, key: &str) -> TrialOutcome 
         iterations: 0,
         rounds: 0,
         final_weight: req.problem.solver.proximal_weights().0,
-        kkt_residual: f64::NAN,
+        kkt_residual: None,
         wall_time_s: 0.0,
         failed_evaluations: 0,
         history: Vec::new(),

@@ -80,8 +80,10 @@ pub struct TrialOutcome {
     pub final_weight: f64,
     /// Stationarity residual the proximal term leaves in the KKT conditions of the pure
     /// minimum-β problem at the returned point, `ρ max_i |x_i − x̄_i| / s_i²` (the gradient
-    /// of β is 1): zero at an exact minimum.
-    pub kkt_residual: f64,
+    /// of β is 1): zero at an exact minimum. `None` when the returned point is the start
+    /// itself (validated feasible, and no round found a lower β), which no round solved.
+    #[serde(default)]
+    pub kkt_residual: Option<f64>,
     /// Wall time of the solve \[s\].
     pub wall_time_s: f64,
     /// Constraint evaluations that failed inside the solve.
@@ -163,7 +165,7 @@ struct Point {
     beta: f64,
     status: String,
     validation: Validation,
-    kkt_residual: f64,
+    kkt_residual: Option<f64>,
 }
 
 /// Solve from `start` by an adaptive proximal-point iteration (see [`super::problem`] and
@@ -228,9 +230,9 @@ pub fn solve_from(
             x: start.clone(),
             status: "start".to_string(),
             validation,
-            kkt_residual: f64::NAN,
+            kkt_residual: None,
         });
-    let mut last: Option<(Vec<f64>, String, Option<Validation>, f64)> = None;
+    let mut last: Option<(Vec<f64>, String, Option<Validation>, Option<f64>)> = None;
     let mut failures_at_max = 0;
     let mut stop = StopReason::RoundCap;
     let mut settled_beta = f64::NAN;
@@ -282,7 +284,7 @@ pub fn solve_from(
                 beta,
                 status: s.status.name().to_string(),
                 validation: validation.clone().expect("feasible implies validated"),
-                kkt_residual: residual,
+                kkt_residual: Some(residual),
             });
         }
         let success = s.is_success();
@@ -298,7 +300,7 @@ pub fn solve_from(
             s.x.clone(),
             s.status.name().to_string(),
             validation,
-            residual,
+            Some(residual),
         ));
         // a "successful" round may jump to another basin with a higher β: not progress —
         // unless β is back within the stop test's tolerance of the centre's (a re-solve
