@@ -3,6 +3,8 @@
 
 use std::process::{Command, Output};
 
+#[path = "common/continuation.rs"]
+mod continuation;
 #[path = "common/stopover.rs"]
 mod stopover;
 
@@ -12,18 +14,7 @@ const BIN: &str = env!("CARGO_BIN_EXE_sailcycler");
 const PROBLEM: &str = stopover::STOPOVER;
 
 /// A small continuation study; a case appends to `[study]` or replaces one thing.
-const STUDY: &str = r#"[study]
-kind = "continuation"
-name = "bad input"
-planets = ["Earth", "Mars"]
-n_pairs = 1
-vinf_upper_a_km_s = [2.0, 4.0]
-vinf_upper_b_km_s = [2.0, 4.0]
-trials = 1
-[problem]
-system = "simple"
-n_seg = 4
-"#;
+const STUDY: &str = continuation::CONTINUATION;
 
 fn run(args: &[&str]) -> Output {
     Command::new(BIN)

@@ -7,19 +7,10 @@ use sailcycler::study::storage::CellResult;
 use std::path::Path;
 use std::process::Command;
 
-const STUDY: &str = r#"
-[study]
-kind = "continuation"
-name = "compare test"
-planets = ["Earth", "Mars"]
-n_pairs = 1
-vinf_upper_a_km_s = [2.0, 4.0]
-vinf_upper_b_km_s = [2.0, 4.0]
-trials = 1
-[problem]
-system = "simple"
-n_seg = 4
-"#;
+#[path = "common/continuation.rs"]
+mod continuation;
+
+const STUDY: &str = continuation::CONTINUATION;
 
 /// A results folder of `study` with the cells `betas` (key, β; `None`: no feasible point).
 fn folder(dir: &Path, study: &str, betas: &[(&str, Option<f64>)]) {
