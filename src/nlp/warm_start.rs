@@ -153,6 +153,18 @@ pub fn solve_mit(chain: &Chain) -> Result<(MitProblem, Vec<f64>, f64, bool)> {
     ))
 }
 
+/// Whether the constraints of `chain` evaluate to finite values at `x`: a start that fails
+/// this (e.g. the steering of an unconverged MIT solution with a β that sends a leg into the
+/// Sun) would end at IPOPT's first evaluation (`Invalid_Number_Detected`), so a study drops
+/// such a seed before its trials.
+pub fn usable_start(chain: &Chain, x: &[f64]) -> bool {
+    x.len() == chain.layout().len()
+        && x.iter().all(|v| v.is_finite())
+        && chain
+            .constraints(x, &chain.tol)
+            .is_ok_and(|g| g.iter().all(|v| v.is_finite()))
+}
+
 /// The sail start from the MIT optimum of the same chain.
 pub fn mit_start(chain: &Chain) -> Result<Vec<f64>> {
     let (p, xm, _, _) = solve_mit(chain)?;
@@ -345,6 +357,29 @@ pub fn from_mit(chain: &Chain, mit: &MitProblem, xm: &[f64]) -> Result<Vec<f64>>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A start with a non-finite entry, of the wrong length, or whose legs cannot be
+    /// propagated is not usable; a default guess is.
+    #[test]
+    fn usable_starts() {
+        let cfg = crate::config::ProblemConfig::from_toml(
+            "system = \"simple\"\nsequence = [\"Earth\", \"Mars\", \"Earth\"]\nn_seg = 3\n\
+             t_max = { synodic_periods = 1 }\n",
+        )
+        .unwrap();
+        let chain = cfg.to_chain().unwrap();
+        let mut rng = crate::nlp::multistart::trial_rng(1, "test", 0);
+        let x = crate::nlp::guess::default_guess(&chain, &cfg.guess, &mut rng);
+        assert!(usable_start(&chain, &x));
+        assert!(!usable_start(&chain, &x[1..]));
+        let mut bad = x.clone();
+        bad[chain.layout().cone(0, 1)] = f64::NAN;
+        assert!(!usable_start(&chain, &bad));
+        // nor can a leg of infinite duration be propagated
+        let mut zero = x.clone();
+        zero[chain.layout().duration(0)] = f64::INFINITY;
+        assert!(!usable_start(&chain, &zero));
+    }
 
     /// `best_cone` maximises `cos²a cos(θ − a)` (checked against a fine scan).
     #[test]

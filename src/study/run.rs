@@ -215,6 +215,8 @@ pub fn solve_cell(
             }
         }
     }
+    // a seed at which the constraints cannot be evaluated would fail at once: not a trial
+    warm.retain(|x| warm_start::usable_start(&chain, x));
     let (ms, skipped_trials) = multistart::run_cell(
         &chain,
         &cell.problem,
