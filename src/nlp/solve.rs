@@ -159,6 +159,9 @@ const WARM_PUSH: f64 = 1e-6;
 /// Successful rounds at a raised weight floor after which a smaller weight is tried again.
 const FLOOR_RETRY: usize = 4;
 
+/// The last round's point: decision vector, IPOPT status, validation, KKT residual.
+type RoundEnd = (Vec<f64>, String, Option<Validation>, Option<f64>);
+
 /// A validated point of the iteration.
 struct Point {
     x: Vec<f64>,
@@ -232,7 +235,7 @@ pub fn solve_from(
             validation,
             kkt_residual: None,
         });
-    let mut last: Option<(Vec<f64>, String, Option<Validation>, Option<f64>)> = None;
+    let mut last: Option<RoundEnd> = None;
     let mut failures_at_max = 0;
     let mut stop = StopReason::RoundCap;
     let mut settled_beta = f64::NAN;
