@@ -294,6 +294,14 @@ impl Comparison {
             ));
         }
         s.push_str(". (nc): not converged (the stop test did not hold; an upper bound).\n");
+        if a.objective() != b.objective() {
+            s.push_str(&format!(
+                "The two studies minimise different quantities ({} vs {}): the change compares \
+                 them as they are; compare each sail's β with the one-sail β instead.\n",
+                a.objective(),
+                b.objective()
+            ));
+        }
         s
     }
 }
@@ -308,6 +316,22 @@ fn csv_label(label: &str) -> String {
 
 #[cfg(feature = "plots")]
 impl Comparison {
+    /// Axis `axis` (0: x, 1: y) of the grid as a figure label with its unit.
+    fn axis_description(&self, axis: usize) -> String {
+        use super::StudyKind;
+        match (&self.sides[0].config.study.kind, axis) {
+            (StudyKind::Continuation { planets, .. }, i) => {
+                format!("v∞ upper bound at {} [km/s]", planets[i])
+            }
+            (StudyKind::SelfCycler { .. }, 0) => "revisits per period Nℓ".into(),
+            (StudyKind::SelfCycler { planet, .. }, _) => {
+                format!("v∞ lower bound at {planet} [km/s]")
+            }
+            (StudyKind::Extension { .. }, _) => "synodic periods n_pairs".into(),
+            (StudyKind::T0Sweep { .. }, _) => "departure slice start (year, TDB)".into(),
+        }
+    }
+
     /// Write the comparison's figure to `stem.{png,svg}`: over a two-dimensional grid a heatmap
     /// of the relative change `100 (v_B / v_A − 1)` [%]; over a line of cells (one axis
     /// constant: an extension, a departure sweep, a one-row grid) both sides' values against
@@ -349,12 +373,12 @@ impl Comparison {
                     ),
                     size: (900, 700),
                     x: HeatmapAxis {
-                        name: self.axis_names.0.into(),
+                        name: self.axis_description(0),
                         unit: String::new(),
                         values: xs,
                     },
                     y: HeatmapAxis {
-                        name: self.axis_names.1.into(),
+                        name: self.axis_description(1),
                         unit: String::new(),
                         values: ys,
                     },
@@ -375,11 +399,7 @@ impl Comparison {
             (true, false) => r.axes.0,
             (false, _) => r.axes.1,
         };
-        let x_label = match (along_x, days) {
-            (true, true) => "departure slice start (year, TDB)",
-            (true, false) => self.axis_names.0,
-            (false, _) => self.axis_names.1,
-        };
+        let x_label = self.axis_description(if along_x { 0 } else { 1 });
         let mut series = Vec::new();
         for (i, side) in self.sides.iter().enumerate() {
             let points: Vec<[f64; 2]> = self
@@ -420,7 +440,7 @@ impl Comparison {
             &LinePlotFigure {
                 title,
                 size: (900, 560),
-                x_label: x_label.into(),
+                x_label,
                 y_label: if a.objective() == b.objective() {
                     format!("minimum {}", a.objective())
                 } else {
