@@ -1,8 +1,8 @@
 //! Criterion benchmarks of the hot path, on the benchmark leg of `GridLeg::benchmark`
 //! (μ = 1, β = 0.05, 10 segments, cone 0.6, clock 1.2, uniform grid over [0, 5] TU, cut 0.5):
 //! the sail RHS, the RHS with its analytic Jacobians, one 0.5-TU segment with STM, and the
-//! leg's mismatch alone and with every Jacobian block, at integrator tolerances 1e-6,
-//! 1e-10 and 1e-13. Results and the side-by-side with pykep: `benches/README.md`.
+//! leg's mismatch alone and with every Jacobian block, at integrator tolerances 1e-6 … 1e-13
+//! (every decade). Results and the side-by-side with pykep: `benches/README.md`.
 //!
 //! ```text
 //! cargo bench --bench leg
@@ -16,9 +16,19 @@ use sailcycler::propagate::{propagate_segment_stm, Tolerances};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// Integrator tolerances of the leg benchmarks: 1e-6 and 1e-10 as on the pykep side, and
-/// 1e-13, whose accuracy matches pykep's at 1e-10 (see `leg_accuracy`).
-const TOLERANCES: [(f64, &str); 3] = [(1e-6, "1e-6"), (1e-10, "1e-10"), (1e-13, "1e-13")];
+/// Integrator tolerances of the leg benchmarks: every decade from 1e-6 to 1e-13 (1e-6 and
+/// 1e-10 as on the pykep side; `leg_accuracy` picks, for each pykep tolerance, the loosest of
+/// ours that is at least as accurate).
+const TOLERANCES: [(f64, &str); 8] = [
+    (1e-6, "1e-6"),
+    (1e-7, "1e-7"),
+    (1e-8, "1e-8"),
+    (1e-9, "1e-9"),
+    (1e-10, "1e-10"),
+    (1e-11, "1e-11"),
+    (1e-12, "1e-12"),
+    (1e-13, "1e-13"),
+];
 
 fn benches(c: &mut Criterion) {
     let leg = GridLeg::benchmark();
@@ -72,7 +82,7 @@ fn benches(c: &mut Criterion) {
 
 criterion_group! {
     name = leg;
-    config = Criterion::default().warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(4));
+    config = Criterion::default().warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3));
     targets = benches
 }
 criterion_main!(leg);

@@ -16,15 +16,24 @@
 //! `sailcycler::check::block_error`.
 
 use sailcycler::check::{block_error, GridLeg};
-use sailcycler::leg::{grid, LegInput, LegJacobian};
+use sailcycler::leg::{grid, mismatch, LegInput, LegJacobian};
 use sailcycler::propagate::Tolerances;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// Tolerances compared (ours and pykep's), with pykep's JSON keys.
 const TOLERANCES: [(f64, &str, &str); 2] = [(1e-6, "1e-6", "1e-06"), (1e-10, "1e-10", "1e-10")];
-/// Our tolerances benchmarked by `benches/leg.rs`, loosest first.
-const OUR_TOLERANCES: [(f64, &str); 3] = [(1e-6, "1e-6"), (1e-10, "1e-10"), (1e-13, "1e-13")];
+/// Our tolerances benchmarked by `benches/leg.rs` (every decade), loosest first.
+const OUR_TOLERANCES: [(f64, &str); 8] = [
+    (1e-6, "1e-6"),
+    (1e-7, "1e-7"),
+    (1e-8, "1e-8"),
+    (1e-9, "1e-9"),
+    (1e-10, "1e-10"),
+    (1e-11, "1e-11"),
+    (1e-12, "1e-12"),
+    (1e-13, "1e-13"),
+];
 /// Our reference tolerance.
 const OUR_REFERENCE: f64 = 1e-13;
 /// pykep's reference key in the JSON (heyoka tol 1e-16).
@@ -85,6 +94,24 @@ fn ours(tol: f64) -> (Blocks, Vec<f64>, usize) {
         j.d_beta.as_slice().to_vec(),
         j.evaluations,
     )
+}
+
+/// The state-only mismatch `leg::mismatch` (its own step-size sequence: error control on
+/// the 6 state components only) at `tol`.
+fn ours_mismatch_only(tol: f64) -> Vec<f64> {
+    let leg = GridLeg::benchmark();
+    let times = grid::node_times(leg.t_start, leg.duration, &leg.logits);
+    let inp = LegInput {
+        x0: leg.x0,
+        x1: leg.x1,
+        times: &times,
+        controls: &leg.controls,
+        beta: leg.beta,
+    };
+    mismatch(&leg.shape, &inp, &Tolerances::new(tol))
+        .expect("benchmark leg evaluates")
+        .as_slice()
+        .to_vec()
 }
 
 /// A JSON number array (vector) or array of rows (matrix), flattened column-major.
@@ -238,19 +265,35 @@ fn main() {
 
     // Equal or better accuracy: for each pykep tolerance, the loosest of our tolerances whose
     // worst block error (norm-wise relative, vs pykep at 1e-16) is no larger than pykep's.
+    println!("\nOur worst norm-wise relative error vs pykep at {PYKEP_REFERENCE} per benchmarked tolerance (criterion medians [µs])\n");
+    println!("| our tol | mismatch-only mc rel | mismatch [µs] | worst block rel (mc + Jacobians) | RHS evaluations | mismatch + Jacobians [µs] |");
+    println!("|---|---|---|---|---|---|");
+    let worst = |e: &[(f64, f64)]| e.iter().map(|x| x.1).fold(0.0, f64::max);
+    let pk_mc_ref = &pk_ref.named[0].1;
+    // (tol name, mismatch-only mc error, worst block error of the Jacobian pass)
+    let ours_worst: Vec<(&str, f64, f64)> = OUR_TOLERANCES
+        .iter()
+        .map(|&(tol, name)| {
+            let (blocks, _, evals) = ours(tol);
+            let w = worst(&compare(&blocks, &pk_ref));
+            let mc = block_error(&ours_mismatch_only(tol), pk_mc_ref).1;
+            println!(
+                "| {name} | {mc:.1e} | {} | {w:.1e} | {evals} | {} |",
+                us(criterion_median_us("mismatch", name)),
+                us(criterion_median_us("mismatch_and_jacobians", name))
+            );
+            (name, mc, w)
+        })
+        .collect();
+
     println!("\nAt equal or better accuracy: mismatch + all Jacobians, worst norm-wise relative block error vs pykep at {PYKEP_REFERENCE}\n");
     println!("| pykep tol | pykep worst rel | pykep [µs] | our tol | our worst rel | ours [µs] | ratio pykep/ours |");
     println!("|---|---|---|---|---|---|---|");
-    let worst = |e: &[(f64, f64)]| e.iter().map(|x| x.1).fold(0.0, f64::max);
-    let ours_worst: Vec<(f64, &str, f64)> = OUR_TOLERANCES
-        .iter()
-        .map(|&(tol, name)| (tol, name, worst(&compare(&ours(tol).0, &pk_ref))))
-        .collect();
     for (_, _, key) in TOLERANCES {
         let pk_worst = worst(&compare(&pykep(&json, key), &pk_ref));
         let pk_jac = pykep_us(key, "mc_plus_grad");
         match ours_worst.iter().find(|(_, _, w)| *w <= pk_worst) {
-            Some(&(_, name, w)) => {
+            Some(&(name, _, w)) => {
                 let jac = criterion_median_us("mismatch_and_jacobians", name);
                 println!(
                     "| {key} | {pk_worst:.1e} | {pk_jac:.1} | {name} | {w:.1e} | {} | {} |",
@@ -258,9 +301,26 @@ fn main() {
                     ratio(pk_jac, jac)
                 );
             }
-            None => println!(
-                "| {key} | {pk_worst:.1e} | {pk_jac:.1} | none of {OUR_TOLERANCES:?} | – | – | – |"
-            ),
+            None => println!("| {key} | {pk_worst:.1e} | {pk_jac:.1} | none benchmarked | – | – | – |"),
+        }
+    }
+
+    println!("\nAt equal or better accuracy: mismatch only (ours `leg::mismatch`), relative mc error vs pykep at {PYKEP_REFERENCE}\n");
+    println!("| pykep tol | pykep mc rel | pykep [µs] | our tol | our mc rel | ours [µs] | ratio pykep/ours |");
+    println!("|---|---|---|---|---|---|---|");
+    for (_, _, key) in TOLERANCES {
+        let pk_mc = compare(&pykep(&json, key), &pk_ref)[0].1;
+        let pk_t = pykep_us(key, "mc_only");
+        match ours_worst.iter().find(|(_, mc, _)| *mc <= pk_mc) {
+            Some(&(name, mc, _)) => {
+                let t = criterion_median_us("mismatch", name);
+                println!(
+                    "| {key} | {pk_mc:.1e} | {pk_t:.1} | {name} | {mc:.1e} | {} | {} |",
+                    us(t),
+                    ratio(pk_t, t)
+                );
+            }
+            None => println!("| {key} | {pk_mc:.1e} | {pk_t:.1} | none benchmarked | – | – | – |"),
         }
     }
 }

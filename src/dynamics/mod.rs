@@ -31,8 +31,9 @@ pub struct SailControl<D> {
     pub beta: D,
 }
 
-/// A [`SailControl`] with its trigonometric functions evaluated once per segment
-/// (the propagators call the right-hand side hundreds of times with the same controls).
+/// A [`SailControl`] with its trigonometric functions and the sail-acceleration coefficients
+/// evaluated once per segment (the propagators call the right-hand side hundreds of times with
+/// the same controls).
 #[derive(Debug, Clone, Copy)]
 pub struct Steering<D> {
     /// The controls.
@@ -41,15 +42,38 @@ pub struct Steering<D> {
     pub cone_sc: (D, D),
     /// `(sin c, cos c)`.
     pub clock_sc: (D, D),
+    /// `|r|²·a_s` in the frame `(û_r, û_t, û_h)`: `β cos²a · (cos a, sin a sin c, sin a cos c)`.
+    pub sail_rth: [D; 3],
+    /// `∂ sail_rth / ∂(a, c, β)`: rows `(r, t, h)`, columns cone, clock, β.
+    pub sail_rth_du: Matrix3<D>,
 }
 
 impl<D: Scalar> Steering<D> {
-    /// Precompute the trigonometric functions of `u`.
+    /// Precompute the trigonometric functions and the sail coefficients of `u`.
     pub fn new(u: &SailControl<D>) -> Self {
+        let (sa, ca) = u.cone.sin_cos();
+        let (sc, cc) = u.clock.sin_cos();
+        let c2 = ca * ca;
+        let k = u.beta * c2;
+        let [kr, kt, kh] = [k * ca, k * sa * sc, k * sa * cc];
+        // ∂(cos²a sin a)/∂a = cos a (cos²a − 2 sin²a)
+        let dsa = u.beta * ca * (c2 - sa * sa * 2.0);
         Self {
             control: *u,
-            cone_sc: u.cone.sin_cos(),
-            clock_sc: u.clock.sin_cos(),
+            cone_sc: (sa, ca),
+            clock_sc: (sc, cc),
+            sail_rth: [kr, kt, kh],
+            sail_rth_du: Matrix3::new(
+                -(u.beta * c2 * sa * 3.0),
+                D::from(0.0),
+                c2 * ca,
+                dsa * sc,
+                kh,
+                c2 * sa * sc,
+                dsa * cc,
+                -kt,
+                c2 * sa * cc,
+            ),
         }
     }
 }
@@ -67,26 +91,36 @@ pub struct OrbitalFrame<D: Scalar> {
 
 /// Build the orbital frame of `x = [r, v]`; an error where it is undefined.
 pub fn orbital_frame<D: Scalar>(x: &SVector<D, 6>) -> Result<OrbitalFrame<D>> {
+    Ok(frame_and_inverse_radius(x)?.0)
+}
+
+/// The orbital frame of `x`, `1/|r|` and `1/|h|`: `û_r = r/|r|`, `û_h = h/|h|` (`h = r×v`),
+/// `û_t = û_h × û_r`. Errors where `|r| = 0` or `|h| ≤ SINGULAR_FRAME_TOL·|r||v|`
+/// (compared squared, on real parts).
+fn frame_and_inverse_radius<D: Scalar>(x: &SVector<D, 6>) -> Result<(OrbitalFrame<D>, D, D)> {
     let r = Vector3::new(x[0], x[1], x[2]);
     let v = Vector3::new(x[3], x[4], x[5]);
-    let rn = r.dot(&r).sqrt();
+    let r2 = r.dot(&r);
+    let rn = r2.sqrt();
     if rn.re() == 0.0 || !rn.re().is_finite() {
         return Err(Error::SingularFrame(
             "r = 0 (or not finite): the sail frame is undefined",
         ));
     }
     let h = r.cross(&v);
-    let hn = h.dot(&h).sqrt();
-    let vn = v.dot(&v).sqrt().re();
-    if hn.re().is_nan() || hn.re() <= SINGULAR_FRAME_TOL * rn.re() * vn {
+    let h2 = h.dot(&h);
+    let v2 = x[3].re() * x[3].re() + x[4].re() * x[4].re() + x[5].re() * x[5].re();
+    if h2.re().is_nan() || h2.re() <= SINGULAR_FRAME_TOL * SINGULAR_FRAME_TOL * r2.re() * v2 {
         return Err(Error::SingularFrame(
             "r × v = 0 (radial motion): û_h is undefined",
         ));
     }
-    let ur = r / rn;
-    let uh = h / hn;
+    let inv_rn = rn.recip();
+    let inv_hn = h2.sqrt().recip();
+    let ur = r * inv_rn;
+    let uh = h * inv_hn;
     let ut = uh.cross(&ur);
-    Ok(OrbitalFrame { ur, ut, uh })
+    Ok((OrbitalFrame { ur, ut, uh }, inv_rn, inv_hn))
 }
 
 /// Sail normal `n̂ = cos a û_r + sin a sin c û_t + sin a cos c û_h`.
@@ -102,12 +136,9 @@ pub fn sail_acceleration<D: Scalar>(x: &SVector<D, 6>, u: &SailControl<D>) -> Re
 }
 
 fn steered_sail_acceleration<D: Scalar>(x: &SVector<D, 6>, s: &Steering<D>) -> Result<Vector3<D>> {
-    let fr = orbital_frame(x)?;
-    let r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    let (sa, ca) = s.cone_sc;
-    let (sc, cc) = s.clock_sc;
-    let n = fr.ur * ca + fr.ut * (sa * sc) + fr.uh * (sa * cc);
-    Ok(n * (s.control.beta * ca * ca / r2))
+    let (fr, inv_rn, _) = frame_and_inverse_radius(x)?;
+    let [kr, kt, kh] = s.sail_rth;
+    Ok((fr.ur * kr + fr.ut * kt + fr.uh * kh) * (inv_rn * inv_rn))
 }
 
 /// Right-hand side `f(x; a, c, β)` of the sail equations of motion (μ* = 1).
@@ -115,13 +146,12 @@ pub fn rhs<D: Scalar>(x: &SVector<D, 6>, u: &SailControl<D>) -> Result<SVector<D
     steered_rhs(x, &Steering::new(u))
 }
 
-/// [`rhs`] with precomputed steering trigonometry.
+/// [`rhs`] with precomputed steering: with `(k_r, k_t, k_h)` = [`Steering::sail_rth`],
+/// `v' = ((k_r − 1) û_r + k_t û_t + k_h û_h) / |r|²` (gravity `−r/|r|³ = −û_r/|r|²`).
 pub fn steered_rhs<D: Scalar>(x: &SVector<D, 6>, s: &Steering<D>) -> Result<SVector<D, 6>> {
-    let r = Vector3::new(x[0], x[1], x[2]);
-    let r2 = r.dot(&r);
-    let rn = r2.sqrt();
-    let grav = r * (-(r2 * rn).recip());
-    let acc = grav + steered_sail_acceleration(x, s)?;
+    let (fr, inv_rn, _) = frame_and_inverse_radius(x)?;
+    let [kr, kt, kh] = s.sail_rth;
+    let acc = (fr.ur * (kr - D::from(1.0)) + fr.ut * kt + fr.uh * kh) * (inv_rn * inv_rn);
     Ok(SVector::<D, 6>::new(
         x[3], x[4], x[5], acc[0], acc[1], acc[2],
     ))
@@ -160,62 +190,45 @@ impl RhsJacobians {
 
 /// `f` and its hand-derived Jacobians at `x`, for `f64`.
 ///
-/// With `ρ = |r|`, `h = r×v`, `k = β cos²a`:
+/// With `ρ = |r|`, `h = r×v`, `k = (k_r − 1, k_t, k_h)` ([`Steering::sail_rth`], gravity
+/// folded into the radial coefficient) the acceleration is `v' = S/ρ²`,
+/// `S = k_r' û_r + k_t û_t + k_h û_h`. With `∂û_r/∂r = (I − û_r û_rᵀ)/ρ`,
+/// `∂û_h/∂r = −P_h [v]×/|h|`, `∂û_h/∂v = P_h [r]×/|h|` (`P_h = I − û_h û_hᵀ`) and
+/// `∂û_t = [û_h]× ∂û_r − [û_r]× ∂û_h`:
 /// ```text
-/// ∂(−r/ρ³)/∂r = −I/ρ³ + 3 r rᵀ/ρ⁵
-/// ∂û_r/∂r = (I − û_r û_rᵀ)/ρ
-/// ∂û_h/∂r = −P_h [v]× / |h|,  ∂û_h/∂v = P_h [r]× / |h|,   P_h = I − û_h û_hᵀ
-/// ∂û_t   = [û_h]× ∂û_r − [û_r]× ∂û_h
-/// ∂a_s/∂r = k (n̂ (−2 rᵀ/ρ⁴) + ρ⁻² ∂n̂/∂r),   ∂a_s/∂v = k ρ⁻² ∂n̂/∂v
-/// ∂a_s/∂a = β/ρ² (−2 cos a sin a n̂ + cos²a (−sin a û_r + cos a sin c û_t + cos a cos c û_h))
-/// ∂a_s/∂c = β cos²a/ρ² (sin a cos c û_t − sin a sin c û_h),   ∂a_s/∂β = cos²a/ρ² n̂
+/// Q       = (k_h I − k_t [û_r]× − (k_h û_h + k_t û_t) û_hᵀ) / |h|
+/// ∂v'/∂r  = ((k_r' I + k_t [û_h]× − (k_r' û_r + k_t û_t) û_rᵀ)/ρ − Q [v]×) / ρ² − 2 v' û_rᵀ/ρ
+/// ∂v'/∂v  = Q [r]× / ρ²
+/// ∂v'/∂u  = [û_r û_t û_h] (∂k/∂u) / ρ²              (u = cone, clock, β; Steering::sail_rth_du)
 /// ```
 pub fn rhs_jacobians(x: &Vector6<f64>, u: &SailControl<f64>) -> Result<RhsJacobians> {
     steered_rhs_jacobians(x, &Steering::new(u))
 }
 
-/// [`rhs_jacobians`] with precomputed steering trigonometry.
+/// [`rhs_jacobians`] with precomputed steering.
 pub fn steered_rhs_jacobians(x: &Vector6<f64>, s: &Steering<f64>) -> Result<RhsJacobians> {
-    let u = &s.control;
     let r = Vector3::new(x[0], x[1], x[2]);
     let v = Vector3::new(x[3], x[4], x[5]);
-    let fr = orbital_frame(x)?;
-    let r2 = r.norm_squared();
-    let rho = r2.sqrt();
-    let h = r.cross(&v);
-    let hn = h.norm();
-    let (sa, ca) = s.cone_sc;
-    let (sc, cc) = s.clock_sc;
-    let n = fr.ur * ca + fr.ut * (sa * sc) + fr.uh * (sa * cc);
-    let k = u.beta * ca * ca;
-    let inv_r2 = 1.0 / r2;
-    let acc_s = n * (k * inv_r2);
-    let grav = -r / (r2 * rho);
+    let (fr, inv_rn, inv_hn) = frame_and_inverse_radius(x)?;
+    let (ur, ut, uh) = (fr.ur, fr.ut, fr.uh);
+    let inv_r2 = inv_rn * inv_rn;
+    let [kr, kt, kh] = s.sail_rth;
+    let kr = kr - 1.0;
+    let acc = (ur * kr + ut * kt + uh * kh) * inv_r2;
 
     let eye = Matrix3::identity();
-    let dgrav_dr = -eye / (r2 * rho) + r * r.transpose() * (3.0 / (r2 * r2 * rho));
-    let dur_dr = (eye - fr.ur * fr.ur.transpose()) / rho;
-    let ph = (eye - fr.uh * fr.uh.transpose()) / hn;
-    let duh_dr = -ph * v.cross_matrix();
-    let duh_dv = ph * r.cross_matrix();
-    let uh_x = fr.uh.cross_matrix();
-    let ur_x = fr.ur.cross_matrix();
-    let dut_dr = uh_x * dur_dr - ur_x * duh_dr;
-    let dut_dv = -ur_x * duh_dv;
-    let dn_dr = dur_dr * ca + dut_dr * (sa * sc) + duh_dr * (sa * cc);
-    let dn_dv = dut_dv * (sa * sc) + duh_dv * (sa * cc);
-    let dacc_dr = dgrav_dr + (n * r.transpose() * (-2.0 * inv_r2 * inv_r2) + dn_dr * inv_r2) * k;
-    let dacc_dv = dn_dv * (k * inv_r2);
-
-    let dn_da = fr.ur * (-sa) + fr.ut * (ca * sc) + fr.uh * (ca * cc);
-    let d_cone = (n * (-2.0 * ca * sa) + dn_da * (ca * ca)) * (u.beta * inv_r2);
-    let d_clock = (fr.ut * (sa * cc) - fr.uh * (sa * sc)) * (k * inv_r2);
-    let d_beta = n * (ca * ca * inv_r2);
-    let acc = grav + acc_s;
+    let q = (eye * kh - ur.cross_matrix() * kt
+        - (uh * kh + ut * kt) * uh.transpose())
+        * inv_hn;
+    let t_r = (eye * kr + uh.cross_matrix() * kt - (ur * kr + ut * kt) * ur.transpose()) * inv_rn;
+    let dacc_dr = (t_r - q * v.cross_matrix()) * inv_r2 - acc * ur.transpose() * (2.0 * inv_rn);
+    let dacc_dv = q * r.cross_matrix() * inv_r2;
+    let frame = Matrix3::from_columns(&[ur, ut, uh]);
+    let dacc_du = frame * s.sail_rth_du * inv_r2;
     Ok(RhsJacobians {
         f: Vector6::new(v[0], v[1], v[2], acc[0], acc[1], acc[2]),
         dacc_dr,
         dacc_dv,
-        dacc_du: Matrix3::from_columns(&[d_cone, d_clock, d_beta]),
+        dacc_du,
     })
 }

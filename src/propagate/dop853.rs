@@ -9,7 +9,9 @@
 //! h_new = h · min(10, max(0.2, 0.9 ‖err‖^(−1/8)))
 //! ```
 //! The step is accepted when `‖err‖ ≤ 1`. `k_0` of a step is `f(y⁺)` of the previous one
-//! (FSAL), so an accepted step costs 12 evaluations of `f`.
+//! (FSAL), so an accepted step costs 12 evaluations of `f`; after the step that reaches `t1`
+//! `f(y⁺)` is not evaluated (a call costs `12·accepted + 11·rejected` evaluations, plus
+//! one for the starting-step estimate when no hint is given).
 //!
 //! **Dual numbers.** The span `t1 − t0` may be a dual number. Step control uses real parts
 //! only, and each step is `h = (t1 − t0)·θ` with a real fraction θ, so forward-mode AD
@@ -193,7 +195,8 @@ where
             )));
         }
         let mut theta = hf.min(1.0 - s);
-        if 1.0 - s - theta < 1e-12 {
+        let last = 1.0 - s - theta < 1e-12;
+        if last {
             theta = 1.0 - s;
         }
         let truncated = theta < hf;
@@ -235,10 +238,12 @@ where
             if last_rejected {
                 factor = factor.min(1.0);
             }
-            s += theta;
+            s = if last { 1.0 } else { s + theta };
             y = y1;
-            ks[0] = f(&y)?;
-            stats.evaluations += 1;
+            if !last {
+                ks[0] = f(&y)?;
+                stats.evaluations += 1;
+            }
             stats.accepted += 1;
             last_rejected = false;
         } else {
