@@ -123,22 +123,24 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
     }
 }
 
-/// `Σ_e (w_e / sc_e)²` of `w = Σ_j c_j k_j`, scaled by `sc_e = atol + rtol·max(|y_e|, |y⁺_e|)`.
-fn scaled_norm2<D: Scalar, S: OdeState<D>>(
-    c: &[f64; STAGES],
+/// `(Σ_e (w5_e / sc_e)², Σ_e (w3_e / sc_e)²)` of `w5 = Σ_j E5_j k_j`, `w3 = Σ_j E3_j k_j`,
+/// scaled by `sc_e = atol + rtol·max(|y_e|, |y⁺_e|)`.
+fn error_norms2<D: Scalar, S: OdeState<D>>(
     ks: &[S; STAGES],
     y: &S,
     y1: &S,
     tol: &Tolerances,
-) -> f64 {
-    let w = S::zero().combine(D::from(1.0), c, ks);
-    let mut sum = 0.0;
+) -> (f64, f64) {
+    let w5 = S::zero().combine(D::from(1.0), &E5, ks);
+    let w3 = S::zero().combine(D::from(1.0), &E3, ks);
+    let (mut e5, mut e3) = (0.0, 0.0);
     for e in 0..y.dim() {
         let sc = tol.atol + tol.rtol * y.re_at(e).abs().max(y1.re_at(e).abs());
-        let q = w.re_at(e) / sc;
-        sum += q * q;
+        let (q5, q3) = (w5.re_at(e) / sc, w3.re_at(e) / sc);
+        e5 += q5 * q5;
+        e3 += q3 * q3;
     }
-    sum
+    (e5, e3)
 }
 
 /// Integrate `y' = f(y)` from `t0` to `t1` (either direction) starting at `y0`.
@@ -208,8 +210,7 @@ where
         }
         stats.evaluations += STAGES - 1;
         let y1 = y.combine(h, &B, &ks);
-        let e5 = scaled_norm2(&E5, &ks, &y, &y1, tol);
-        let e3 = scaled_norm2(&E3, &ks, &y, &y1, tol);
+        let (e5, e3) = error_norms2(&ks, &y, &y1, tol);
         let hlen = theta * len;
         let denom = e5 + 0.01 * e3;
         let err = if denom > 0.0 {
@@ -232,7 +233,8 @@ where
         let mut factor = if err == 0.0 {
             10.0
         } else {
-            (0.9 * err.powf(-1.0 / 8.0)).clamp(0.2, 10.0)
+            // err^(−1/8) as three square roots (cheaper than powf)
+            (0.9 / err.sqrt().sqrt().sqrt()).clamp(0.2, 10.0)
         };
         if err <= 1.0 {
             if last_rejected {
