@@ -145,8 +145,10 @@ fn error_norms2<D: Scalar, S: OdeState<D>>(
 
 /// Integrate `y' = f(y)` from `t0` to `t1` (either direction) starting at `y0`.
 ///
-/// `h_hint` is an optional initial step magnitude (real time units); without it Hairer's
-/// starting-step heuristic is used. Returns the final state and the counters.
+/// `f(y, out)` writes `f(y)` into `out` (in place: the 6×10 variational state is not moved
+/// through a `Result`). `h_hint` is an optional initial step magnitude (real time units);
+/// without it Hairer's starting-step heuristic is used. Returns the final state and the
+/// counters.
 pub fn integrate<D, S, F>(
     mut f: F,
     y0: S,
@@ -158,14 +160,15 @@ pub fn integrate<D, S, F>(
 where
     D: Scalar,
     S: OdeState<D>,
-    F: FnMut(&S) -> Result<S>,
+    F: FnMut(&S, &mut S) -> Result<()>,
 {
     let span = t1 - t0;
     let span_re = span.re();
     let mut stats = IntegrationStats::default();
     if span_re == 0.0 {
         // still carry the derivative of the (zero-length) span: y(t1) = y0 + f(y0)·(t1 − t0)
-        let k0 = f(&y0)?;
+        let mut k0 = S::zero();
+        f(&y0, &mut k0)?;
         stats.evaluations = 1;
         return Ok((y0.combine(span, &[1.0], &[k0]), stats));
     }
@@ -175,7 +178,7 @@ where
     let len = span_re.abs();
     let n = y0.dim() as f64;
     let mut ks: [S; STAGES] = [S::zero(); STAGES];
-    ks[0] = f(&y0)?;
+    f(&y0, &mut ks[0])?;
     stats.evaluations += 1;
     // initial step as a fraction of the span
     let mut hf = match h_hint {
@@ -206,7 +209,7 @@ where
         let h = span * theta;
         for i in 1..STAGES {
             let yi = y.combine(h, &A[i][..i], &ks[..i]);
-            ks[i] = f(&yi)?;
+            f(&yi, &mut ks[i])?;
         }
         stats.evaluations += STAGES - 1;
         let y1 = y.combine(h, &B, &ks);
@@ -243,7 +246,7 @@ where
             s = if last { 1.0 } else { s + theta };
             y = y1;
             if !last {
-                ks[0] = f(&y)?;
+                f(&y, &mut ks[0])?;
                 stats.evaluations += 1;
             }
             stats.accepted += 1;
@@ -278,7 +281,7 @@ fn initial_fraction<D, S, F>(
 where
     D: Scalar,
     S: OdeState<D>,
-    F: FnMut(&S) -> Result<S>,
+    F: FnMut(&S, &mut S) -> Result<()>,
 {
     let n = y0.dim();
     let sc = |i: usize| tol.atol + tol.rtol * y0.re_at(i).abs();
@@ -292,7 +295,8 @@ where
     .min(len);
     let theta0 = h0 / len;
     let y1 = y0.combine(span * theta0, &[1.0], std::slice::from_ref(f0));
-    let f1 = f(&y1)?;
+    let mut f1 = S::zero();
+    f(&y1, &mut f1)?;
     stats.evaluations += 1;
     let d2 = ((0..n)
         .map(|i| ((f1.re_at(i) - f0.re_at(i)) / sc(i)).powi(2))

@@ -14,7 +14,7 @@ use super::dop853::{integrate, IntegrationStats, Tolerances};
 use crate::dynamics::{steered_rhs, steered_rhs_jacobians, SailControl, Steering};
 use crate::error::Result;
 use crate::scalar::Scalar;
-use nalgebra::{Matrix6, Matrix6x3, SMatrix, SVector, Vector6};
+use nalgebra::{Matrix6, Matrix6x3, SMatrix, SVector, Vector3, Vector6};
 
 /// Result of a segment propagation with sensitivities.
 #[derive(Debug, Clone, Copy)]
@@ -53,7 +53,10 @@ pub fn propagate_segment_hinted<D: Scalar>(
 ) -> Result<(SVector<D, 6>, f64)> {
     let s = Steering::new(u);
     let (y, stats) = integrate(
-        |y: &SVector<D, 6>| steered_rhs(y, &s),
+        |y: &SVector<D, 6>, out: &mut SVector<D, 6>| {
+            *out = steered_rhs(y, &s)?;
+            Ok(())
+        },
         *x,
         t_a,
         t_b,
@@ -80,7 +83,7 @@ pub fn propagate_segment_stm(
     }
     let s = Steering::new(u);
     let (y, stats) = integrate(
-        |y: &SMatrix<f64, 6, 10>| variational_rhs(y, &s),
+        |y: &SMatrix<f64, 6, 10>, out: &mut SMatrix<f64, 6, 10>| variational_rhs(y, &s, out),
         y0,
         t_a,
         t_b,
@@ -95,20 +98,29 @@ pub fn propagate_segment_stm(
     })
 }
 
-/// `Y' = [f | (∂f/∂x) Φ | (∂f/∂x) Ψ + ∂f/∂u]`.
-fn variational_rhs(y: &SMatrix<f64, 6, 10>, s: &Steering<f64>) -> Result<SMatrix<f64, 6, 10>> {
-    let x: Vector6<f64> = y.column(0).into_owned();
+/// `Y' = [f | (∂f/∂x) Φ | (∂f/∂x) Ψ + ∂f/∂u]`, written into `out`: column by column, the top
+/// half of `(∂f/∂x) m` is the bottom half of `m`, its bottom half `G m_top + H m_bottom`.
+fn variational_rhs(
+    y: &SMatrix<f64, 6, 10>,
+    s: &Steering<f64>,
+    out: &mut SMatrix<f64, 6, 10>,
+) -> Result<()> {
+    let x: Vector6<f64> = y.fixed_columns::<1>(0).into_owned();
     let j = steered_rhs_jacobians(&x, s)?;
-    let top = y.fixed_view::<3, 9>(0, 1);
-    let bottom = y.fixed_view::<3, 9>(3, 1);
-    let mut out = SMatrix::<f64, 6, 10>::zeros();
     out.set_column(0, &j.f);
-    out.fixed_view_mut::<3, 9>(0, 1).copy_from(&bottom);
-    let mut acc = j.dacc_dr * top + j.dacc_dv * bottom;
-    let mut ctrl = acc.fixed_view_mut::<3, 3>(0, 6);
-    ctrl += j.dacc_du;
-    out.fixed_view_mut::<3, 9>(3, 1).copy_from(&acc);
-    Ok(out)
+    for c in 1..10 {
+        let m = y.fixed_columns::<1>(c);
+        let top = Vector3::new(m[0], m[1], m[2]);
+        let bottom = Vector3::new(m[3], m[4], m[5]);
+        let mut acc = j.dacc_dr * top + j.dacc_dv * bottom;
+        if c >= 7 {
+            acc += j.dacc_du.column(c - 7);
+        }
+        let mut o = out.fixed_columns_mut::<1>(c);
+        o.fixed_rows_mut::<3>(0).copy_from(&bottom);
+        o.fixed_rows_mut::<3>(3).copy_from(&acc);
+    }
+    Ok(())
 }
 
 /// States at `n + 1` equally spaced times from `t_a` to `t_b` (inclusive), for plotting.
