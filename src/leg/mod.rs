@@ -101,7 +101,8 @@ impl<D: Scalar> LegInput<'_, D> {
     }
 
     /// Propagate `x` through `segments` in that order, forward (t_i → t_{i+1}) or backward,
-    /// each segment's proposed next step serving as the first step of the following one.
+    /// each segment's proposed next step serving as the first step of the following one; the
+    /// first segment tries its whole length as its first step.
     fn propagate_through(
         &self,
         mut x: SVector<D, 6>,
@@ -112,7 +113,9 @@ impl<D: Scalar> LegInput<'_, D> {
         let mut hint = None;
         for i in segments {
             let (t_a, t_b) = self.span(i, forward);
-            let (y, h) = propagate_segment_hinted(&x, &self.control(i), t_a, t_b, tol, hint)?;
+            let hint_or_whole = hint.or(Some((t_b - t_a).re().abs()));
+            let (y, h) =
+                propagate_segment_hinted(&x, &self.control(i), t_a, t_b, tol, hint_or_whole)?;
             x = y;
             hint = Some(h);
         }
@@ -172,7 +175,8 @@ pub struct LegJacobian {
 impl LegJacobian {
     /// Propagate segment `i` with its STM and sensitivities, forward from node `i` to node
     /// `i + 1` or backward from node `i + 1` to node `i`, store `Φ_i`, `Ψ_i` and the reached
-    /// node state, and return the integrator's proposed next step.
+    /// node state, and return the integrator's proposed next step. Without a `hint` (the
+    /// first segment of a half) the first trial step is the whole segment.
     fn propagate_segment(
         &mut self,
         inp: &LegInput<f64>,
@@ -183,6 +187,7 @@ impl LegJacobian {
     ) -> Result<f64> {
         let (from, to) = if forward { (i, i + 1) } else { (i + 1, i) };
         let (t_a, t_b) = inp.span(i, forward);
+        let hint = hint.or(Some((t_b - t_a).abs()));
         let s = propagate_segment_stm(&self.nodes[from], &inp.control(i), t_a, t_b, tol, hint)?;
         self.phi[i] = s.phi;
         self.psi[i] = s.psi;
