@@ -301,7 +301,9 @@ fn main() {
                     ratio(pk_jac, jac)
                 );
             }
-            None => println!("| {key} | {pk_worst:.1e} | {pk_jac:.1} | none benchmarked | – | – | – |"),
+            None => {
+                println!("| {key} | {pk_worst:.1e} | {pk_jac:.1} | none benchmarked | – | – | – |")
+            }
         }
     }
 

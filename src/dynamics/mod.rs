@@ -217,9 +217,7 @@ pub fn steered_rhs_jacobians(x: &Vector6<f64>, s: &Steering<f64>) -> Result<RhsJ
     let acc = (ur * kr + ut * kt + uh * kh) * inv_r2;
 
     let eye = Matrix3::identity();
-    let q = (eye * kh - ur.cross_matrix() * kt
-        - (uh * kh + ut * kt) * uh.transpose())
-        * inv_hn;
+    let q = (eye * kh - ur.cross_matrix() * kt - (uh * kh + ut * kt) * uh.transpose()) * inv_hn;
     let t_r = (eye * kr + uh.cross_matrix() * kt - (ur * kr + ut * kt) * ur.transpose()) * inv_rn;
     let dacc_dr = (t_r - q * v.cross_matrix()) * inv_r2 - acc * ur.transpose() * (2.0 * inv_rn);
     let dacc_dv = q * r.cross_matrix() * inv_r2;
