@@ -9,7 +9,9 @@
 //! h_new = h · min(10, max(0.2, 0.9 ‖err‖^(−1/8)))
 //! ```
 //! The step is accepted when `‖err‖ ≤ 1`. `k_0` of a step is `f(y⁺)` of the previous one
-//! (FSAL), so an accepted step costs 12 evaluations of `f`.
+//! (FSAL), so an accepted step costs 12 evaluations of `f`; after the step that reaches `t1`
+//! `f(y⁺)` is not evaluated (a call costs `12·accepted + 11·rejected` evaluations, plus
+//! one for the starting-step estimate when no hint is given).
 //!
 //! **Dual numbers.** The span `t1 − t0` may be a dual number. Step control uses real parts
 //! only, and each step is `h = (t1 − t0)·θ` with a real fraction θ, so forward-mode AD
@@ -121,28 +123,32 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
     }
 }
 
-/// `Σ_e (w_e / sc_e)²` of `w = Σ_j c_j k_j`, scaled by `sc_e = atol + rtol·max(|y_e|, |y⁺_e|)`.
-fn scaled_norm2<D: Scalar, S: OdeState<D>>(
-    c: &[f64; STAGES],
+/// `(Σ_e (w5_e / sc_e)², Σ_e (w3_e / sc_e)²)` of `w5 = Σ_j E5_j k_j`, `w3 = Σ_j E3_j k_j`,
+/// scaled by `sc_e = atol + rtol·max(|y_e|, |y⁺_e|)`.
+fn error_norms2<D: Scalar, S: OdeState<D>>(
     ks: &[S; STAGES],
     y: &S,
     y1: &S,
     tol: &Tolerances,
-) -> f64 {
-    let w = S::zero().combine(D::from(1.0), c, ks);
-    let mut sum = 0.0;
+) -> (f64, f64) {
+    let w5 = S::zero().combine(D::from(1.0), &E5, ks);
+    let w3 = S::zero().combine(D::from(1.0), &E3, ks);
+    let (mut e5, mut e3) = (0.0, 0.0);
     for e in 0..y.dim() {
         let sc = tol.atol + tol.rtol * y.re_at(e).abs().max(y1.re_at(e).abs());
-        let q = w.re_at(e) / sc;
-        sum += q * q;
+        let (q5, q3) = (w5.re_at(e) / sc, w3.re_at(e) / sc);
+        e5 += q5 * q5;
+        e3 += q3 * q3;
     }
-    sum
+    (e5, e3)
 }
 
 /// Integrate `y' = f(y)` from `t0` to `t1` (either direction) starting at `y0`.
 ///
-/// `h_hint` is an optional initial step magnitude (real time units); without it Hairer's
-/// starting-step heuristic is used. Returns the final state and the counters.
+/// `f(y, out)` writes `f(y)` into `out` (in place: the 6×10 variational state is not moved
+/// through a `Result`). `h_hint` is an optional initial step magnitude (real time units);
+/// without it Hairer's starting-step heuristic is used. Returns the final state and the
+/// counters.
 pub fn integrate<D, S, F>(
     mut f: F,
     y0: S,
@@ -154,14 +160,15 @@ pub fn integrate<D, S, F>(
 where
     D: Scalar,
     S: OdeState<D>,
-    F: FnMut(&S) -> Result<S>,
+    F: FnMut(&S, &mut S) -> Result<()>,
 {
     let span = t1 - t0;
     let span_re = span.re();
     let mut stats = IntegrationStats::default();
     if span_re == 0.0 {
         // still carry the derivative of the (zero-length) span: y(t1) = y0 + f(y0)·(t1 − t0)
-        let k0 = f(&y0)?;
+        let mut k0 = S::zero();
+        f(&y0, &mut k0)?;
         stats.evaluations = 1;
         return Ok((y0.combine(span, &[1.0], &[k0]), stats));
     }
@@ -171,7 +178,7 @@ where
     let len = span_re.abs();
     let n = y0.dim() as f64;
     let mut ks: [S; STAGES] = [S::zero(); STAGES];
-    ks[0] = f(&y0)?;
+    f(&y0, &mut ks[0])?;
     stats.evaluations += 1;
     // initial step as a fraction of the span
     let mut hf = match h_hint {
@@ -193,7 +200,8 @@ where
             )));
         }
         let mut theta = hf.min(1.0 - s);
-        if 1.0 - s - theta < 1e-12 {
+        let last = 1.0 - s - theta < 1e-12;
+        if last {
             theta = 1.0 - s;
         }
         let truncated = theta < hf;
@@ -201,12 +209,11 @@ where
         let h = span * theta;
         for i in 1..STAGES {
             let yi = y.combine(h, &A[i][..i], &ks[..i]);
-            ks[i] = f(&yi)?;
+            f(&yi, &mut ks[i])?;
         }
         stats.evaluations += STAGES - 1;
         let y1 = y.combine(h, &B, &ks);
-        let e5 = scaled_norm2(&E5, &ks, &y, &y1, tol);
-        let e3 = scaled_norm2(&E3, &ks, &y, &y1, tol);
+        let (e5, e3) = error_norms2(&ks, &y, &y1, tol);
         let hlen = theta * len;
         let denom = e5 + 0.01 * e3;
         let err = if denom > 0.0 {
@@ -229,16 +236,19 @@ where
         let mut factor = if err == 0.0 {
             10.0
         } else {
-            (0.9 * err.powf(-1.0 / 8.0)).clamp(0.2, 10.0)
+            // err^(−1/8) as three square roots (cheaper than powf)
+            (0.9 / err.sqrt().sqrt().sqrt()).clamp(0.2, 10.0)
         };
         if err <= 1.0 {
             if last_rejected {
                 factor = factor.min(1.0);
             }
-            s += theta;
+            s = if last { 1.0 } else { s + theta };
             y = y1;
-            ks[0] = f(&y)?;
-            stats.evaluations += 1;
+            if !last {
+                f(&y, &mut ks[0])?;
+                stats.evaluations += 1;
+            }
             stats.accepted += 1;
             last_rejected = false;
         } else {
@@ -271,7 +281,7 @@ fn initial_fraction<D, S, F>(
 where
     D: Scalar,
     S: OdeState<D>,
-    F: FnMut(&S) -> Result<S>,
+    F: FnMut(&S, &mut S) -> Result<()>,
 {
     let n = y0.dim();
     let sc = |i: usize| tol.atol + tol.rtol * y0.re_at(i).abs();
@@ -285,7 +295,8 @@ where
     .min(len);
     let theta0 = h0 / len;
     let y1 = y0.combine(span * theta0, &[1.0], std::slice::from_ref(f0));
-    let f1 = f(&y1)?;
+    let mut f1 = S::zero();
+    f(&y1, &mut f1)?;
     stats.evaluations += 1;
     let d2 = ((0..n)
         .map(|i| ((f1.re_at(i) - f0.re_at(i)) / sc(i)).powi(2))
