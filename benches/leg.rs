@@ -11,24 +11,14 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sailcycler::check::GridLeg;
 use sailcycler::dynamics::{rhs, rhs_jacobians, SailControl};
-use sailcycler::leg::{grid, mismatch, LegInput, LegJacobian};
+use sailcycler::leg::{mismatch, LegJacobian};
 use sailcycler::propagate::{propagate_segment_stm, Tolerances};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// Integrator tolerances of the leg benchmarks: every decade from 1e-6 to 1e-13 (1e-6 and
-/// 1e-10 as on the pykep side; `leg_accuracy` picks, for each pykep tolerance, the loosest of
-/// ours that is at least as accurate).
-const TOLERANCES: [(f64, &str); 8] = [
-    (1e-6, "1e-6"),
-    (1e-7, "1e-7"),
-    (1e-8, "1e-8"),
-    (1e-9, "1e-9"),
-    (1e-10, "1e-10"),
-    (1e-11, "1e-11"),
-    (1e-12, "1e-12"),
-    (1e-13, "1e-13"),
-];
+#[path = "common/leg_tolerances.rs"]
+mod leg_tolerances;
+use leg_tolerances::LEG_TOLERANCES as TOLERANCES;
 
 fn benches(c: &mut Criterion) {
     let leg = GridLeg::benchmark();
@@ -37,14 +27,8 @@ fn benches(c: &mut Criterion) {
         clock: leg.controls[0][1],
         beta: leg.beta,
     };
-    let times = grid::node_times(leg.t_start, leg.duration, &leg.logits);
-    let inp = LegInput {
-        x0: leg.x0,
-        x1: leg.x1,
-        times: &times,
-        controls: &leg.controls,
-        beta: leg.beta,
-    };
+    let times = leg.times();
+    let inp = leg.input(&times);
 
     let mut g = c.benchmark_group("dynamics");
     g.bench_function("rhs", |b| {

@@ -16,24 +16,18 @@
 //! `sailcycler::check::block_error`.
 
 use sailcycler::check::{block_error, GridLeg};
-use sailcycler::leg::{grid, mismatch, LegInput, LegJacobian};
+use sailcycler::leg::{grid, mismatch, LegJacobian};
 use sailcycler::propagate::Tolerances;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
+#[path = "common/leg_tolerances.rs"]
+mod leg_tolerances;
+
 /// Tolerances compared (ours and pykep's), with pykep's JSON keys.
 const TOLERANCES: [(f64, &str, &str); 2] = [(1e-6, "1e-6", "1e-06"), (1e-10, "1e-10", "1e-10")];
-/// Our tolerances benchmarked by `benches/leg.rs` (every decade), loosest first.
-const OUR_TOLERANCES: [(f64, &str); 8] = [
-    (1e-6, "1e-6"),
-    (1e-7, "1e-7"),
-    (1e-8, "1e-8"),
-    (1e-9, "1e-9"),
-    (1e-10, "1e-10"),
-    (1e-11, "1e-11"),
-    (1e-12, "1e-12"),
-    (1e-13, "1e-13"),
-];
+// our tolerances, the ones `benches/leg.rs` times (every decade), loosest first
+use leg_tolerances::LEG_TOLERANCES as OUR_TOLERANCES;
 /// Our reference tolerance.
 const OUR_REFERENCE: f64 = 1e-13;
 /// pykep's reference key in the JSON (heyoka tol 1e-16).
@@ -57,14 +51,8 @@ const NAMES: [(&str, &str); 6] = [
 
 fn ours(tol: f64) -> (Blocks, Vec<f64>, usize) {
     let leg = GridLeg::benchmark();
-    let times = grid::node_times(leg.t_start, leg.duration, &leg.logits);
-    let inp = LegInput {
-        x0: leg.x0,
-        x1: leg.x1,
-        times: &times,
-        controls: &leg.controls,
-        beta: leg.beta,
-    };
+    let times = leg.times();
+    let inp = leg.input(&times);
     let mut j = LegJacobian::default();
     j.evaluate(&leg.shape, &inp, &Tolerances::new(tol))
         .expect("benchmark leg evaluates");
@@ -100,14 +88,8 @@ fn ours(tol: f64) -> (Blocks, Vec<f64>, usize) {
 /// the 6 state components only) at `tol`.
 fn ours_mismatch_only(tol: f64) -> Vec<f64> {
     let leg = GridLeg::benchmark();
-    let times = grid::node_times(leg.t_start, leg.duration, &leg.logits);
-    let inp = LegInput {
-        x0: leg.x0,
-        x1: leg.x1,
-        times: &times,
-        controls: &leg.controls,
-        beta: leg.beta,
-    };
+    let times = leg.times();
+    let inp = leg.input(&times);
     mismatch(&leg.shape, &inp, &Tolerances::new(tol))
         .expect("benchmark leg evaluates")
         .as_slice()

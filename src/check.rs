@@ -207,6 +207,22 @@ pub struct GridLeg {
 }
 
 impl GridLeg {
+    /// Its grid node times `t_0 … t_n` (softmax of the logits over `[t_s, t_s + T]`).
+    pub fn times(&self) -> Vec<f64> {
+        grid::node_times(self.t_start, self.duration, &self.logits)
+    }
+
+    /// The leg's input on the node times `times` (its own, [`Self::times`], or perturbed ones).
+    pub fn input<'a>(&'a self, times: &'a [f64]) -> LegInput<'a, f64> {
+        LegInput {
+            x0: self.x0,
+            x1: self.x1,
+            times,
+            controls: &self.controls,
+            beta: self.beta,
+        }
+    }
+
     /// Flat parameter vector `[x0, x1, (cone, clock)_i, β, t_s, T, w]`.
     fn params(&self) -> Vec<f64> {
         let mut p: Vec<f64> = self.x0.iter().chain(self.x1.iter()).copied().collect();
@@ -242,16 +258,9 @@ impl GridLeg {
     /// Analytic mismatch Jacobian, column-major over the flat parameters, with its blocks.
     pub fn analytic(&self, tol: &Tolerances) -> Result<(LegJacobian, Vec<NamedBlock>)> {
         let n = self.shape.n_seg;
-        let times = grid::node_times(self.t_start, self.duration, &self.logits);
-        let inp = LegInput {
-            x0: self.x0,
-            x1: self.x1,
-            times: &times,
-            controls: &self.controls,
-            beta: self.beta,
-        };
+        let times = self.times();
         let mut jac = LegJacobian::default();
-        jac.evaluate(&self.shape, &inp, tol)?;
+        jac.evaluate(&self.shape, &self.input(&times), tol)?;
         let sigma = grid::softmax(&self.logits);
         // ∂mc/∂t_s = Σ_i ∂mc/∂t_i vanishes identically (autonomous dynamics, fixed x0 and x1;
         // in a chain t_s acts through the ephemerides), so it is not a block of its own.
@@ -291,7 +300,7 @@ impl GridLeg {
     pub fn check_node_times(&self, tol: &Tolerances, h: f64) -> Result<BlockCheck> {
         let n = self.shape.n_seg;
         let (jac, _) = self.analytic(tol)?;
-        let times = grid::node_times(self.t_start, self.duration, &self.logits);
+        let times = self.times();
         let g = |t: &[Dual64]| {
             let lift = |v: &Vector6<f64>| v.map(Dual64::from);
             let c: Vec<[Dual64; 2]> = self
@@ -311,19 +320,7 @@ impl GridLeg {
                 tol,
             )
         };
-        let gf = |t: &[f64]| {
-            mismatch(
-                &self.shape,
-                &LegInput {
-                    x0: self.x0,
-                    x1: self.x1,
-                    times: t,
-                    controls: &self.controls,
-                    beta: self.beta,
-                },
-                tol,
-            )
-        };
+        let gf = |t: &[f64]| mismatch(&self.shape, &self.input(t), tol);
         let ad = jacobian_ad(&times, g)?;
         let fd = jacobian_fd(&times, h, gf)?;
         let analytic: Vec<f64> = jac

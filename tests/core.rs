@@ -6,7 +6,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sailcycler::check::{check_rhs, GridLeg, Thresholds};
 use sailcycler::dynamics::{rhs, rhs_jacobians, sail_acceleration, SailControl};
-use sailcycler::leg::{grid, mismatch, LegInput, LegShape};
+use sailcycler::leg::{mismatch, LegShape};
 use sailcycler::propagate::{propagate_segment, propagate_segment_stm, Tolerances};
 use sailcycler::system::ephemeris::Elements;
 use sailcycler::Error;
@@ -224,15 +224,9 @@ fn forward_then_backward_returns_to_start() {
 fn cut_limits_are_pure_forward_and_pure_backward() {
     let leg = GridLeg::benchmark();
     let tol = Tolerances::new(1e-12);
-    let times = grid::node_times(leg.t_start, leg.duration, &leg.logits);
+    let times = leg.times();
     let n = leg.shape.n_seg;
-    let inp = LegInput {
-        x0: leg.x0,
-        x1: leg.x1,
-        times: &times,
-        controls: &leg.controls,
-        beta: leg.beta,
-    };
+    let inp = leg.input(&times);
     let mut xf = leg.x0;
     for i in 0..n {
         let u = SailControl {
