@@ -21,6 +21,17 @@ pub struct CellSpec {
     pub deps: Vec<String>,
 }
 
+impl CellSpec {
+    /// `(β_out, β_in)` of the decision vector `x` of this cell's chain with separate sails;
+    /// `None` with a single sail (without building the chain).
+    pub fn class_betas(&self, x: &[f64]) -> Result<Option<[f64; 2]>> {
+        if self.problem.sails.mode == crate::config::SailMode::Single {
+            return Ok(None);
+        }
+        Ok(self.problem.to_chain()?.class_betas(x))
+    }
+}
+
 /// Version of the cell-file format, part of every fingerprint.
 pub const RESULT_FORMAT: u32 = 3;
 

@@ -128,11 +128,12 @@ pub fn compare(a: &Path, b: &Path, labels: [&str; 2]) -> Result<Comparison> {
             ));
         }
         let results = [read_cell(a, &ca.key), read_cell(b, &ca.key)];
-        let sails = |r: &Option<CellResult>, spec: &super::CellSpec| -> Result<Option<[f64; 2]>> {
-            match r.as_ref().and_then(|r| r.x.as_ref()) {
-                Some(x) => Ok(spec.problem.to_chain()?.class_betas(x)),
-                None => Ok(None),
-            }
+        let sails = |r: &Option<CellResult>, spec: &super::CellSpec| match r
+            .as_ref()
+            .and_then(|r| r.x.as_ref())
+        {
+            Some(x) => spec.class_betas(x),
+            None => Ok(None),
         };
         rows.push(CompareRow {
             key: ca.key.clone(),

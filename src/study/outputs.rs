@@ -210,7 +210,7 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
         }
         if per_class {
             let betas = match (cells.iter().find(|c| c.key == r.key), &r.x) {
-                (Some(c), Some(x)) => c.problem.to_chain()?.class_betas(x),
+                (Some(c), Some(x)) => c.class_betas(x)?,
                 _ => None,
             };
             csv.push_str(&match betas {
