@@ -25,19 +25,21 @@ fn self_cycler_independent() -> StudyConfig {
     .unwrap()
 }
 
-const CONTINUATION: &str = r#"
-[study]
-kind = "continuation"
-name = "test"
-planets = ["Earth", "Mars"]
-n_pairs = 1
-vinf_upper_a_km_s = [2.0, 4.0]
-vinf_upper_b_km_s = [2.0, 4.0]
-trials = 2
-[problem]
-system = "simple"
-n_seg = 4
-"#;
+#[path = "common/continuation.rs"]
+mod continuation;
+
+/// The small continuation study (2 × 2 cells) with 2 trials per cell.
+fn continuation_study() -> String {
+    continuation::CONTINUATION.replace("trials = 1", "trials = 2")
+}
+
+/// Its problem on one cell (v∞ ≤ 3 km/s at both planets), one trial.
+fn one_cell_study() -> String {
+    continuation::CONTINUATION.replace(
+        "vinf_upper_a_km_s = [2.0, 4.0]\nvinf_upper_b_km_s = [2.0, 4.0]",
+        "vinf_upper_a_km_s = [3.0]\nvinf_upper_b_km_s = [3.0]",
+    )
+}
 
 fn run(cfg: &StudyConfig, dir: &Path, shard: Shard) {
     run_study(cfg, dir, shard, |_, _, _| {}).unwrap();
@@ -45,7 +47,7 @@ fn run(cfg: &StudyConfig, dir: &Path, shard: Shard) {
 
 #[test]
 fn continuation_grid_is_monotone() {
-    let cfg = StudyConfig::from_toml(CONTINUATION).unwrap();
+    let cfg = StudyConfig::from_toml(&continuation_study()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     run(&cfg, dir.path(), Shard::ALL);
     let s = outputs::write_outputs(&cfg, dir.path(), false).unwrap();
@@ -185,7 +187,7 @@ fn shards_merged_equal_the_unsharded_run() {
 fn concurrent_shards_sharing_a_directory_equal_the_unsharded_run() {
     // continuation cells depend on their neighbours: each shard waits for the cells of the
     // other one, so the two shards together reproduce the unsharded run exactly
-    let cfg = StudyConfig::from_toml(CONTINUATION).unwrap();
+    let cfg = StudyConfig::from_toml(&continuation_study()).unwrap();
     let (whole, shared) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     run(&cfg, whole.path(), Shard::ALL);
     std::thread::scope(|s| {
@@ -228,7 +230,8 @@ fn self_cycler_cells_warm_start_from_the_lower_v_inf_neighbour() {
         .iter()
         .all(|c| c.deps.is_empty()));
     // the switch belongs to self-cycler studies only
-    let wrong = CONTINUATION.replace("trials = 2", "trials = 2\nwarm_from_neighbours = true");
+    let wrong =
+        continuation_study().replace("trials = 2", "trials = 2\nwarm_from_neighbours = true");
     let err = StudyConfig::from_toml(&wrong)
         .and_then(|c| c.cells())
         .unwrap_err();
@@ -349,10 +352,7 @@ fn multistart_with_a_fixed_seed_is_reproducible() {
 
 #[test]
 fn a_study_of_separate_sails_labels_its_objective_and_reports_each_sail() {
-    let text = CONTINUATION.replace(
-        "vinf_upper_a_km_s = [2.0, 4.0]\nvinf_upper_b_km_s = [2.0, 4.0]\ntrials = 2",
-        "vinf_upper_a_km_s = [3.0]\nvinf_upper_b_km_s = [3.0]\ntrials = 1",
-    ) + "[problem.sails]\nmode = \"per_class\"\nobjective = \"sum\"\n";
+    let text = one_cell_study() + "[problem.sails]\nmode = \"per_class\"\nobjective = \"sum\"\n";
     let cfg = StudyConfig::from_toml(&text).unwrap();
     let dir = tempfile::tempdir().unwrap();
     run(&cfg, dir.path(), Shard::ALL);
@@ -376,10 +376,7 @@ fn a_study_of_separate_sails_labels_its_objective_and_reports_each_sail() {
 
 #[test]
 fn a_single_sail_run_seeds_and_bounds_a_separate_sails_study() {
-    let single_text = CONTINUATION.replace(
-        "vinf_upper_a_km_s = [2.0, 4.0]\nvinf_upper_b_km_s = [2.0, 4.0]\ntrials = 2",
-        "vinf_upper_a_km_s = [3.0]\nvinf_upper_b_km_s = [3.0]\ntrials = 1",
-    );
+    let single_text = one_cell_study();
     let single = StudyConfig::from_toml(&single_text).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("single"), dir.path().join("sum"));
