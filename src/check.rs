@@ -8,6 +8,7 @@
 
 use crate::dynamics::{rhs, rhs_jacobians, SailControl};
 use crate::error::Result;
+use crate::leg::hessian::{LegHessian, LegIndex};
 use crate::leg::{grid, mismatch, LegInput, LegJacobian, LegShape};
 use crate::propagate::Tolerances;
 use crate::scalar::Scalar;
@@ -333,6 +334,165 @@ impl GridLeg {
 }
 
 impl GridLeg {
+    /// The leg inputs `w` in [`LegIndex`] order (node times rather than the grid).
+    fn leg_inputs(&self) -> Vec<f64> {
+        let ix = LegIndex::new(self.shape.n_seg);
+        let mut w = vec![0.0; ix.len()];
+        w[..6].copy_from_slice(self.x0.as_slice());
+        w[6..12].copy_from_slice(self.x1.as_slice());
+        for (i, t) in self.times().into_iter().enumerate() {
+            w[ix.time(i)] = t;
+        }
+        for (i, c) in self.controls.iter().enumerate() {
+            w[ix.cone(i)] = c[0];
+            w[ix.clock(i)] = c[1];
+        }
+        w[ix.beta()] = self.beta;
+        w
+    }
+
+    /// `λᵀ mc` of the leg inputs `w` ([`LegIndex`] order), generic.
+    fn weighted_mismatch<D: Scalar>(
+        &self,
+        w: &[D],
+        lambda: &Vector6<f64>,
+        tol: &Tolerances,
+    ) -> Result<D> {
+        let n = self.shape.n_seg;
+        let ix = LegIndex::new(n);
+        let times: Vec<D> = (0..=n).map(|i| w[ix.time(i)]).collect();
+        let controls: Vec<[D; 2]> = (0..n).map(|i| [w[ix.cone(i)], w[ix.clock(i)]]).collect();
+        let mc = mismatch(
+            &self.shape,
+            &LegInput {
+                x0: SVector::<D, 6>::from_column_slice(&w[0..6]),
+                x1: SVector::<D, 6>::from_column_slice(&w[6..12]),
+                times: &times,
+                controls: &controls,
+                beta: w[ix.beta()],
+            },
+            tol,
+        )?;
+        Ok((0..6).map(|d| mc[d] * lambda[d]).sum())
+    }
+
+    /// `λᵀ ∂mc/∂w` from the analytic Jacobian ([`LegJacobian`]) at the leg inputs `w`.
+    fn weighted_gradient(
+        &self,
+        w: &[f64],
+        lambda: &Vector6<f64>,
+        tol: &Tolerances,
+    ) -> Result<Vec<f64>> {
+        let n = self.shape.n_seg;
+        let ix = LegIndex::new(n);
+        let times: Vec<f64> = (0..=n).map(|i| w[ix.time(i)]).collect();
+        let controls: Vec<[f64; 2]> = (0..n).map(|i| [w[ix.cone(i)], w[ix.clock(i)]]).collect();
+        let inp = LegInput {
+            x0: Vector6::from_column_slice(&w[0..6]),
+            x1: Vector6::from_column_slice(&w[6..12]),
+            times: &times,
+            controls: &controls,
+            beta: w[ix.beta()],
+        };
+        let mut jac = LegJacobian::default();
+        jac.evaluate(&self.shape, &inp, tol)?;
+        let mut g = vec![0.0; ix.len()];
+        for d in 0..6 {
+            g[ix.x0(d)] = lambda.dot(&jac.d_x0.column(d));
+            g[ix.x1(d)] = lambda.dot(&jac.d_x1.column(d));
+        }
+        for (i, dt) in jac.d_times.iter().enumerate() {
+            g[ix.time(i)] = lambda.dot(dt);
+        }
+        for (i, dc) in jac.d_controls.iter().enumerate() {
+            g[ix.cone(i)] = lambda.dot(&dc.column(0));
+            g[ix.clock(i)] = lambda.dot(&dc.column(1));
+        }
+        g[ix.beta()] = lambda.dot(&jac.d_beta);
+        Ok(g)
+    }
+
+    /// The exact second-order leg sensitivities ([`crate::leg::hessian`], at `tol`) vs
+    /// hyper-dual second derivatives of the generic mismatch (at `tol`) and vs central
+    /// differences (relative step `h`) of the analytic Jacobian, λ random (seeded): one block
+    /// per group of rows (states, node times, controls, β) over all columns; also the
+    /// gradient `λᵀ ∂mc/∂w` against the analytic Jacobian.
+    pub fn check_hessian(&self, tol: &Tolerances, h: f64, seed: u64) -> Result<Vec<BlockCheck>> {
+        use num_dual::HyperDual64;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let lambda = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
+        let n = self.shape.n_seg;
+        let ix = LegIndex::new(n);
+        let p = ix.len();
+        let w = self.leg_inputs();
+        let times = self.times();
+        let mut lh = LegHessian::default();
+        lh.evaluate(&self.shape, &self.input(&times), &lambda, tol)?;
+        let mut ad = vec![0.0; p * p];
+        for a in 0..p {
+            for b in 0..=a {
+                let wh: Vec<HyperDual64> = w
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &v)| HyperDual64::new(v, f64::from(k == a), f64::from(k == b), 0.0))
+                    .collect();
+                let v = self.weighted_mismatch(&wh, &lambda, tol)?.eps1eps2;
+                ad[a * p + b] = v;
+                ad[b * p + a] = v;
+            }
+        }
+        let mut fd = vec![0.0; p * p];
+        let mut q = w.clone();
+        for b in 0..p {
+            let step = h * w[b].abs().max(1.0);
+            q[b] = w[b] + step;
+            let gp = self.weighted_gradient(&q, &lambda, tol)?;
+            q[b] = w[b] - step;
+            let gm = self.weighted_gradient(&q, &lambda, tol)?;
+            q[b] = w[b];
+            for a in 0..p {
+                fd[a * p + b] = (gp[a] - gm[a]) / (2.0 * step);
+            }
+        }
+        let exact: Vec<f64> = (0..p * p).map(|k| lh.hessian[(k / p, k % p)]).collect();
+        let rows = |r: std::ops::Range<usize>, m: &[f64]| -> Vec<f64> {
+            m[r.start * p..r.end * p].to_vec()
+        };
+        let mut out: Vec<BlockCheck> = [
+            ("leg ∇²(λᵀmc) rows x0, x1", 0..12),
+            ("leg ∇²(λᵀmc) rows t_i", ix.time(0)..ix.time(n) + 1),
+            (
+                "leg ∇²(λᵀmc) rows (cone, clock)",
+                ix.cone(0)..ix.clock(n - 1) + 1,
+            ),
+            ("leg ∇²(λᵀmc) row β", ix.beta()..ix.beta() + 1),
+        ]
+        .into_iter()
+        .map(|(name, r)| {
+            BlockCheck::compare(
+                name,
+                &rows(r.clone(), &exact),
+                &rows(r.clone(), &ad),
+                &rows(r, &fd),
+            )
+        })
+        .collect();
+        let gradient = self.weighted_gradient(&w, &lambda, tol)?;
+        let ad_gradient = jacobian_ad(&w, |q: &[Dual64]| {
+            self.weighted_mismatch(q, &lambda, tol).map(|v| [v])
+        })?;
+        out.push(BlockCheck::compare(
+            "leg λᵀ∂mc/∂w (second-order pass)",
+            &lh.gradient,
+            &ad_gradient,
+            &gradient,
+        ));
+        Ok(out)
+    }
+}
+
+impl GridLeg {
     /// The benchmark leg of the leg benchmarks: μ = 1, β = 0.05, x0 = [1, 0, 0, 0, 1, 0],
     /// x1 = [−1.3, 0.6, 0.02, −0.3, −0.75, 0.01], 10 segments with cone 0.6 and clock 1.2 rad,
     /// uniform grid over [0, 5] TU, cut 0.5.
@@ -483,7 +643,30 @@ pub const HESSIAN: Thresholds = Thresholds {
     atol_fd: 1e-9,
 };
 
-/// The coloured finite-difference Hessian of `λᵀ g` ([`crate::nlp::hessian`]) vs
+/// Thresholds of the second-order leg sensitivities ([`GridLeg::check_hessian`]):
+/// hyper-dual numbers differentiate the state-only propagation, the second-order pass the
+/// variational one (other step sequences), so they agree to the integration error (~1e-10
+/// relative measured at tolerance 1e-12); central differences of the analytic Jacobian to
+/// ~1e-8.
+pub const LEG_HESSIAN: Thresholds = Thresholds {
+    rtol_ad: 1e-8,
+    atol_ad: 1e-10,
+    rtol_fd: 1e-6,
+    atol_fd: 1e-8,
+};
+
+/// Thresholds of the exact Hessian of the Lagrangian ([`crate::chain::hessian`]) against the
+/// same references: hyper-dual numbers differentiate the state-only propagation, the exact
+/// Hessian the variational one, so they agree to the integration error.
+pub const EXACT_HESSIAN: Thresholds = Thresholds {
+    rtol_ad: 1e-8,
+    atol_ad: 1e-10,
+    rtol_fd: 1e-6,
+    atol_fd: 1e-9,
+};
+
+/// Both Hessians of `λᵀ g` — the coloured finite-difference one ([`crate::nlp::hessian`],
+/// blocks named `coloured …`) and the exact one ([`crate::chain::hessian`], `exact …`) — vs
 /// hyper-dual second derivatives of the generic constraints and vs uncoloured central
 /// differences, one block per constraint family (λ random on that family, zero elsewhere):
 /// leg mismatches, flyby rows (with the closing flyby of a periodic closure), direction norms, and the linear rows (total time, epigraph:
@@ -495,6 +678,7 @@ pub fn check_chain_hessian(
     x: &[f64],
     seed: u64,
 ) -> Result<Vec<BlockCheck>> {
+    use crate::chain::hessian::ChainHessian;
     use crate::nlp::hessian::ColouredHessian;
     use num_dual::HyperDual64;
     use rand::{Rng, SeedableRng};
@@ -503,6 +687,10 @@ pub fn check_chain_hessian(
     let n = chain.layout().len();
     let scales = crate::nlp::problem::variable_scales(chain);
     let mut hessian = ColouredHessian::new(chain, &scales, chain.tol.rtol);
+    let mut exact_hessian = ChainHessian::new(chain, chain.tol.rtol);
+    let hessian_structure = chain.hessian_structure();
+    assert_eq!(hessian.structure(), &hessian_structure[..]);
+    assert_eq!(exact_hessian.structure(), &hessian_structure[..]);
     let structure = chain.jacobian_structure();
     let mismatch: Vec<usize> = (0..chain.n_legs())
         .flat_map(|k| {
@@ -536,12 +724,19 @@ pub fn check_chain_hessian(
         for &r in &family {
             lambda[r] = rng.random_range(-1.0..1.0);
         }
-        let mut coloured = vec![0.0; n * n];
-        let values = hessian.values(x, &lambda, &mut Vec::new())?;
-        for (&(i, j), v) in hessian.structure().iter().zip(values) {
-            coloured[i * n + j] = v;
-            coloured[j * n + i] = v;
-        }
+        let dense = |structure: &[(usize, usize)], values: Vec<f64>| {
+            let mut m = vec![0.0; n * n];
+            for (&(i, j), v) in structure.iter().zip(values) {
+                m[i * n + j] = v;
+                m[j * n + i] = v;
+            }
+            m
+        };
+        let coloured = dense(
+            &hessian_structure,
+            hessian.values(x, &lambda, &mut Vec::new())?,
+        );
+        let exact = dense(&hessian_structure, exact_hessian.values(x, &lambda)?);
         let mut ad = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..=i {
@@ -578,15 +773,17 @@ pub fn check_chain_hessian(
                 fd[i * n + j] = (gp[i] - gm[i]) / (2.0 * h);
             }
         }
-        let (abs_ad, rel_ad) = block_error(&coloured, &ad);
-        let (abs_fd, rel_fd) = block_error(&coloured, &fd);
-        out.push(BlockCheck {
-            name: name.to_string(),
-            abs_ad,
-            rel_ad,
-            abs_fd,
-            rel_fd,
-        });
+        for (method, values) in [("coloured", &coloured), ("exact", &exact)] {
+            let (abs_ad, rel_ad) = block_error(values, &ad);
+            let (abs_fd, rel_fd) = block_error(values, &fd);
+            out.push(BlockCheck {
+                name: format!("{method} {name}"),
+                abs_ad,
+                rel_ad,
+                abs_fd,
+                rel_fd,
+            });
+        }
     }
     Ok(out)
 }

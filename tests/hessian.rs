@@ -6,7 +6,7 @@
 #[path = "common/small_chains.rs"]
 mod small_chains;
 
-use sailcycler::check::{check_chain_hessian, random_chain_point, HESSIAN};
+use sailcycler::check::{check_chain_hessian, random_chain_point, EXACT_HESSIAN, HESSIAN};
 use sailcycler::config::ProblemConfig;
 use sailcycler::nlp::hessian::ColouredHessian;
 use sailcycler::nlp::problem::variable_scales;
@@ -18,16 +18,22 @@ const PROBLEMS: [(&str, u64); 3] = [
 ];
 
 #[test]
-fn coloured_hessian_matches_hyperdual_and_plain_differences() {
+fn coloured_and_exact_hessians_match_hyperdual_and_plain_differences() {
     for (text, seed) in PROBLEMS {
         let chain = ProblemConfig::from_toml(text).unwrap().to_chain().unwrap();
         let x = random_chain_point(&chain, seed);
         let checks = check_chain_hessian(&chain, &x, seed).unwrap();
         assert!(!checks.is_empty());
+        assert!(checks.iter().any(|b| b.name.starts_with("exact")));
         for b in checks {
             eprintln!("{b:?}");
-            assert!(b.passes_ad(&HESSIAN), "{b:?}");
-            assert!(b.passes_fd(&HESSIAN), "{b:?}");
+            let t = if b.name.starts_with("exact") {
+                &EXACT_HESSIAN
+            } else {
+                &HESSIAN
+            };
+            assert!(b.passes_ad(t), "{b:?}");
+            assert!(b.passes_fd(t), "{b:?}");
         }
     }
 }

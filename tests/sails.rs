@@ -9,7 +9,7 @@ mod small_chains;
 use sailcycler::chain::layout::SailClass;
 use sailcycler::chain::{ClassObjective, Sails};
 use sailcycler::check::{
-    check_chain, check_chain_hessian, random_chain_point, Thresholds, HESSIAN,
+    check_chain, check_chain_hessian, random_chain_point, Thresholds, EXACT_HESSIAN, HESSIAN,
 };
 use sailcycler::config::ProblemConfig;
 
@@ -130,11 +130,16 @@ fn separate_sails_hessian_matches_hyperdual_and_plain_differences() {
         let chain = chain_of(&format!("{}{extra}", small_chains::FLYBY.0));
         let x = random_chain_point(&chain, 11);
         let checks = check_chain_hessian(&chain, &x, 11).unwrap();
-        assert_eq!(checks.len(), 4);
+        assert_eq!(checks.len(), 8, "4 families × (coloured, exact)");
         for b in checks {
             eprintln!("{b:?}");
-            assert!(b.passes_ad(&HESSIAN), "{b:?}");
-            assert!(b.passes_fd(&HESSIAN), "{b:?}");
+            let t = if b.name.starts_with("exact") {
+                &EXACT_HESSIAN
+            } else {
+                &HESSIAN
+            };
+            assert!(b.passes_ad(t), "{b:?}");
+            assert!(b.passes_fd(t), "{b:?}");
         }
     }
 }

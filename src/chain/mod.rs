@@ -13,6 +13,7 @@
 //! ```
 
 pub mod flyby;
+pub mod hessian;
 pub mod layout;
 
 use crate::error::{Error, Result};
@@ -79,6 +80,27 @@ pub struct Closure {
     pub cycle_time: f64,
     /// Mean motion of the first planet `n_A = 2π / T_A` \[rad/TU\].
     pub mean_motion: f64,
+}
+
+/// The closing flyby's variables from node N's arrival `v_in = (v⁻, d̂⁻)`, node 0's
+/// departure `v_out = (v⁺, d̂⁺)` and the chain's total time `Σ_k T_k`: the arrival direction
+/// rotated by `θ = −n_A Σ_k T_k` about the ecliptic pole. Also returns `(cos θ, sin θ)`.
+fn closing_flyby_vars<D: Scalar>(
+    c: &Closure,
+    v_in: &[D],
+    v_out: &[D],
+    total: D,
+) -> (FlybyVars<D>, D, D) {
+    let theta = -(total * c.mean_motion);
+    let (sin, cos) = (theta.sin(), theta.cos());
+    let d = Vector3::new(v_in[1], v_in[2], v_in[3]);
+    let f = FlybyVars {
+        v_in: v_in[0],
+        d_in: Vector3::new(d[0] * cos - d[1] * sin, d[0] * sin + d[1] * cos, d[2]),
+        v_out: v_out[0],
+        d_out: Vector3::new(v_out[1], v_out[2], v_out[3]),
+    };
+    (f, cos, sin)
 }
 
 /// A fully resolved, non-dimensional chain problem.
@@ -187,16 +209,7 @@ impl Chain {
         let n = self.n_legs();
         let (i, o) = (l.v_in(n), l.v_out(0));
         let total: D = (0..n).map(|k| x[l.duration(k)]).sum();
-        let theta = -(total * c.mean_motion);
-        let (sin, cos) = (theta.sin(), theta.cos());
-        let d = Vector3::new(x[i + 1], x[i + 2], x[i + 3]);
-        let f = FlybyVars {
-            v_in: x[i],
-            d_in: Vector3::new(d[0] * cos - d[1] * sin, d[0] * sin + d[1] * cos, d[2]),
-            v_out: x[o],
-            d_out: Vector3::new(x[o + 1], x[o + 2], x[o + 3]),
-        };
-        (f, cos, sin)
+        closing_flyby_vars(c, &x[i..i + 4], &x[o..o + 4], total)
     }
 
     /// The class of leg `k`: outbound when it departs the sequence's first planet
@@ -485,7 +498,7 @@ impl Chain {
 
     /// Columns on which the mismatch of leg `k` depends, in the order of the values written
     /// by [`Chain::jacobian_values`].
-    fn leg_columns(&self, k: usize) -> Vec<usize> {
+    pub(crate) fn leg_columns(&self, k: usize) -> Vec<usize> {
         let l = self.layout();
         let n = self.shape.n_seg;
         let mut c = vec![l.sail(self.leg_class(k)), l.t0()];

@@ -159,18 +159,18 @@ pub fn steered_rhs<D: Scalar>(x: &SVector<D, 6>, s: &Steering<D>) -> Result<SVec
 
 /// Analytic derivatives of the acceleration part of `f` (the velocity part is `r' = v`).
 #[derive(Debug, Clone, Copy)]
-pub struct RhsJacobians {
+pub struct RhsJacobians<D: Scalar = f64> {
     /// `f(x)`.
-    pub f: Vector6<f64>,
+    pub f: SVector<D, 6>,
     /// `∂v'/∂r` (3×3).
-    pub dacc_dr: Matrix3<f64>,
+    pub dacc_dr: Matrix3<D>,
     /// `∂v'/∂v` (3×3).
-    pub dacc_dv: Matrix3<f64>,
+    pub dacc_dv: Matrix3<D>,
     /// `∂v'/∂(a, c, β)` (3×3, columns cone, clock, β).
-    pub dacc_du: Matrix3<f64>,
+    pub dacc_du: Matrix3<D>,
 }
 
-impl RhsJacobians {
+impl RhsJacobians<f64> {
     /// Full `∂f/∂x` (6×6): `[[0, I], [∂v'/∂r, ∂v'/∂v]]`.
     pub fn dfdx(&self) -> nalgebra::Matrix6<f64> {
         let mut m = nalgebra::Matrix6::zeros();
@@ -188,7 +188,9 @@ impl RhsJacobians {
     }
 }
 
-/// `f` and its hand-derived Jacobians at `x`, for `f64`.
+/// `f` and its hand-derived Jacobians at `x`. Written over [`Scalar`]: with dual numbers
+/// the same formulas give the second derivatives of `f` the second-order leg sensitivities
+/// need ([`crate::leg::hessian`]).
 ///
 /// With `ρ = |r|`, `h = r×v`, `k = (k_r − 1, k_t, k_h)` ([`Steering::sail_rth`], gravity
 /// folded into the radial coefficient) the acceleration is `v' = S/ρ²`,
@@ -205,26 +207,35 @@ pub fn rhs_jacobians(x: &Vector6<f64>, u: &SailControl<f64>) -> Result<RhsJacobi
     steered_rhs_jacobians(x, &Steering::new(u))
 }
 
+/// The cross-product matrix `[a]×` (`[a]× b = a × b`), for any [`Scalar`].
+fn skew<D: Scalar>(a: &Vector3<D>) -> Matrix3<D> {
+    let z = D::from(0.0);
+    Matrix3::new(z, -a[2], a[1], a[2], z, -a[0], -a[1], a[0], z)
+}
+
 /// [`rhs_jacobians`] with precomputed steering.
-pub fn steered_rhs_jacobians(x: &Vector6<f64>, s: &Steering<f64>) -> Result<RhsJacobians> {
+pub fn steered_rhs_jacobians<D: Scalar>(
+    x: &SVector<D, 6>,
+    s: &Steering<D>,
+) -> Result<RhsJacobians<D>> {
     let r = Vector3::new(x[0], x[1], x[2]);
     let v = Vector3::new(x[3], x[4], x[5]);
     let (fr, inv_rn, inv_hn) = frame_and_inverse_radius(x)?;
     let (ur, ut, uh) = (fr.ur, fr.ut, fr.uh);
     let inv_r2 = inv_rn * inv_rn;
     let [kr, kt, kh] = s.sail_rth;
-    let kr = kr - 1.0;
+    let kr = kr - D::from(1.0);
     let acc = (ur * kr + ut * kt + uh * kh) * inv_r2;
 
-    let eye = Matrix3::identity();
-    let q = (eye * kh - ur.cross_matrix() * kt - (uh * kh + ut * kt) * uh.transpose()) * inv_hn;
-    let t_r = (eye * kr + uh.cross_matrix() * kt - (ur * kr + ut * kt) * ur.transpose()) * inv_rn;
-    let dacc_dr = (t_r - q * v.cross_matrix()) * inv_r2 - acc * ur.transpose() * (2.0 * inv_rn);
-    let dacc_dv = q * r.cross_matrix() * inv_r2;
+    let eye = Matrix3::<D>::identity();
+    let q = (eye * kh - skew(&ur) * kt - (uh * kh + ut * kt) * uh.transpose()) * inv_hn;
+    let t_r = (eye * kr + skew(&uh) * kt - (ur * kr + ut * kt) * ur.transpose()) * inv_rn;
+    let dacc_dr = (t_r - q * skew(&v)) * inv_r2 - acc * ur.transpose() * (inv_rn * D::from(2.0));
+    let dacc_dv = q * skew(&r) * inv_r2;
     let frame = Matrix3::from_columns(&[ur, ut, uh]);
     let dacc_du = frame * s.sail_rth_du * inv_r2;
     Ok(RhsJacobians {
-        f: Vector6::new(v[0], v[1], v[2], acc[0], acc[1], acc[2]),
+        f: SVector::<D, 6>::new(v[0], v[1], v[2], acc[0], acc[1], acc[2]),
         dacc_dr,
         dacc_dv,
         dacc_du,

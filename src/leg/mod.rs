@@ -21,6 +21,7 @@
 //! The node-time sensitivities feed the softmax grid's chain rule ([`grid::chain_to_grid`]).
 
 pub mod grid;
+pub mod hessian;
 
 use crate::dynamics::{rhs, SailControl};
 use crate::error::{Error, Result};

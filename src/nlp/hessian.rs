@@ -70,20 +70,7 @@ impl ColouredHessian {
     pub fn new(chain: &Chain, scales: &[f64], tol: f64) -> Self {
         let n = chain.layout().len();
         let jac_structure = chain.jacobian_structure();
-        let rows = chain.rows();
-        // the linear rows, last in the row order: total time and the epigraph rows of the
-        // max objective of separate sails
-        let linear = |r: usize| r >= rows.total_time();
-        let mut row_cols: Vec<Vec<usize>> = vec![Vec::new(); rows.len()];
-        for &(r, c) in jac_structure.iter().filter(|(r, _)| !linear(*r)) {
-            row_cols[r].push(c);
-        }
-        let mut adj: Vec<BTreeSet<usize>> = (0..n).map(|j| BTreeSet::from([j])).collect();
-        for cols in &row_cols {
-            for &a in cols {
-                adj[a].extend(cols.iter().copied());
-            }
-        }
+        let adj = chain.hessian_adjacency();
         let l = chain.layout();
         let mut dense = vec![false; n];
         for s in l.sail_slots() {

@@ -13,5 +13,6 @@ mod tableau;
 
 pub use dop853::{integrate, IntegrationStats, OdeState, Tolerances};
 pub use segment::{
-    propagate_segment, propagate_segment_hinted, propagate_segment_stm, sample_segment, SegmentStm,
+    propagate_segment, propagate_segment_hinted, propagate_segment_stm, propagate_variational,
+    sample_segment, SegmentStm,
 };

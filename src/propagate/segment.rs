@@ -76,20 +76,7 @@ pub fn propagate_segment_stm(
     tol: &Tolerances,
     h_hint: Option<f64>,
 ) -> Result<SegmentStm> {
-    let mut y0 = SMatrix::<f64, 6, 10>::zeros();
-    y0.set_column(0, x);
-    for i in 0..6 {
-        y0[(i, 1 + i)] = 1.0;
-    }
-    let s = Steering::new(u);
-    let (y, stats) = integrate(
-        |y: &SMatrix<f64, 6, 10>, out: &mut SMatrix<f64, 6, 10>| variational_rhs(y, &s, out),
-        y0,
-        t_a,
-        t_b,
-        tol,
-        h_hint,
-    )?;
+    let (y, stats) = propagate_variational(x, u, t_a, t_b, tol, h_hint)?;
     Ok(SegmentStm {
         x: y.column(0).into_owned(),
         phi: y.fixed_view::<6, 6>(0, 1).into_owned(),
@@ -98,14 +85,42 @@ pub fn propagate_segment_stm(
     })
 }
 
+/// The augmented state `Y = [x | Φ | Ψ]` at `t_b`, generic over [`Scalar`]. With dual
+/// numbers seeded on `x(t_a)` and `u` it differentiates the discrete variational map, i.e.
+/// gives the second derivatives `∂Φ/∂(x, u)`, `∂Ψ/∂(x, u)` of the segment flow (the step
+/// sequence is chosen on real parts, so it is the one of the `f64` propagation).
+pub fn propagate_variational<D: Scalar>(
+    x: &SVector<D, 6>,
+    u: &SailControl<D>,
+    t_a: f64,
+    t_b: f64,
+    tol: &Tolerances,
+    h_hint: Option<f64>,
+) -> Result<(SMatrix<D, 6, 10>, IntegrationStats)> {
+    let mut y0 = SMatrix::<D, 6, 10>::from_element(D::from(0.0));
+    y0.set_column(0, x);
+    for i in 0..6 {
+        y0[(i, 1 + i)] = D::from(1.0);
+    }
+    let s = Steering::new(u);
+    integrate(
+        |y: &SMatrix<D, 6, 10>, out: &mut SMatrix<D, 6, 10>| variational_rhs(y, &s, out),
+        y0,
+        D::from(t_a),
+        D::from(t_b),
+        tol,
+        h_hint,
+    )
+}
+
 /// `Y' = [f | (∂f/∂x) Φ | (∂f/∂x) Ψ + ∂f/∂u]`, written into `out`: column by column, the top
 /// half of `(∂f/∂x) m` is the bottom half of `m`, its bottom half `G m_top + H m_bottom`.
-fn variational_rhs(
-    y: &SMatrix<f64, 6, 10>,
-    s: &Steering<f64>,
-    out: &mut SMatrix<f64, 6, 10>,
+fn variational_rhs<D: Scalar>(
+    y: &SMatrix<D, 6, 10>,
+    s: &Steering<D>,
+    out: &mut SMatrix<D, 6, 10>,
 ) -> Result<()> {
-    let x: Vector6<f64> = y.fixed_columns::<1>(0).into_owned();
+    let x: SVector<D, 6> = y.fixed_columns::<1>(0).into_owned();
     let j = steered_rhs_jacobians(&x, s)?;
     out.set_column(0, &j.f);
     for c in 1..10 {

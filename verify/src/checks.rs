@@ -103,6 +103,43 @@ pub fn legs(
     Ok(())
 }
 
+/// The exact second-order leg sensitivities (`GridLeg::check_hessian`: `∇²(λᵀ mc)` over the
+/// leg inputs vs hyper-dual numbers and differences of the analytic Jacobian, and the
+/// gradient of the same pass) on the benchmark leg and on `legs` random legs, each with the
+/// cuts 0, 0.5 and 1 (all backward, split, all forward), λ random.
+pub fn leg_hessians(
+    table: &mut Table,
+    legs: usize,
+    seed: u64,
+    n_seg: usize,
+    tol: &Tolerances,
+) -> Result<()> {
+    let mut cases = vec![("benchmark leg".to_string(), GridLeg::benchmark())];
+    for k in 0..legs as u64 {
+        cases.push((
+            format!("GridLeg::random({}, {n_seg})", seed + k),
+            GridLeg::random(seed + k, n_seg)?,
+        ));
+    }
+    for (label, leg) in &cases {
+        for cut in [0.0, 0.5, 1.0] {
+            let leg = GridLeg {
+                shape: sailcycler::leg::LegShape::new(leg.shape.n_seg, cut)?,
+                ..leg.clone()
+            };
+            for b in leg.check_hessian(tol, LEG_FD_STEP, seed)? {
+                table.add(
+                    "leg hessian",
+                    &format!("{label}, cut {cut}"),
+                    &b,
+                    sailcycler::check::LEG_HESSIAN,
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Column-major copy of a row-major table.
 fn column_major(rows: &[Vec<f64>]) -> Vec<f64> {
     let ncol = rows.first().map_or(0, Vec::len);
@@ -271,9 +308,10 @@ pub fn nlp(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> Resu
     Ok(())
 }
 
-/// The Hessian of the Lagrangian (`nlp::hessian`, coloured central differences of the
-/// analytic Jacobian) vs hyper-dual second derivatives and uncoloured differences, per
-/// constraint family, on the small chains of [`nlp`].
+/// Both Hessians of the Lagrangian (`nlp::hessian`, coloured central differences of the
+/// analytic Jacobian, and `chain::hessian`, exact second-order sensitivities) vs hyper-dual
+/// second derivatives and uncoloured differences, per constraint family, on the small chains
+/// of [`nlp`].
 pub fn hessian(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> Result<()> {
     for (name, text) in NLP_PROBLEMS {
         let mut chain = sailcycler::config::ProblemConfig::from_toml(text)?.to_chain()?;
@@ -281,11 +319,16 @@ pub fn hessian(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> 
         for k in 0..cases.min(2) as u64 {
             let x = sailcycler::check::random_chain_point(&chain, seed + k);
             for b in sailcycler::check::check_chain_hessian(&chain, &x, seed + k)? {
+                let thresholds = if b.name.starts_with("exact") {
+                    sailcycler::check::EXACT_HESSIAN
+                } else {
+                    sailcycler::check::HESSIAN
+                };
                 table.add(
                     "hessian",
                     &format!("{name}, point {}", seed + k),
                     &b,
-                    sailcycler::check::HESSIAN,
+                    thresholds,
                 );
             }
         }

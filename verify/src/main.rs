@@ -80,6 +80,7 @@ fn run(args: &Args, tol: &Tolerances) -> sailcycler::Result<Table> {
     let mut table = Table::default();
     checks::rhs(&mut table, args.legs, args.seed)?;
     checks::legs(&mut table, args.legs, args.seed, args.n_seg, tol)?;
+    checks::leg_hessians(&mut table, args.legs, args.seed, args.n_seg, tol)?;
     checks::softmax_grid(&mut table, args.legs, args.seed, args.n_seg)?;
     checks::ephemerides(&mut table, args.legs, args.seed)?;
     checks::nlp(&mut table, args.legs, args.seed, tol)?;
