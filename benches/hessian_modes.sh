@@ -5,7 +5,10 @@
 #   MATRIX = hessian (default): Newton (finite-difference Hessian of the Lagrangian, the
 #            default) vs quasi-Newton (L-BFGS), with Ipopt and with ripopt (sixth session);
 #   MATRIX = warm: the Newton solve with and without the primal-dual warm start of the
-#            proximal rounds (solver.warm_multipliers), with Ipopt and with ripopt.
+#            proximal rounds (solver.warm_multipliers), with Ipopt and with ripopt;
+#   MATRIX = exact: the exact Hessian of the Lagrangian (second-order leg sensitivities)
+#            vs the finite-difference one with Ipopt, and the exact one with ripopt
+#            (ninth session).
 # Usage: MATRIX=warm benches/hessian_modes.sh [OUT_DIR]   (~40 min on 2 cores; resumable in OUT_DIR)
 set -euo pipefail
 matrix="${MATRIX:-hessian}"
@@ -65,7 +68,12 @@ case "$matrix" in
       "ripopt|off|backend = \"ripopt\"\nwarm_multipliers = false"
       "ripopt|on|backend = \"ripopt\"\nwarm_multipliers = true") ;
     head="| problem | backend | warm multipliers |" ;;
-  *) echo "MATRIX must be hessian or warm, not '$matrix'" >&2; exit 2 ;;
+  exact) variants=(
+      "ipopt|finite-difference|backend = \"ipopt\"\nhessian = \"finite-difference\""
+      "ipopt|exact|backend = \"ipopt\"\nhessian = \"exact\""
+      "ripopt|exact|backend = \"ripopt\"\nhessian = \"exact\"") ;
+    head="| problem | backend | Hessian |" ;;
+  *) echo "MATRIX must be hessian, warm or exact, not '$matrix'" >&2; exit 2 ;;
 esac
 echo "$head β | stop | rounds | iterations | Hessian evaluations | wall [s] |"
 echo "|---|---|---|---|---|---|---|---|---|"

@@ -7,6 +7,11 @@
 //!   chains `(E, M)^n E`, n = 2 … 7 pairs (2n legs), n_seg = 10, cut 0.5, T_max = n synodic
 //!   periods, no v∞ bounds (so every intermediate node carries flyby rows), integrator
 //!   tolerance 1e-12 (the default), at a fixed seeded point inside the variable bounds.
+//! * `nlp_hessian/{coloured,exact}/<n_pairs>`: one evaluation of the Hessian of the
+//!   Lagrangian `Σ_r λ_r ∇²g_r` (what IPOPT's `eval_h` costs) on the same chains for n = 2
+//!   and 7 pairs, λ random (seeded) on every row, at the solve's default `hessian_tol` 1e-8:
+//!   coloured central differences of the analytic Jacobian (`nlp::hessian`) vs the exact
+//!   second-order sensitivities (`chain::hessian`), run side by side.
 //! * `nlp_solve/stopover_trial0`: wall time of one solve of the 2-leg (E, M, E) stop-over example
 //!   (`examples/earth_mars_stopover.toml`), its trial 0 from the default guess: all
 //!   proximal IPOPT rounds plus the independent validation (`nlp::solve::solve_from`),
@@ -17,6 +22,7 @@
 //! ```text
 //! cargo bench --bench nlp
 //! cargo bench --bench nlp -- nlp_eval        # evaluations only (~1 min)
+//! cargo bench --bench nlp -- nlp_hessian     # the two Hessians side by side (~1 min)
 //! ```
 
 use criterion::{
@@ -24,9 +30,12 @@ use criterion::{
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use sailcycler::chain::hessian::ChainHessian;
 use sailcycler::chain::Chain;
 use sailcycler::config::ProblemConfig;
 use sailcycler::nlp::guess::default_guess;
+use sailcycler::nlp::hessian::ColouredHessian;
+use sailcycler::nlp::problem::variable_scales;
 use sailcycler::nlp::solve::{multi_start_default, solve_from};
 use std::hint::black_box;
 use std::time::Duration;
@@ -80,6 +89,38 @@ fn seeded_point(chain: &Chain, seed: u64) -> Vec<f64> {
         "point outside the bounds"
     );
     x
+}
+
+fn hessian_benches(c: &mut Criterion) {
+    let mut g = c.benchmark_group("nlp_hessian");
+    g.warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(6))
+        .sample_size(20);
+    for n_pairs in [2, 7] {
+        let chain = earth_mars_chain(n_pairs);
+        let x = seeded_point(&chain, 7);
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let lambda: Vec<f64> = (0..chain.rows().len())
+            .map(|_| rng.random_range(-1.0..1.0))
+            .collect();
+        let scales = variable_scales(&chain);
+        let mut coloured = ColouredHessian::new(&chain, &scales, 1e-8);
+        let mut exact = ChainHessian::new(&chain, 1e-8);
+        let mut out = vec![0.0; chain.hessian_structure().len()];
+        let mut work = Vec::new();
+        g.throughput(Throughput::Elements(chain.n_legs() as u64));
+        g.bench_with_input(BenchmarkId::new("coloured", n_pairs), &x, |b, x| {
+            b.iter(|| {
+                coloured
+                    .values_into(black_box(x), &lambda, &mut work, &mut out)
+                    .unwrap()
+            })
+        });
+        g.bench_with_input(BenchmarkId::new("exact", n_pairs), &x, |b, x| {
+            b.iter(|| exact.values_into(black_box(x), &lambda, &mut out).unwrap())
+        });
+    }
+    g.finish();
 }
 
 fn eval_benches(c: &mut Criterion) {
@@ -152,5 +193,5 @@ fn solve_benches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(nlp, eval_benches, solve_benches);
+criterion_group!(nlp, eval_benches, hessian_benches, solve_benches);
 criterion_main!(nlp);

@@ -317,12 +317,12 @@ pub struct SolverConfig {
     /// `mu_strategy` (monotone | adaptive).
     pub mu_strategy: String,
     /// Initial weight ρ₀ of the proximal term (see `nlp::problem` and `docs/nlp.md`);
-    /// unset: 1e-9 with the finite-difference Hessian (Newton steps need no proximal term
+    /// unset: 1e-9 with the exact or finite-difference Hessian (Newton steps need no proximal term
     /// but a trace of curvature in exactly flat directions), 1e-2 with the quasi-Newton one.
     pub proximal_weight: Option<f64>,
     /// Smallest weight ρ_min: the minimum-β stop test is only checked on a round solved
     /// with ρ ≤ ρ_min, where the proximal term no longer holds β back; unset: 1e-9 with
-    /// the finite-difference Hessian, 1e-4 with the quasi-Newton one.
+    /// the exact or finite-difference Hessian, 1e-4 with the quasi-Newton one.
     pub proximal_weight_min: Option<f64>,
     /// Factor γ > 1 by which ρ shrinks after a successful round (and grows after a failed one).
     pub proximal_weight_factor: f64,
@@ -339,13 +339,14 @@ pub struct SolverConfig {
     /// Largest extrapolation θ_max of the accelerated proximal rounds at ρ_min (the next
     /// anchor is `x + θ (x − x_prev)`); 0 switches the acceleration off.
     pub proximal_extrapolation: f64,
-    /// Second-order information IPOPT uses: its limited-memory quasi-Newton approximation,
-    /// or the Hessian of the Lagrangian by coloured central differences of the analytic
-    /// Jacobian (`nlp::hessian`).
+    /// Second-order information IPOPT uses: the exact Hessian of the Lagrangian from
+    /// second-order leg sensitivities (`chain::hessian`), the same by coloured central
+    /// differences of the analytic Jacobian (`nlp::hessian`), or IPOPT's limited-memory
+    /// quasi-Newton approximation.
     pub hessian: HessianMode,
-    /// With `hessian = "finite-difference"`: integrator tolerance of the Jacobian
-    /// evaluations the Hessian is differenced from (the Newton steps need far less accuracy
-    /// than the constraints; never tighter than `integrator.tol` is useful).
+    /// With an exact or finite-difference Hessian: integrator tolerance of its propagations
+    /// (the second-order pass, or the Jacobians differenced); the Newton steps need far less
+    /// accuracy than the constraints, and tighter than `integrator.tol` is never used.
     pub hessian_tol: f64,
     /// The interior-point solver: Debian's Ipopt (default) or the pure-Rust ripopt (needs
     /// the cargo feature `ripopt`).
@@ -387,7 +388,7 @@ impl SolverConfig {
     /// `(ρ₀, ρ_min)`: the configured proximal weights, or the defaults of the Hessian mode.
     pub fn proximal_weights(&self) -> (f64, f64) {
         let (w0, wmin): (f64, f64) = match self.hessian {
-            HessianMode::FiniteDifference => (1e-9, 1e-9),
+            HessianMode::Exact | HessianMode::FiniteDifference => (1e-9, 1e-9),
             HessianMode::LimitedMemory => (1e-2, 1e-4),
         };
         let w0 = self.proximal_weight.unwrap_or(w0);
@@ -402,8 +403,10 @@ pub enum HessianMode {
     /// IPOPT's limited-memory quasi-Newton (L-BFGS) approximation.
     LimitedMemory,
     /// Coloured central differences of the analytic constraint Jacobian (docs/nlp.md).
-    #[default]
     FiniteDifference,
+    /// Exact second-order sensitivities of the legs and of the node rows (docs/nlp.md).
+    #[default]
+    Exact,
 }
 
 impl Default for SolverConfig {
@@ -428,7 +431,7 @@ impl Default for SolverConfig {
             proximal_beta_tol: 1e-5,
             round_max_iter: 500,
             proximal_extrapolation: 0.9,
-            hessian: HessianMode::FiniteDifference,
+            hessian: HessianMode::Exact,
             hessian_tol: 1e-8,
             backend: Backend::Ipopt,
             warm_multipliers: false,

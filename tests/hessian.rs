@@ -38,6 +38,27 @@ fn coloured_and_exact_hessians_match_hyperdual_and_plain_differences() {
     }
 }
 
+/// The real-date ephemerides (JPL elements with secular rates): the planet jerk enters the
+/// exact Hessian through the node epochs.
+#[test]
+fn exact_hessian_with_jpl_ephemerides_matches_hyperdual() {
+    let text = r#"system = "solar-jpl"
+sequence = ["Earth", "Mars", "Earth"]
+n_seg = 3
+cut = 0.5
+t_max = { synodic_periods = 2 }
+t0_window = ["2030-01-01", "2032-01-01"]
+integrator = { tol = 1e-13 }"#;
+    let chain = ProblemConfig::from_toml(text).unwrap().to_chain().unwrap();
+    let x = random_chain_point(&chain, 5);
+    let checks = check_chain_hessian(&chain, &x, 5).unwrap();
+    for b in checks.iter().filter(|b| b.name.starts_with("exact")) {
+        eprintln!("{b:?}");
+        assert!(b.passes_ad(&EXACT_HESSIAN), "{b:?}");
+        assert!(b.passes_fd(&EXACT_HESSIAN), "{b:?}");
+    }
+}
+
 #[test]
 fn hessian_structure_is_a_lower_triangle_with_every_diagonal_and_fewer_colours() {
     for (text, _) in PROBLEMS {

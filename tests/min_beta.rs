@@ -55,7 +55,7 @@ fn one_newton_round_is_not_convergence() {
     // the Newton mode converges only when a second round, re-solved from the first one's
     // solution, confirms β: a single round is a round cap whatever IPOPT reports
     let mut cfg = example("earth_self_cycler.toml");
-    assert_eq!(cfg.solver.hessian, HessianMode::FiniteDifference);
+    assert_eq!(cfg.solver.hessian, HessianMode::Exact);
     cfg.solver.proximal_rounds = 1;
     let chain = cfg.to_chain().unwrap();
     let t = solve_from(&chain, default_start(&cfg), 0, &cfg.solver, &cfg.integrator).unwrap();

@@ -103,7 +103,8 @@ pub struct ChainHessian {
     closing: Option<Vec<Pair>>,
     norms: Vec<(usize, [usize; 3])>,
     leg: LegHessian,
-    jw: DMatrix<f64>,
+    /// `∂w/∂z` by rows of `w`: `(z, value)` pairs.
+    jw: Vec<Vec<(usize, f64)>>,
     hz: DMatrix<f64>,
     tmp: DMatrix<f64>,
 }
@@ -174,7 +175,7 @@ impl ChainHessian {
             closing,
             norms,
             leg: LegHessian::default(),
-            jw: DMatrix::zeros(p, z),
+            jw: vec![Vec::new(); p],
             hz: DMatrix::zeros(z, z),
             tmp: DMatrix::zeros(p, z),
         }
@@ -290,35 +291,51 @@ impl ChainHessian {
         let (zb, zta, zt) = (0, 1, 2);
         let zlogit = |j: usize| 3 + 2 * n + j;
         let zv = |d: usize| 3 + 3 * n - 1 + d; // 0–3 departure, 4–7 arrival
-                                               // J_w = ∂w/∂z
+                                               // J_w = ∂w/∂z, sparse by rows of w
         let jw = &mut self.jw;
-        jw.fill(0.0);
+        for row in jw.iter_mut() {
+            row.clear();
+        }
         for d in 0..6 {
-            jw[(ix.x0(d), zta)] = ends[0].0[d];
-            jw[(ix.x1(d), zta)] = ends[1].0[d];
-            jw[(ix.x1(d), zt)] = ends[1].0[d];
+            jw[ix.x0(d)].push((zta, ends[0].0[d]));
+            jw[ix.x1(d)].push((zta, ends[1].0[d]));
+            jw[ix.x1(d)].push((zt, ends[1].0[d]));
         }
         for (side, s, wrow) in [(0, o, 0), (4, i, 6)] {
             for e in 0..3 {
-                jw[(wrow + 3 + e, zv(side))] = x[s + 1 + e];
-                jw[(wrow + 3 + e, zv(side + 1 + e))] = x[s];
+                jw[wrow + 3 + e].push((zv(side), x[s + 1 + e]));
+                jw[wrow + 3 + e].push((zv(side + 1 + e), x[s]));
             }
         }
         for t in 0..=n {
-            jw[(ix.time(t), zta)] = 1.0;
-            jw[(ix.time(t), zt)] = partial[t];
-            for j in 0..n - 1 {
-                jw[(ix.time(t), zlogit(j))] = dt_dw[t][j];
+            jw[ix.time(t)].push((zta, 1.0));
+            jw[ix.time(t)].push((zt, partial[t]));
+            for (j, &d) in dt_dw[t].iter().take(n - 1).enumerate() {
+                jw[ix.time(t)].push((zlogit(j), d));
             }
         }
         for s in 0..n {
-            jw[(ix.cone(s), 3 + 2 * s)] = 1.0;
-            jw[(ix.clock(s), 4 + 2 * s)] = 1.0;
+            jw[ix.cone(s)].push((3 + 2 * s, 1.0));
+            jw[ix.clock(s)].push((4 + 2 * s, 1.0));
         }
-        jw[(ix.beta(), zb)] = 1.0;
-        // J_wᵀ H_w J_w
-        self.tmp.gemm(1.0, &self.leg.hessian, jw, 0.0);
-        self.hz.gemm_tr(1.0, jw, &self.tmp, 0.0);
+        jw[ix.beta()].push((zb, 1.0));
+        // J_wᵀ H_w J_w: T = H_w J_w, then J_wᵀ T
+        let h = &self.leg.hessian;
+        self.tmp.fill(0.0);
+        for (b, row) in jw.iter().enumerate() {
+            for &(z, v) in row {
+                let mut col = self.tmp.column_mut(z);
+                col.axpy(v, &h.column(b), 1.0);
+            }
+        }
+        self.hz.fill(0.0);
+        for (b, row) in jw.iter().enumerate() {
+            for &(z, v) in row {
+                for q in 0..self.hz.ncols() {
+                    self.hz[(z, q)] += v * self.tmp[(b, q)];
+                }
+            }
+        }
         // Σ_m c_m ∇²_z w_m
         let c = &self.leg.gradient;
         let hz = &mut self.hz;

@@ -99,9 +99,10 @@ pub struct LegHessian {
     second: Vec<[f64; 486]>,
     mu_end: Vec<Vector6<f64>>,
     sens: DMatrix<f64>,
-    sens_next: DMatrix<f64>,
-    kw: DMatrix<f64>,
-    w: DMatrix<f64>,
+    active: Vec<usize>,
+    is_active: Vec<bool>,
+    w_cols: Vec<SVector<f64, 10>>,
+    kw_cols: Vec<SVector<f64, 10>>,
 }
 
 impl Default for LegHessian {
@@ -117,9 +118,10 @@ impl Default for LegHessian {
             second: Vec::new(),
             mu_end: Vec::new(),
             sens: DMatrix::zeros(6, 0),
-            sens_next: DMatrix::zeros(6, 0),
-            kw: DMatrix::zeros(10, 0),
-            w: DMatrix::zeros(10, 0),
+            active: Vec::new(),
+            is_active: Vec::new(),
+            w_cols: Vec::new(),
+            kw_cols: Vec::new(),
         }
     }
 }
@@ -149,9 +151,6 @@ impl LegHessian {
         if self.hessian.nrows() != p {
             self.hessian = DMatrix::zeros(p, p);
             self.sens = DMatrix::zeros(6, p);
-            self.sens_next = DMatrix::zeros(6, p);
-            self.kw = DMatrix::zeros(10, p);
-            self.w = DMatrix::zeros(10, p);
         }
         self.hessian.fill(0.0);
         self.evaluations = 0;
@@ -179,17 +178,17 @@ impl LegHessian {
         mu_end.clear();
         mu_end.resize(n, Vector6::zeros());
         let mut mu = -lambda;
-        for i in (0..nf).rev() {
-            mu_end[i] = mu;
-            mu = self.phi[i].transpose() * mu;
+        for (m, phi) in mu_end[..nf].iter_mut().zip(&self.phi[..nf]).rev() {
+            *m = mu;
+            mu = phi.transpose() * mu;
         }
         let mut mu = *lambda;
-        for i in nf..n {
-            mu_end[i] = mu;
-            mu = self.phi[i].transpose() * mu;
+        for (m, phi) in mu_end[nf..].iter_mut().zip(&self.phi[nf..]) {
+            *m = mu;
+            mu = phi.transpose() * mu;
         }
-        self.half(inp, &ix, 0..nf, true, &mu_end, lambda, -1.0)?;
-        self.half(inp, &ix, (nf..n).rev(), false, &mu_end, lambda, 1.0)?;
+        self.half(inp, &ix, 0..nf, true, &mu_end, lambda)?;
+        self.half(inp, &ix, (nf..n).rev(), false, &mu_end, lambda)?;
         self.mu_end = mu_end;
         // symmetrise (the two triangles agree to round-off)
         for a in 0..p {
@@ -200,6 +199,14 @@ impl LegHessian {
             }
         }
         Ok(())
+    }
+
+    /// Mark column `col` of `w` as touched by the current half-leg.
+    fn activate(&mut self, col: usize) {
+        if !self.is_active[col] {
+            self.is_active[col] = true;
+            self.active.push(col);
+        }
     }
 
     /// One dual propagation of segment `i` from `x` (forward or backward); stores `Φ`, `Ψ`,
@@ -243,7 +250,7 @@ impl LegHessian {
     }
 
     /// Add `Σ_i W_iᵀ K_i W_i` of one half-leg (segments in propagation order) and its part
-    /// `sign · λᵀ S_match` of the gradient.
+    /// `∓ λᵀ S_match` of the gradient (− forward, + backward).
     fn half(
         &mut self,
         inp: &LegInput<f64>,
@@ -252,15 +259,30 @@ impl LegHessian {
         forward: bool,
         mu_end: &[Vector6<f64>],
         lambda: &Vector6<f64>,
-        sign: f64,
     ) -> Result<()> {
+        // mc = x_bck − x_fwd
+        let sign = if forward { -1.0 } else { 1.0 };
+        // only the columns a half has touched so far are non-zero in S and W
         self.sens.fill(0.0);
+        self.active.clear();
+        self.is_active.clear();
+        self.is_active.resize(ix.len(), false);
         for d in 0..6 {
             let col = if forward { ix.x0(d) } else { ix.x1(d) };
             self.sens[(d, col)] = 1.0;
+            self.activate(col);
         }
         for i in segments {
             let (start, end) = if forward { (i, i + 1) } else { (i + 1, i) };
+            for col in [
+                ix.cone(i),
+                ix.clock(i),
+                ix.beta(),
+                ix.time(start),
+                ix.time(end),
+            ] {
+                self.activate(col);
+            }
             let mu = mu_end[i];
             let x_end = self.reached[i];
             let u: SailControl<f64> = inp.control(i);
@@ -288,29 +310,39 @@ impl LegHessian {
                 k[(m, 9)] = k_tau[m];
             }
             k[(9, 9)] = mu.dot(&(dfdx * j.f));
-            // W (10 × p)
-            self.w.fill(0.0);
-            self.w.rows_mut(0, 6).copy_from(&self.sens);
-            self.w[(6, ix.cone(i))] = 1.0;
-            self.w[(7, ix.clock(i))] = 1.0;
-            self.w[(8, ix.beta())] = 1.0;
-            self.w[(9, ix.time(end))] += 1.0;
-            self.w[(9, ix.time(start))] -= 1.0;
-            // H += Wᵀ K W
-            self.kw.gemm(1.0, &k, &self.w, 0.0);
-            self.hessian.gemm_tr(1.0, &self.w, &self.kw, 1.0);
+            // the active columns of W and of K W; H += Wᵀ K W on them
+            self.w_cols.clear();
+            self.kw_cols.clear();
+            for &col in &self.active {
+                let mut w = SVector::<f64, 10>::zeros();
+                w.fixed_rows_mut::<6>(0).copy_from(&self.sens.column(col));
+                w[6] = f64::from(col == ix.cone(i));
+                w[7] = f64::from(col == ix.clock(i));
+                w[8] = f64::from(col == ix.beta());
+                w[9] = f64::from(col == ix.time(end)) - f64::from(col == ix.time(start));
+                self.kw_cols.push(k * w);
+                self.w_cols.push(w);
+            }
+            for (a, &ca) in self.active.iter().enumerate() {
+                for (b, &cb) in self.active.iter().enumerate() {
+                    self.hessian[(ca, cb)] += self.w_cols[a].dot(&self.kw_cols[b]);
+                }
+            }
             // S_end = Φ S + Ψ [e_a; e_c; e_β] + f(x_end) (e_t_end − e_t_start)
-            self.sens_next.gemm(1.0, &self.phi[i], &self.sens, 0.0);
+            let phi = self.phi[i];
+            for &col in &self.active {
+                let next = phi * self.sens.column(col);
+                self.sens.set_column(col, &next);
+            }
             for (m, col) in [ix.cone(i), ix.clock(i), ix.beta()].into_iter().enumerate() {
                 for r in 0..6 {
-                    self.sens_next[(r, col)] += self.psi[i][(r, m)];
+                    self.sens[(r, col)] += self.psi[i][(r, m)];
                 }
             }
             for r in 0..6 {
-                self.sens_next[(r, ix.time(end))] += j.f[r];
-                self.sens_next[(r, ix.time(start))] -= j.f[r];
+                self.sens[(r, ix.time(end))] += j.f[r];
+                self.sens[(r, ix.time(start))] -= j.f[r];
             }
-            std::mem::swap(&mut self.sens, &mut self.sens_next);
         }
         // gradient: sign · λᵀ S at the match point
         for (g, col) in self.gradient.iter_mut().zip(self.sens.column_iter()) {

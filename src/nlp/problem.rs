@@ -18,13 +18,15 @@
 //! variational one of [`Chain::jacobian_values`]), so the Jacobian is the exact derivative of
 //! the discretised constraints IPOPT sees; values and Jacobian are cached per `x` (IPOPT
 //! asks for the Jacobian at the point whose constraints it has just evaluated). The Hessian
-//! is the coloured finite-difference Hessian of the Lagrangian ([`ColouredHessian`], with the
-//! proximal term's diagonal added) when the problem is built
-//! [`with_difference_hessian`](ChainNlp::with_difference_hessian), otherwise IPOPT's
+//! is the Hessian of the Lagrangian (with the proximal term's diagonal added), exact
+//! ([`ChainHessian`], [`with_exact_hessian`](ChainNlp::with_exact_hessian)) or by coloured
+//! finite differences ([`ColouredHessian`],
+//! [`with_difference_hessian`](ChainNlp::with_difference_hessian)), otherwise IPOPT's
 //! limited-memory quasi-Newton approximation.
 
 use super::hessian::ColouredHessian;
 use super::ipopt::NlpProblem;
+use crate::chain::hessian::ChainHessian;
 use crate::chain::Chain;
 use crate::leg::LegJacobian;
 
@@ -38,7 +40,7 @@ pub struct ChainNlp<'a> {
     work: Vec<LegJacobian>,
     structure_len: usize,
     cache: Option<Evaluation>,
-    hessian: Option<ColouredHessian>,
+    hessian: Option<LagrangianHessian>,
     hessian_evaluations: usize,
     multipliers: Option<Multipliers>,
     /// Number of constraint evaluations that failed (e.g. singular frame, integrator failure).
@@ -104,7 +106,17 @@ impl<'a> ChainNlp<'a> {
     /// ([`ColouredHessian`]), its Jacobian differences propagated with integrator tolerance
     /// `tol`, instead of its quasi-Newton approximation.
     pub fn with_difference_hessian(mut self, tol: f64) -> Self {
-        self.hessian = Some(ColouredHessian::new(self.chain, &self.scale, tol));
+        let h = ColouredHessian::new(self.chain, &self.scale, tol);
+        self.hessian = Some(LagrangianHessian::Coloured(Box::new(h)));
+        self
+    }
+
+    /// Give IPOPT the exact Hessian of the Lagrangian ([`ChainHessian`]), its second-order
+    /// leg pass propagated with integrator tolerance `tol`.
+    pub fn with_exact_hessian(mut self, tol: f64) -> Self {
+        self.hessian = Some(LagrangianHessian::Exact(Box::new(ChainHessian::new(
+            self.chain, tol,
+        ))));
         self
     }
 
@@ -274,7 +286,11 @@ impl NlpProblem for ChainNlp<'_> {
             return false;
         };
         self.hessian_evaluations += 1;
-        if h.values_into(x, lambda, &mut self.work, vals).is_err() {
+        let evaluated = match h {
+            LagrangianHessian::Coloured(h) => h.values_into(x, lambda, &mut self.work, vals),
+            LagrangianHessian::Exact(h) => h.values_into(x, lambda, vals),
+        };
+        if evaluated.is_err() {
             self.failed_evaluations += 1;
             return false;
         }
@@ -285,6 +301,22 @@ impl NlpProblem for ChainNlp<'_> {
             }
         }
         true
+    }
+}
+
+/// The second-order information of a Newton solve.
+enum LagrangianHessian {
+    Coloured(Box<ColouredHessian>),
+    Exact(Box<ChainHessian>),
+}
+
+impl LagrangianHessian {
+    /// Lower-triangle structure (the same for both: [`Chain::hessian_structure`]).
+    fn structure(&self) -> &[(usize, usize)] {
+        match self {
+            Self::Coloured(h) => h.structure(),
+            Self::Exact(h) => h.structure(),
+        }
     }
 }
 

@@ -252,9 +252,12 @@ pub fn solve_from(
     for round in 0..solver.proximal_rounds.max(1) {
         let anchored = anchor.take().unwrap_or_else(|| centre.clone());
         let mut nlp = ChainNlp::with_centre(chain, centre.clone(), anchored.clone(), rho);
-        if solver.hessian == HessianMode::FiniteDifference {
-            nlp = nlp.with_difference_hessian(solver.hessian_tol.max(integ.tol));
-        }
+        let hessian_tol = solver.hessian_tol.max(integ.tol);
+        nlp = match solver.hessian {
+            HessianMode::FiniteDifference => nlp.with_difference_hessian(hessian_tol),
+            HessianMode::Exact => nlp.with_exact_hessian(hessian_tol),
+            HessianMode::LimitedMemory => nlp,
+        };
         let round_options = match centre_mult.clone() {
             Some(m) => {
                 nlp = nlp.with_multipliers(m);
