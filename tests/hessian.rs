@@ -80,3 +80,52 @@ fn hessian_structure_is_a_lower_triangle_with_every_diagonal_and_fewer_colours()
     assert_eq!(chain.layout().len(), 534);
     assert!(h.colours() <= 60, "{} colours", h.colours());
 }
+
+/// A minimum found with one Hessian is a minimum for the other: on the small flyby chain
+/// with v∞ ≤ 1 km/s (unbounded, it is ballistic) each mode's converged solution, re-solved
+/// from itself with the other mode, does not lower β by more than 1e-4 relative (the two
+/// modes may end in different local minima from the same guess: 0.05395 and 0.05309 here).
+#[test]
+fn exact_and_difference_hessian_minima_are_fixed_points_of_each_other() {
+    use sailcycler::config::HessianMode;
+    use sailcycler::nlp::guess::default_guess;
+    use sailcycler::nlp::solve::solve_from;
+    let text = format!(
+        "{}\n[vinf.Earth]\nupper_km_s = 1.0\n[vinf.Mars]\nupper_km_s = 1.0\n",
+        small_chains::FLYBY.0
+    );
+    let solve = |hessian, start: Option<Vec<f64>>| {
+        let mut cfg = ProblemConfig::from_toml(&text).unwrap();
+        cfg.solver.hessian = hessian;
+        cfg.integrator.tol = 1e-12;
+        let chain = cfg.to_chain().unwrap();
+        let start = start.unwrap_or_else(|| {
+            let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
+            default_guess(&chain, &cfg.guess, &mut rng)
+        });
+        let t = solve_from(&chain, start, 0, &cfg.solver, &cfg.integrator).unwrap();
+        eprintln!(
+            "{hessian:?}: β = {} ({:?}, {} iterations, {} rounds)",
+            t.beta,
+            t.stop,
+            t.iterations,
+            t.history.len()
+        );
+        assert!(t.is_feasible(), "{hessian:?}: {:?}", t.validation);
+        assert!(t.converged, "{hessian:?}: {:?}", t.history);
+        t
+    };
+    for (first, second) in [
+        (HessianMode::Exact, HessianMode::FiniteDifference),
+        (HessianMode::FiniteDifference, HessianMode::Exact),
+    ] {
+        let a = solve(first, None);
+        let b = solve(second, Some(a.x.clone()));
+        assert!(
+            b.beta >= a.beta * (1.0 - 1e-4),
+            "{first:?} minimum {} lowered to {} by {second:?}",
+            a.beta,
+            b.beta
+        );
+    }
+}
