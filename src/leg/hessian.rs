@@ -15,9 +15,10 @@
 //! terms). With `mc = x_bck − x_fwd` the forward half has `μ_{n_f} = −λ` and the backward
 //! half `+λ`. The blocks of `K_i`:
 //!
-//! * `(x, u) × (x, u)`, `u = (a, c, β)`: `μ · ∂[Φ Ψ]/∂(x, u)` — one propagation of the
-//!   variational equations in dual numbers with 9 directions (`DualSVec64<9>` seeded on the
-//!   segment's start state and controls, [`propagate_variational`]);
+//! * `(x, u) × (x, u)`, `u = (a, c, β)`: `μ · ∂[Φ Ψ]/∂(x, u)` — nine propagations of the
+//!   variational equations in dual numbers (`Dual64`, one seeded on each start-state
+//!   component and control, [`propagate_variational`]; nine scalar-dual passes cost half of
+//!   one pass in 9-direction vector duals, `DualSVec64<9>`, measured);
 //! * `τ × (x, u)`: `μ · (∂f/∂x(x_end) [Φ Ψ] + [0 ∂f/∂u(x_end)])`, since `∂G/∂τ = f(G)`;
 //! * `τ × τ`: `μ · ∂f/∂x(x_end) f(x_end)`.
 //!
@@ -28,10 +29,7 @@ use crate::dynamics::{rhs_jacobians, SailControl};
 use crate::error::Result;
 use crate::propagate::{propagate_variational, Tolerances};
 use nalgebra::{DMatrix, Matrix6, Matrix6x3, SMatrix, SVector, Vector6};
-use num_dual::DualSVec64;
-
-/// The dual number of the segment pass: 6 start-state and 3 control directions.
-type Dual9 = DualSVec64<9>;
+use num_dual::Dual64;
 
 /// Positions of the leg inputs in `w` for `n` segments:
 /// `x0` 0–5, `x1` 6–11, `t_i` 12 + i, `a_i` 13 + n + 2i, `c_i` 14 + n + 2i, `β` 13 + 3n.
@@ -222,31 +220,35 @@ impl LegHessian {
     ) -> Result<f64> {
         let (t_a, t_b) = inp.span(i, forward);
         let hint = hint.or(Some((t_b - t_a).abs()));
-        let xd = SVector::<Dual9, 6>::from_fn(|d, _| Dual9::from_re(x[d]).derivative(d));
         let u = inp.control(i);
-        let ud = SailControl {
-            cone: Dual9::from_re(u.cone).derivative(6),
-            clock: Dual9::from_re(u.clock).derivative(7),
-            beta: Dual9::from_re(u.beta).derivative(8),
-        };
-        let (y, stats) = propagate_variational(&xd, &ud, t_a, t_b, tol, hint)?;
-        self.evaluations += stats.evaluations;
-        let re: SMatrix<f64, 6, 10> = y.map(|v| v.re);
-        self.reached[i] = re.column(0).into_owned();
-        self.phi[i] = re.fixed_view::<6, 6>(0, 1).into_owned();
-        self.psi[i] = re.fixed_view::<6, 3>(0, 7).into_owned();
-        let second = &mut self.second[i];
-        for r in 0..6 {
-            for m in 0..9 {
-                let eps = y[(r, 1 + m)].eps;
-                let base = (r * 9 + m) * 9;
-                match eps.0 {
-                    Some(e) => second[base..base + 9].copy_from_slice(e.as_slice()),
-                    None => second[base..base + 9].fill(0.0),
+        // one dual direction per start-state component and control: the real parts of every
+        // pass are the f64 propagation (steps are chosen on real parts)
+        let mut h_next = 0.0;
+        for dir in 0..9 {
+            let seed = |k: usize, v: f64| Dual64::new(v, f64::from(k == dir));
+            let xd = SVector::<Dual64, 6>::from_fn(|d, _| seed(d, x[d]));
+            let ud = SailControl {
+                cone: seed(6, u.cone),
+                clock: seed(7, u.clock),
+                beta: seed(8, u.beta),
+            };
+            let (y, stats) = propagate_variational(&xd, &ud, t_a, t_b, tol, hint)?;
+            self.evaluations += stats.evaluations;
+            h_next = stats.h_next;
+            if dir == 0 {
+                let re: SMatrix<f64, 6, 10> = y.map(|v| v.re);
+                self.reached[i] = re.column(0).into_owned();
+                self.phi[i] = re.fixed_view::<6, 6>(0, 1).into_owned();
+                self.psi[i] = re.fixed_view::<6, 3>(0, 7).into_owned();
+            }
+            let second = &mut self.second[i];
+            for r in 0..6 {
+                for m in 0..9 {
+                    second[(r * 9 + m) * 9 + dir] = y[(r, 1 + m)].eps;
                 }
             }
         }
-        Ok(stats.h_next)
+        Ok(h_next)
     }
 
     /// Add `Σ_i W_iᵀ K_i W_i` of one half-leg (segments in propagation order) and its part
