@@ -145,7 +145,7 @@ fn problem_files() {
             ),
             "r_p_min.factor",
         ),
-        (append("[solver]\nhessian = \"exact\""), "hessian"),
+        (append("[solver]\nhessian = \"newton\""), "hessian"),
         (append("[solver]\nhessian_tol = 0"), "solver.hessian_tol"),
         (append("beta_max = nan"), "beta_max"),
         (append("min_leg_fraction = 0"), "min_leg_fraction"),
