@@ -665,6 +665,16 @@ pub const EXACT_HESSIAN: Thresholds = Thresholds {
     atol_fd: 1e-9,
 };
 
+/// The thresholds of a [`check_chain_hessian`] block: [`EXACT_HESSIAN`] for the exact Hessian's
+/// blocks (named `exact …`), [`HESSIAN`] for the coloured ones.
+pub fn chain_hessian_thresholds(block: &BlockCheck) -> Thresholds {
+    if block.name.starts_with("exact") {
+        EXACT_HESSIAN
+    } else {
+        HESSIAN
+    }
+}
+
 /// Both Hessians of `λᵀ g` — the coloured finite-difference one ([`crate::nlp::hessian`],
 /// blocks named `coloured …`) and the exact one ([`crate::chain::hessian`], `exact …`) — vs
 /// hyper-dual second derivatives of the generic constraints and vs uncoloured central

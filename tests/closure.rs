@@ -3,7 +3,7 @@
 //! Hessian), the geometry of the rotation, and bad input refused naming the field.
 
 use sailcycler::check::{
-    check_chain, check_chain_hessian, random_chain_point, Thresholds, EXACT_HESSIAN, HESSIAN,
+    chain_hessian_thresholds, check_chain, check_chain_hessian, random_chain_point, Thresholds,
 };
 use sailcycler::config::ProblemConfig;
 
@@ -37,11 +37,7 @@ fn closing_rows_match_ad_and_fd() {
         }
         for b in check_chain_hessian(&chain, &x, seed).unwrap() {
             eprintln!("{b:?}");
-            let t = if b.name.starts_with("exact") {
-                &EXACT_HESSIAN
-            } else {
-                &HESSIAN
-            };
+            let t = &chain_hessian_thresholds(&b);
             assert!(b.passes_ad(t), "{b:?}");
             assert!(b.passes_fd(t), "{b:?}");
         }

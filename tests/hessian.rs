@@ -6,7 +6,9 @@
 #[path = "common/small_chains.rs"]
 mod small_chains;
 
-use sailcycler::check::{check_chain_hessian, random_chain_point, EXACT_HESSIAN, HESSIAN};
+use sailcycler::check::{
+    chain_hessian_thresholds, check_chain_hessian, random_chain_point, EXACT_HESSIAN,
+};
 use sailcycler::config::ProblemConfig;
 use sailcycler::nlp::hessian::ColouredHessian;
 use sailcycler::nlp::problem::variable_scales;
@@ -27,11 +29,7 @@ fn coloured_and_exact_hessians_match_hyperdual_and_plain_differences() {
         assert!(checks.iter().any(|b| b.name.starts_with("exact")));
         for b in checks {
             eprintln!("{b:?}");
-            let t = if b.name.starts_with("exact") {
-                &EXACT_HESSIAN
-            } else {
-                &HESSIAN
-            };
+            let t = &chain_hessian_thresholds(&b);
             assert!(b.passes_ad(t), "{b:?}");
             assert!(b.passes_fd(t), "{b:?}");
         }

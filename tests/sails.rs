@@ -9,7 +9,7 @@ mod small_chains;
 use sailcycler::chain::layout::SailClass;
 use sailcycler::chain::{ClassObjective, Sails};
 use sailcycler::check::{
-    check_chain, check_chain_hessian, random_chain_point, Thresholds, EXACT_HESSIAN, HESSIAN,
+    chain_hessian_thresholds, check_chain, check_chain_hessian, random_chain_point, Thresholds,
 };
 use sailcycler::config::ProblemConfig;
 
@@ -133,11 +133,7 @@ fn separate_sails_hessian_matches_hyperdual_and_plain_differences() {
         assert_eq!(checks.len(), 8, "4 families × (coloured, exact)");
         for b in checks {
             eprintln!("{b:?}");
-            let t = if b.name.starts_with("exact") {
-                &EXACT_HESSIAN
-            } else {
-                &HESSIAN
-            };
+            let t = &chain_hessian_thresholds(&b);
             assert!(b.passes_ad(t), "{b:?}");
             assert!(b.passes_fd(t), "{b:?}");
         }

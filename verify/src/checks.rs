@@ -319,11 +319,7 @@ pub fn hessian(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> 
         for k in 0..cases.min(2) as u64 {
             let x = sailcycler::check::random_chain_point(&chain, seed + k);
             for b in sailcycler::check::check_chain_hessian(&chain, &x, seed + k)? {
-                let thresholds = if b.name.starts_with("exact") {
-                    sailcycler::check::EXACT_HESSIAN
-                } else {
-                    sailcycler::check::HESSIAN
-                };
+                let thresholds = sailcycler::check::chain_hessian_thresholds(&b);
                 table.add(
                     "hessian",
                     &format!("{name}, point {}", seed + k),
