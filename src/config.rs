@@ -44,6 +44,7 @@ use crate::chain::flyby::{FlybyBody, PeriapsisRule};
 use crate::chain::{Chain, ClassObjective, Closure, Sails, SpeedBounds};
 use crate::error::{Error, Result};
 use crate::leg::LegShape;
+use crate::nlp::warm_start::WarmStart;
 use crate::propagate::Tolerances;
 use crate::system::StarSystem;
 use serde::{Deserialize, Serialize};
@@ -271,7 +272,7 @@ pub struct GuessConfig {
     /// guesses for every trial), `ballistic`, `mit` or the path of a solution file; see
     /// `sailcycler solve --help` and `docs/seeds.md`. `sailcycler solve --warm-start`
     /// overrides it.
-    pub warm_start: String,
+    pub warm_start: WarmStart,
 }
 
 impl Default for GuessConfig {
@@ -281,7 +282,7 @@ impl Default for GuessConfig {
             trials: 4,
             beta: 0.05,
             cone: 0.6,
-            warm_start: "default".into(),
+            warm_start: WarmStart::Default,
         }
     }
 }
@@ -628,13 +629,6 @@ impl ProblemConfig {
             std::f64::consts::FRAC_PI_2,
             "0 ≤ cone ≤ π/2 rad",
         )?;
-        if g.warm_start.trim().is_empty() {
-            return Err(Error::invalid(
-                "guess.warm_start",
-                "\"\"",
-                "default | ballistic | mit | path of a solution file",
-            ));
-        }
         let v = &self.solver;
         let positive =
             |field: &str, x: f64| range(field, x, f64::MIN_POSITIVE, 1.0, "0 < value ≤ 1");

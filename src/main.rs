@@ -158,8 +158,8 @@ enum Command {
     ///
     /// Periods, synodic periods, and the sail catalogue with each sail's β.
     Info {
-        /// Only this system (simple, solar, altaira).
-        #[arg(long)]
+        /// Only this system.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(sailcycler::system::SYSTEM_NAMES))]
         system: Option<String>,
     },
     /// Solve the multi-impulse comparator (MIT, docs/studies.md) of a problem TOML.

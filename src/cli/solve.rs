@@ -29,12 +29,11 @@ pub fn solve(
         cfg.solver.print_level = p;
     }
     let chain = cfg.to_chain()?;
-    let warm_start = match warm_start {
-        Some(w) => w,
-        None => cfg.guess.warm_start.parse()?,
-    };
     // the configuration recorded in solution.json names the warm start actually used
-    cfg.guess.warm_start = warm_start.to_string();
+    if let Some(w) = warm_start {
+        cfg.guess.warm_start = w;
+    }
+    let warm_start = cfg.guess.warm_start.clone();
     let out =
         out.unwrap_or_else(|| output::default_out_dir(Path::new("results"), &problem, "problem"));
     output::ensure_writable_dir(&out)?;

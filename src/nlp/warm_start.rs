@@ -30,13 +30,17 @@ use crate::mit::scp::{self, ScpSettings};
 use crate::mit::warm_start::{ballistic_warm_start, lambert_warm_start, seed_warm_start};
 use crate::mit::{ballistic, MitProblem};
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
 
-/// Where the starting point of a solve comes from.
-#[derive(Debug, Clone, PartialEq)]
+/// Where the starting point of a solve comes from (`guess.warm_start`, `--warm-start`;
+/// written and read as its name or the file's path).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
 pub enum WarmStart {
     /// The seeded default guess (`guess` section of the problem).
+    #[default]
     Default,
     /// A ballistic Aldrin-type chain (alternating A, B, …, A chains), sail edge-on.
     Ballistic,
@@ -55,13 +59,26 @@ impl std::str::FromStr for WarmStart {
             "mit" => WarmStart::Mit,
             "" => {
                 return Err(Error::invalid(
-                    "--warm-start",
-                    s,
-                    "default | ballistic | mit | FILE",
+                    "guess.warm_start (--warm-start)",
+                    "\"\"",
+                    "default | ballistic | mit | path of a solution file",
                 ))
             }
             path => WarmStart::File(PathBuf::from(path)),
         })
+    }
+}
+
+impl TryFrom<String> for WarmStart {
+    type Error = Error;
+    fn try_from(s: String) -> Result<Self> {
+        s.parse()
+    }
+}
+
+impl From<WarmStart> for String {
+    fn from(w: WarmStart) -> Self {
+        w.to_string()
     }
 }
 

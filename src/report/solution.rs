@@ -248,7 +248,7 @@ impl SolutionReport {
             Some(SolverReport {
                 converged: t.converged,
                 stop: t.stop.name().to_string(),
-                warm_start: cfg.guess.warm_start.clone(),
+                warm_start: cfg.guess.warm_start.to_string(),
                 status: t.status.clone(),
                 iterations: t.iterations,
                 wall_time_s: t.wall_time_s,

@@ -442,7 +442,7 @@ impl StudyConfig {
             (
                 "problem.guess.warm_start",
                 t.guess.warm_start != crate::config::GuessConfig::default().warm_start,
-                format!("{:?}", t.guess.warm_start),
+                format!("\"{}\"", t.guess.warm_start),
                 true,
             ),
         ] {

@@ -81,13 +81,7 @@ pub fn legs(
     n_seg: usize,
     tol: &Tolerances,
 ) -> Result<()> {
-    let mut cases = vec![("benchmark leg".to_string(), GridLeg::benchmark())];
-    for k in 0..legs as u64 {
-        cases.push((
-            format!("GridLeg::random({}, {n_seg})", seed + k),
-            GridLeg::random(seed + k, n_seg)?,
-        ));
-    }
+    let cases = leg_cases(legs, seed, n_seg)?;
     for (label, leg) in &cases {
         let label = format!("{label}, cut {}", leg.shape.cut);
         for b in leg.check(tol, tol, LEG_FD_STEP)? {
@@ -114,13 +108,7 @@ pub fn leg_hessians(
     n_seg: usize,
     tol: &Tolerances,
 ) -> Result<()> {
-    let mut cases = vec![("benchmark leg".to_string(), GridLeg::benchmark())];
-    for k in 0..legs as u64 {
-        cases.push((
-            format!("GridLeg::random({}, {n_seg})", seed + k),
-            GridLeg::random(seed + k, n_seg)?,
-        ));
-    }
+    let cases = leg_cases(legs, seed, n_seg)?;
     for (label, leg) in &cases {
         for cut in [0.0, 0.5, 1.0] {
             let leg = GridLeg {
@@ -138,6 +126,19 @@ pub fn leg_hessians(
         }
     }
     Ok(())
+}
+
+/// The legs both leg checks run on: the benchmark leg, then `legs` random legs
+/// (`GridLeg::random(seed + k, n_seg)`), each with its label.
+fn leg_cases(legs: usize, seed: u64, n_seg: usize) -> Result<Vec<(String, GridLeg)>> {
+    let mut cases = vec![("benchmark leg".to_string(), GridLeg::benchmark())];
+    for k in 0..legs as u64 {
+        cases.push((
+            format!("GridLeg::random({}, {n_seg})", seed + k),
+            GridLeg::random(seed + k, n_seg)?,
+        ));
+    }
+    Ok(cases)
 }
 
 /// Column-major copy of a row-major table.
