@@ -22,30 +22,24 @@ cp target/release/sailcycler "$bin"
 R=papers/sail-cyclers/results
 seq14='["Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth"]'
 seq16='["Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden"]'
-cat > "$out/solar-8-12.toml" <<TOML
-system = "solar"
-sequence = $seq14
+# problem FILE SYSTEM SEQUENCE SYNODIC_PERIODS PLANET_A UPPER_A PLANET_B UPPER_B: the relaxed
+# corner of an S3 chain (n_seg 10, r_p ≥ 1.1 R, v∞ caps in km/s)
+problem() {
+  cat > "$1" <<TOML
+system = "$2"
+sequence = $3
 n_seg = 10
 cut = 0.5
-t_max = { synodic_periods = 7 }
+t_max = { synodic_periods = $4 }
 r_p_min = { rule = "radius_factor", factor = 1.1 }
-[vinf.Earth]
-upper_km_s = 8.0
-[vinf.Mars]
-upper_km_s = 12.0
+[vinf.$5]
+upper_km_s = $6
+[vinf.$7]
+upper_km_s = $8
 TOML
-cat > "$out/altaira-10-12.toml" <<TOML
-system = "altaira"
-sequence = $seq16
-n_seg = 10
-cut = 0.5
-t_max = { synodic_periods = 8 }
-r_p_min = { rule = "radius_factor", factor = 1.1 }
-[vinf.Eden]
-upper_km_s = 10.0
-[vinf.Yavin]
-upper_km_s = 12.0
-TOML
+}
+problem "$out/solar-8-12.toml" solar "$seq14" 7 Earth 8.0 Mars 12.0
+problem "$out/altaira-10-12.toml" altaira "$seq16" 8 Eden 10.0 Yavin 12.0
 # name | problem file | warm start
 cases=(
   "Earth self-cycler (3 legs), default guess|examples/earth_self_cycler.toml|default"

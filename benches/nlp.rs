@@ -55,30 +55,16 @@ fn earth_mars_chain(n_pairs: usize) -> Chain {
     ProblemConfig::from_toml(&text).unwrap().to_chain().unwrap()
 }
 
-/// A fixed seeded point strictly inside the variable bounds: β ∈ [0.01, 0.1], t0 in its
-/// window, cones in [0.1, 1.4], clocks in [−3, 3], durations 70–95 % of T_max/N, logits in
-/// ±0.5, excess speeds 0.01–0.2 VU (0.3–6 km/s) with unit directions.
+/// A fixed seeded point strictly inside the variable bounds: `check::random_chain_point`
+/// (β ∈ [0.01, 0.1], cones in [0.1, 1.4], clocks in [−3, 3], durations 70–95 % of T_max/N,
+/// logits in ±0.5, excess speeds 0.01–0.2 VU) with its directions made unit vectors.
 fn seeded_point(chain: &Chain, seed: u64) -> Vec<f64> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut x = sailcycler::check::random_chain_point(chain, seed);
     let l = chain.layout();
-    let mut x = vec![0.0; l.len()];
-    x[l.beta()] = rng.random_range(0.01..0.1);
-    x[l.t0()] = rng.random_range(chain.t0_window.0..chain.t0_window.1);
     for k in 0..chain.n_legs() {
-        for i in 0..chain.shape.n_seg {
-            x[l.cone(k, i)] = rng.random_range(0.1..1.4);
-            x[l.clock(k, i)] = rng.random_range(-3.0..3.0);
-        }
-        x[l.duration(k)] = chain.t_max / chain.n_legs() as f64 * rng.random_range(0.7..0.95);
-        for i in 0..chain.shape.n_seg - 1 {
-            x[l.logit(k, i)] = rng.random_range(-0.5..0.5);
-        }
         for s in [l.v_out(k), l.v_in(k + 1)] {
-            x[s] = rng.random_range(0.01..0.2);
-            let z: f64 = rng.random_range(-1.0..1.0);
-            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-            let r = (1.0 - z * z).sqrt();
-            x[s + 1..s + 4].copy_from_slice(&[r * phi.cos(), r * phi.sin(), z]);
+            let norm = x[s + 1..s + 4].iter().map(|d| d * d).sum::<f64>().sqrt();
+            x[s + 1..s + 4].iter_mut().for_each(|d| *d /= norm);
         }
     }
     let (lo, hi) = chain.variable_bounds();

@@ -3,15 +3,8 @@
 # S1 6 × 8 with a neighbour warm start + 1 default guess per cell), and the S2 simple
 # Earth–Mars extension with the default 32 trials.
 # Resumable: re-run after an interruption and finished cells are kept.
-set -euo pipefail
-cd "$(dirname "$0")/../.."
-cargo build --release --quiet --bin sailcycler
-dir="$(mktemp -d)"
-cp target/release/sailcycler "$dir/"
-run() { # config (relative to configs/) and results directory name
-  /usr/bin/time -a -o papers/sail-cyclers/results/times-session-4.txt -f "$2: %e s wall" \
-    "$dir/sailcycler" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" --quiet
-}
+times=times-session-4.txt
+source "$(dirname "$0")/lib.sh"
 run session/s3-simple-earth-mars-grid.toml s3-simple-earth-mars-grid
 run session/s3-solar-earth-mars-grid.toml s3-solar-earth-mars-grid
 run session/s1-earth-grid.toml s1-earth-grid

@@ -4,15 +4,8 @@
 # also re-solved from its earlier answer. Resumable: re-run after an interruption and finished
 # cells are kept. (s2-simple-earth-mars-lbfgs and s1-earth-lbfgs were run first in the session
 # with the then-default quasi-Newton solve: configs session/*-lbfgs.toml.)
-set -euo pipefail
-cd "$(dirname "$0")/../.."
-cargo build --release --quiet --bin sailcycler
-dir="$(mktemp -d)"
-cp target/release/sailcycler "$dir/"
-run() { # config (relative to configs/) and results directory name
-  /usr/bin/time -a -o papers/sail-cyclers/results/times-session-6.txt -f "$2: %e s wall" \
-    "$dir/sailcycler" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" --quiet
-}
+times=times-session-6.txt
+source "$(dirname "$0")/lib.sh"
 # S1 first (cheap with Newton steps), then the S3 coarse grids (their stop-over cells are slow), then S2
 run session/s1-earth-newton.toml s1-earth-newton
 run session/s1-venus-newton.toml s1-venus-newton

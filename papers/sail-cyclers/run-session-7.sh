@@ -4,15 +4,8 @@
 # also re-solved from its earlier answer. Resumable: re-run after an interruption and finished
 # cells are kept. (s2-simple-earth-mars-lbfgs and s1-earth-lbfgs were run first in the session
 # with the then-default quasi-Newton solve: configs session/*-lbfgs.toml.)
-set -euo pipefail
-cd "$(dirname "$0")/../.."
-cargo build --release --quiet --bin sailcycler
-dir="$(mktemp -d)"
-cp target/release/sailcycler "$dir/"
-run() { # config (relative to configs/) and results directory name
-  /usr/bin/time -a -o papers/sail-cyclers/results/times-session-7.txt -f "$2: %e s wall" \
-    "$dir/sailcycler" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" --quiet
-}
+times=times-session-7.txt
+source "$(dirname "$0")/lib.sh"
 # S2 first (a few continuation levels each), then S1 Venus and Eden, then the S3 coarse grids
 run session/s2-simple-earth-mars-newton.toml s2-simple-earth-mars-newton
 run session/s2-solar-earth-mars-newton.toml s2-solar-earth-mars-newton

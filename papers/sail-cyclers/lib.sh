@@ -1,0 +1,14 @@
+# Shared by the run-session-*.sh scripts (they set `times` and source this file): builds the
+# release binary, copies it to a private folder (rebuilding the crate while a long study runs
+# must not touch it) and defines `run CONFIG DIR`, the study of configs/CONFIG into
+# results/DIR with its wall time appended to results/$times. Studies resume: re-run a script
+# after an interruption and finished cells are kept.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/../.."
+cargo build --release --quiet --bin sailcycler
+bin="$(mktemp -d)/sailcycler"
+cp target/release/sailcycler "$bin"
+run() { # config (relative to configs/) and results directory name
+  /usr/bin/time -a -o "papers/sail-cyclers/results/$times" -f "$2: %e s wall" \
+    "$bin" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" --quiet
+}
