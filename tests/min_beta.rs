@@ -118,43 +118,51 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
     );
 }
 
-/// Committed study cells solved with the Newton solve (S1 Earth self-cyclers, sixth session)
-/// are fixed points: re-solved from the reported optimum, β does not fall by > 1e-4 relative.
+/// Committed study cells solved with the Newton solve are fixed points: re-solved from the
+/// reported optimum, β does not fall by > 1e-4 relative. The sample: S1 Earth self-cyclers
+/// (sixth session, finite-difference Hessian) and S1 Venus (tenth session, exact Hessian).
 /// (The fifth session's quasi-Newton cells fail this test — e.g. the near-ballistic S3 cell
 /// a2_b2, 0.0054545 → 0.0054509 — which is why they were rerun.)
 #[test]
 fn committed_newton_cells_are_fixed_points() {
     use sailcycler::study::{read_cell, StudyConfig};
     let root = env!("CARGO_MANIFEST_DIR");
-    let cfg = StudyConfig::from_toml(
-        &std::fs::read_to_string(format!(
-            "{root}/papers/sail-cyclers/configs/session/s1-earth-newton.toml"
-        ))
-        .unwrap(),
-    )
-    .unwrap();
-    let dir = std::path::Path::new(root).join("papers/sail-cyclers/results/s1-earth-newton");
-    let cells = cfg.cells().unwrap();
-    for key in ["n3_v1", "n5_v2", "n7_v1.5"] {
-        let cell = cells
-            .iter()
-            .find(|c| c.key == key)
-            .expect("cell of the grid");
-        let r = read_cell(&dir, key).expect("committed cell");
-        let beta = r.beta.unwrap();
-        let chain = cell.problem.to_chain().unwrap();
-        let p = &cell.problem;
-        let again = solve_from(&chain, r.x.unwrap(), 0, &p.solver, &p.integrator).unwrap();
-        eprintln!(
-            "{key}: committed β = {beta} ({}), re-solved {} ({:?})",
-            r.source, again.beta, again.stop
-        );
-        assert!(again.is_feasible());
-        assert!(
-            again.beta >= beta * (1.0 - 1e-4),
-            "{key}: re-solve lowered β from {beta} to {}",
-            again.beta
-        );
+    for (study, keys) in [
+        ("s1-earth-newton", &["n3_v1", "n5_v2", "n7_v1.5"][..]),
+        ("s1-venus-newton", &["n3_v3", "n5_v4"][..]),
+    ] {
+        let cfg = StudyConfig::from_toml(
+            &std::fs::read_to_string(format!(
+                "{root}/papers/sail-cyclers/configs/session/{study}.toml"
+            ))
+            .unwrap(),
+        )
+        .unwrap();
+        let dir = std::path::Path::new(root)
+            .join("papers/sail-cyclers/results")
+            .join(study);
+        let cells = cfg.cells().unwrap();
+        for &key in keys {
+            let cell = cells
+                .iter()
+                .find(|c| c.key == key)
+                .expect("cell of the grid");
+            let r = read_cell(&dir, key).expect("committed cell");
+            let beta = r.beta.unwrap();
+            let chain = cell.problem.to_chain().unwrap();
+            let p = &cell.problem;
+            let again = solve_from(&chain, r.x.unwrap(), 0, &p.solver, &p.integrator).unwrap();
+            eprintln!(
+                "{study} {key}: committed β = {beta} ({}), re-solved {} ({:?})",
+                r.source, again.beta, again.stop
+            );
+            assert!(again.is_feasible());
+            assert!(
+                again.beta >= beta * (1.0 - 1e-4),
+                "{study} {key}: re-solve lowered β from {beta} to {}",
+                again.beta
+            );
+        }
     }
 }
 
