@@ -5,12 +5,15 @@
 //! `tests/core.rs`: the softmax grid (durations, its Jacobian and chain rule), the
 //! ephemerides' time derivatives, the sail's outward push, and the RHS Jacobians.
 
-use nalgebra::{Vector3, Vector6};
-use num_dual::Dual64;
+use nalgebra::{SVector, Vector3, Vector6};
+use num_dual::{Dual64, HyperDual64};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
 use sailcycler::check::{check_rhs, Thresholds};
-use sailcycler::dynamics::{sail_acceleration, SailControl};
+use sailcycler::dynamics::{
+    acceleration_second, sail_acceleration, steered_rhs, steered_rhs_jacobians, SailControl,
+    Steering,
+};
 use sailcycler::leg::grid;
 use sailcycler::system::ephemeris::Elements;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -55,6 +58,11 @@ fn control() -> impl Strategy<Value = SailControl<f64>> {
         0.0..1.0f64,
     )
         .prop_map(|(cone, clock, beta)| SailControl { cone, clock, beta })
+}
+
+/// A direction in `z = (r, v, cone, clock, β)`, components in [−1, 1].
+fn direction() -> impl Strategy<Value = SVector<f64, 9>> {
+    prop::array::uniform9(-1.0..1.0f64).prop_map(SVector::from)
 }
 
 fn elements() -> impl Strategy<Value = Elements> {
@@ -166,5 +174,45 @@ proptest! {
         for b in check_rhs(&x, &u).unwrap() {
             prop_assert!(b.passes_ad(&Thresholds::RHS), "{:?} at {:?}, {:?}", b, x, u);
         }
+    }
+
+    #[test]
+    fn acceleration_second_derivatives_equal_hyperdual_and_dual(
+        x in state(), u in control(), p in direction(), q in direction()
+    ) {
+        let new = acceleration_second(&x, &u, &p, &q).unwrap();
+        // hyper-dual: ε₁ along p, ε₂ along q through the generic right-hand side
+        let hd = |i: usize| HyperDual64::new(x[i], p[i], q[i], 0.0);
+        let xh = SVector::<HyperDual64, 6>::from_fn(|i, _| hd(i));
+        let uh = SailControl {
+            cone: HyperDual64::new(u.cone, p[6], q[6], 0.0),
+            clock: HyperDual64::new(u.clock, p[7], q[7], 0.0),
+            beta: HyperDual64::new(u.beta, p[8], q[8], 0.0),
+        };
+        let f = steered_rhs(&xh, &Steering::new(&uh)).unwrap();
+        let by_hd = Vector3::new(f[3].eps1eps2, f[4].eps1eps2, f[5].eps1eps2);
+        // dual along q through the hand-derived Jacobians, applied to p
+        let xd = SVector::<Dual64, 6>::from_fn(|i, _| Dual64::new(x[i], q[i]));
+        let ud = SailControl {
+            cone: Dual64::new(u.cone, q[6]),
+            clock: Dual64::new(u.clock, q[7]),
+            beta: Dual64::new(u.beta, q[8]),
+        };
+        let j = steered_rhs_jacobians(&xd, &Steering::new(&ud)).unwrap();
+        let by_dual = Vector3::from_fn(|i, _| {
+            (0..3)
+                .map(|k| {
+                    j.dacc_dr[(i, k)].eps * p[k]
+                        + j.dacc_dv[(i, k)].eps * p[3 + k]
+                        + j.dacc_du[(i, k)].eps * p[6 + k]
+                })
+                .sum::<f64>()
+        });
+        // scale: the size of the individual terms (ρ⁻⁵-ish near the star), so that
+        // cancellation to a small result is not counted as a relative error
+        let rho = x.fixed_rows::<3>(0).norm();
+        let scale = by_hd.norm() + 1e-3 * p.norm() * q.norm() * (1.0 + x.norm().powi(2)) / rho.powi(5);
+        prop_assert!((new - by_hd).norm() <= 1e-12 * scale, "vs hyper-dual: {:?} vs {:?} at {:?}, {:?}", new, by_hd, x, u);
+        prop_assert!((new - by_dual).norm() <= 1e-12 * scale, "vs dual: {:?} vs {:?} at {:?}, {:?}", new, by_dual, x, u);
     }
 }

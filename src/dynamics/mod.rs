@@ -11,11 +11,17 @@
 //! (`a_sail·û_r = β cos³a/|r|² ≥ 0`). The source paper prints a minus sign; see the spec.
 //!
 //! [`rhs`] is written once over [`Scalar`]; [`rhs_jacobians`] is the hand-derived analytic
-//! `∂f/∂x` and `∂f/∂(a, c, β)` for `f64`, checked against AD in the tests and in `verify/`.
+//! `∂f/∂x` and `∂f/∂(a, c, β)` for `f64`, checked against AD in the tests and in `verify/`;
+//! [`AccelerationSecond`] the hand-derived second derivatives of the acceleration in
+//! `(r, v, a, c, β)` (for the second-order variational equations of the exact Hessian),
+//! checked against hyper-dual and dual differentiation.
 
 use crate::error::{Error, Result};
 use crate::scalar::Scalar;
 use nalgebra::{Matrix3, SVector, Vector3, Vector6};
+
+mod second;
+pub use second::{acceleration_second, AccelerationSecond};
 
 /// Relative threshold below which `|r×v| / (|r||v|)` counts as a singular frame.
 pub const SINGULAR_FRAME_TOL: f64 = 1e-12;
@@ -188,9 +194,9 @@ impl RhsJacobians<f64> {
     }
 }
 
-/// `f` and its hand-derived Jacobians at `x`. Written over [`Scalar`]: with dual numbers
-/// the same formulas give the second derivatives of `f` the second-order leg sensitivities
-/// need ([`crate::leg::hessian`]).
+/// `f` and its hand-derived Jacobians at `x`. Written over [`Scalar`] (with dual numbers the
+/// same formulas give second derivatives of `f`; the production second derivatives are the
+/// hand-derived [`AccelerationSecond`], checked against these).
 ///
 /// With `ρ = |r|`, `h = r×v`, `k = (k_r − 1, k_t, k_h)` ([`Steering::sail_rth`], gravity
 /// folded into the radial coefficient) the acceleration is `v' = S/ρ²`,

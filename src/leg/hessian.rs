@@ -15,10 +15,16 @@
 //! terms). With `mc = x_bck − x_fwd` the forward half has `μ_{n_f} = −λ` and the backward
 //! half `+λ`. The blocks of `K_i`:
 //!
-//! * `(x, u) × (x, u)`, `u = (a, c, β)`: `μ · ∂[Φ Ψ]/∂(x, u)` — nine propagations of the
-//!   variational equations in dual numbers (`Dual64`, one seeded on each start-state
-//!   component and control, [`propagate_variational`]; nine scalar-dual passes cost half of
-//!   one pass in 9-direction vector duals, `DualSVec64<9>`, measured);
+//! * `(x, u) × (x, u)`, `u = (a, c, β)`: `μ · T`, `T_ab = ∂²x_end/∂y_a∂y_b` — one `f64`
+//!   propagation per segment of `x`, `[Φ Ψ]` and the 45 symmetric columns of `T` with the
+//!   second-order variational equations `T_ab' = f_x T_ab + f_zz[Y_a, Y_b]`
+//!   ([`propagate_second_order`]; `Y_a` column `a` of `[Φ Ψ]` extended by the unit control
+//!   direction, `f_zz` the hand-derived second derivatives of the acceleration,
+//!   [`crate::dynamics::AccelerationSecond`]). The steps are controlled on `[x | Φ | Ψ]` only,
+//!   so the step sequence is that of the `f64` Jacobian pass and `T` is the exact second
+//!   derivative of the discrete map: it equals the nine `Dual64` propagations of the
+//!   variational equations it replaced (one seeded on each start-state component and
+//!   control) to ~1e-14 relative (`tests/leg_hessian.rs`);
 //! * `τ × (x, u)`: `μ · (∂f/∂x(x_end) [Φ Ψ] + [0 ∂f/∂u(x_end)])`, since `∂G/∂τ = f(G)`;
 //! * `τ × τ`: `μ · ∂f/∂x(x_end) f(x_end)`.
 //!
@@ -27,9 +33,8 @@
 use super::{LegInput, LegShape};
 use crate::dynamics::{rhs_jacobians, SailControl};
 use crate::error::Result;
-use crate::propagate::{propagate_variational, Tolerances};
+use crate::propagate::{pair_index, propagate_second_order, Tolerances, SECOND_ORDER_PAIRS};
 use nalgebra::{DMatrix, Matrix6, Matrix6x3, SMatrix, SVector, Vector6};
-use num_dual::Dual64;
 
 /// Positions of the leg inputs in `w` for `n` segments:
 /// `x0` 0–5, `x1` 6–11, `t_i` 12 + i, `a_i` 13 + n + 2i, `c_i` 14 + n + 2i, `β` 13 + 3n.
@@ -87,14 +92,16 @@ pub struct LegHessian {
     pub gradient: Vec<f64>,
     /// `∇²_w (λᵀ mc)`, dense and symmetric.
     pub hessian: DMatrix<f64>,
-    /// Right-hand-side evaluations (of the dual variational system) of the last evaluation.
+    /// Right-hand-side evaluations (of the second-order variational system, one pass per
+    /// segment) of the last evaluation.
     pub evaluations: usize,
-    // per segment: Φ, Ψ, the state reached and the second derivatives ∂[Φ Ψ]_{r,m}/∂y_j
-    // (index (r·9 + m)·9 + j; contracted with μ once the adjoints are known)
+    // per segment: Φ, Ψ, the state reached and the second derivatives
+    // T_{mj} = ∂²x_end/∂y_m∂y_j (column pair_index(m, j); contracted with μ once the
+    // adjoints are known)
     phi: Vec<Matrix6<f64>>,
     psi: Vec<Matrix6x3<f64>>,
     reached: Vec<Vector6<f64>>,
-    second: Vec<[f64; 486]>,
+    second: Vec<SMatrix<f64, 6, SECOND_ORDER_PAIRS>>,
     mu_end: Vec<Vector6<f64>>,
     sens: DMatrix<f64>,
     active: Vec<usize>,
@@ -143,7 +150,7 @@ impl LegHessian {
         self.phi.resize(n, Matrix6::zeros());
         self.psi.resize(n, Matrix6x3::zeros());
         self.reached.resize(n, Vector6::zeros());
-        self.second.resize(n, [0.0; 486]);
+        self.second.resize(n, SMatrix::zeros());
         self.gradient.clear();
         self.gradient.resize(p, 0.0);
         if self.hessian.nrows() != p {
@@ -207,8 +214,8 @@ impl LegHessian {
         }
     }
 
-    /// One dual propagation of segment `i` from `x` (forward or backward); stores `Φ`, `Ψ`,
-    /// the reached state and `∂[Φ Ψ]/∂(x, u)`, returns the proposed next step.
+    /// One second-order propagation of segment `i` from `x` (forward or backward); stores
+    /// `Φ`, `Ψ`, the reached state and `T = ∂²x_end/∂(x, u)²`, returns the proposed next step.
     fn propagate(
         &mut self,
         inp: &LegInput<f64>,
@@ -220,35 +227,13 @@ impl LegHessian {
     ) -> Result<f64> {
         let (t_a, t_b) = inp.span(i, forward);
         let hint = hint.or(Some((t_b - t_a).abs()));
-        let u = inp.control(i);
-        // one dual direction per start-state component and control: the real parts of every
-        // pass are the f64 propagation (steps are chosen on real parts)
-        let mut h_next = 0.0;
-        for dir in 0..9 {
-            let seed = |k: usize, v: f64| Dual64::new(v, f64::from(k == dir));
-            let xd = SVector::<Dual64, 6>::from_fn(|d, _| seed(d, x[d]));
-            let ud = SailControl {
-                cone: seed(6, u.cone),
-                clock: seed(7, u.clock),
-                beta: seed(8, u.beta),
-            };
-            let (y, stats) = propagate_variational(&xd, &ud, t_a, t_b, tol, hint)?;
-            self.evaluations += stats.evaluations;
-            h_next = stats.h_next;
-            if dir == 0 {
-                let re: SMatrix<f64, 6, 10> = y.map(|v| v.re);
-                self.reached[i] = re.column(0).into_owned();
-                self.phi[i] = re.fixed_view::<6, 6>(0, 1).into_owned();
-                self.psi[i] = re.fixed_view::<6, 3>(0, 7).into_owned();
-            }
-            let second = &mut self.second[i];
-            for r in 0..6 {
-                for m in 0..9 {
-                    second[(r * 9 + m) * 9 + dir] = y[(r, 1 + m)].eps;
-                }
-            }
-        }
-        Ok(h_next)
+        let (y, stats) = propagate_second_order(x, &inp.control(i), t_a, t_b, tol, hint)?;
+        self.evaluations += stats.evaluations;
+        self.reached[i] = y.column(0).into_owned();
+        self.phi[i] = y.fixed_view::<6, 6>(0, 1).into_owned();
+        self.psi[i] = y.fixed_view::<6, 3>(0, 7).into_owned();
+        self.second[i] = y.fixed_columns::<SECOND_ORDER_PAIRS>(10).into_owned();
+        Ok(stats.h_next)
     }
 
     /// Add `Σ_i W_iᵀ K_i W_i` of one half-leg (segments in propagation order) and its part
@@ -292,10 +277,10 @@ impl LegHessian {
             let (dfdx, dfdu) = (j.dfdx(), j.dfdu());
             // K (10 × 10): y = (x 0–5, a 6, c 7, β 8, τ 9)
             let mut k = SMatrix::<f64, 10, 10>::zeros();
-            let second = &self.second[i];
+            let mu_t = mu.transpose() * self.second[i];
             for m in 0..9 {
                 for jj in 0..9 {
-                    k[(jj, m)] = (0..6).map(|r| mu[r] * second[(r * 9 + m) * 9 + jj]).sum();
+                    k[(jj, m)] = mu_t[pair_index(m, jj)];
                 }
             }
             let mut cols = SMatrix::<f64, 6, 9>::zeros();

@@ -17,6 +17,12 @@
 //! only, and each step is `h = (t1 − t0)·θ` with a real fraction θ, so forward-mode AD
 //! through [`integrate`] differentiates the discrete map exactly, including its dependence
 //! on the end times.
+//!
+//! **Controlled part.** The error norm (and the starting step) runs over the leading
+//! [`OdeState::controlled_dim`] components, all of them for a plain matrix. [`Leading`]
+//! restricts it to a leading block, so an augmented system (state, first- and second-order
+//! sensitivities) takes exactly the steps of its leading part: the trailing part is then the
+//! exact derivative of the leading part's discrete map.
 
 use super::tableau::{A, B, E3, E5, STAGES};
 use crate::error::{Error, Result};
@@ -90,8 +96,73 @@ pub trait OdeState<D: Scalar>: Copy {
     fn combine(&self, h: D, coeffs: &[f64], ks: &[Self]) -> Self;
     /// Number of scalar components.
     fn dim(&self) -> usize;
+    /// Number of leading components the step-size control (error norm, starting step) uses:
+    /// all of them unless a state says otherwise ([`Leading`]).
+    fn controlled_dim(&self) -> usize {
+        self.dim()
+    }
     /// Real part of component `i`.
     fn re_at(&self, i: usize) -> f64;
+}
+
+/// A state whose step sizes are controlled on its leading `L` components only: the rest is
+/// carried along with the steps chosen for the leading part. For augmented systems whose
+/// leading part is itself an ODE (e.g. `[x | Φ | Ψ]` followed by second-order sensitivities,
+/// [`crate::propagate::propagate_second_order`]): the step sequence, and so the leading
+/// part, is exactly that of integrating the leading part alone, and the trailing part is
+/// the exact derivative of that discrete map when it is the (higher-order) variational
+/// system of the leading part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leading<S, const L: usize>(pub S);
+
+impl<D: Scalar, const R: usize, const K: usize, const L: usize> OdeState<D>
+    for Leading<SMatrix<D, R, K>, L>
+{
+    #[inline]
+    fn zero() -> Self {
+        Self(SMatrix::from_element(D::from(0.0)))
+    }
+    #[inline]
+    fn combine(&self, h: D, coeffs: &[f64], ks: &[Self]) -> Self {
+        let mut out = self.0;
+        combine_into(
+            out.as_mut_slice(),
+            h,
+            coeffs,
+            ks.iter().map(|k| k.0.as_slice()),
+        );
+        Self(out)
+    }
+    #[inline]
+    fn dim(&self) -> usize {
+        R * K
+    }
+    #[inline]
+    fn controlled_dim(&self) -> usize {
+        L.min(R * K)
+    }
+    #[inline]
+    fn re_at(&self, i: usize) -> f64 {
+        self.0.as_slice()[i].re()
+    }
+}
+
+/// `out += h Σ_j coeffs[j]·ks[j]`, stage-major: one vectorisable axpy per nonzero coefficient.
+#[inline]
+fn combine_into<'a, D: Scalar>(
+    out: &mut [D],
+    h: D,
+    coeffs: &[f64],
+    ks: impl Iterator<Item = &'a [D]>,
+) {
+    for (cj, kj) in coeffs.iter().zip(ks) {
+        if *cj != 0.0 {
+            let hc = h * *cj;
+            for (o, k) in out.iter_mut().zip(kj) {
+                *o += *k * hc;
+            }
+        }
+    }
 }
 
 impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K> {
@@ -101,16 +172,13 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
     }
     #[inline]
     fn combine(&self, h: D, coeffs: &[f64], ks: &[Self]) -> Self {
-        // stage-major loop order: one vectorisable axpy per nonzero coefficient
         let mut out = *self;
-        for (cj, kj) in coeffs.iter().zip(ks) {
-            if *cj != 0.0 {
-                let hc = h * *cj;
-                for (o, k) in out.as_mut_slice().iter_mut().zip(kj.as_slice()) {
-                    *o += *k * hc;
-                }
-            }
-        }
+        combine_into(
+            out.as_mut_slice(),
+            h,
+            coeffs,
+            ks.iter().map(|k| k.as_slice()),
+        );
         out
     }
     #[inline]
@@ -124,7 +192,8 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
 }
 
 /// `(Σ_e (w5_e / sc_e)², Σ_e (w3_e / sc_e)²)` of `w5 = Σ_j E5_j k_j`, `w3 = Σ_j E3_j k_j`,
-/// scaled by `sc_e = atol + rtol·max(|y_e|, |y⁺_e|)`.
+/// scaled by `sc_e = atol + rtol·max(|y_e|, |y⁺_e|)`, over the controlled components
+/// ([`OdeState::controlled_dim`]).
 fn error_norms2<D: Scalar, S: OdeState<D>>(
     ks: &[S; STAGES],
     y: &S,
@@ -134,7 +203,7 @@ fn error_norms2<D: Scalar, S: OdeState<D>>(
     let w5 = S::zero().combine(D::from(1.0), &E5, ks);
     let w3 = S::zero().combine(D::from(1.0), &E3, ks);
     let (mut e5, mut e3) = (0.0, 0.0);
-    for e in 0..y.dim() {
+    for e in 0..y.controlled_dim() {
         let sc = tol.atol + tol.rtol * y.re_at(e).abs().max(y1.re_at(e).abs());
         let (q5, q3) = (w5.re_at(e) / sc, w3.re_at(e) / sc);
         e5 += q5 * q5;
@@ -176,7 +245,7 @@ where
         return Err(Error::invalid("integration span", span_re, "a finite time"));
     }
     let len = span_re.abs();
-    let n = y0.dim() as f64;
+    let n = y0.controlled_dim() as f64;
     let mut ks: [S; STAGES] = [S::zero(); STAGES];
     f(&y0, &mut ks[0])?;
     stats.evaluations += 1;
@@ -283,7 +352,7 @@ where
     S: OdeState<D>,
     F: FnMut(&S, &mut S) -> Result<()>,
 {
-    let n = y0.dim();
+    let n = y0.controlled_dim();
     let sc = |i: usize| tol.atol + tol.rtol * y0.re_at(i).abs();
     let d0 = ((0..n).map(|i| (y0.re_at(i) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt();
     let d1 = ((0..n).map(|i| (f0.re_at(i) / sc(i)).powi(2)).sum::<f64>() / n as f64).sqrt();

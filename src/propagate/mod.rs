@@ -11,8 +11,9 @@ pub mod dop853;
 pub mod segment;
 mod tableau;
 
-pub use dop853::{integrate, IntegrationStats, OdeState, Tolerances};
+pub use dop853::{integrate, IntegrationStats, Leading, OdeState, Tolerances};
 pub use segment::{
-    propagate_segment, propagate_segment_hinted, propagate_segment_stm, propagate_variational,
-    sample_segment, SegmentStm,
+    pair_index, propagate_second_order, propagate_segment, propagate_segment_hinted,
+    propagate_segment_stm, propagate_variational, sample_segment, SecondOrderState, SegmentStm,
+    SECOND_ORDER_PAIRS,
 };

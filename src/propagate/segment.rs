@@ -9,12 +9,17 @@
 //! With `∂f/∂x = [[0, I], [G, H]]` (G = ∂v'/∂r, H = ∂v'/∂v) the product is done blockwise:
 //! the top half of `(∂f/∂x) M` is the bottom half of `M`, the bottom half is
 //! `G M_top + H M_bottom`.
+//!
+//! [`propagate_second_order`] adds the second-order sensitivities `∂²x/∂w_a∂w_b`,
+//! `w = (x(t_a), a, c, β)`, in the same `f64` pass, with the steps of `[x | Φ | Ψ]` alone.
 
-use super::dop853::{integrate, IntegrationStats, Tolerances};
-use crate::dynamics::{steered_rhs, steered_rhs_jacobians, SailControl, Steering};
+use super::dop853::{integrate, IntegrationStats, Leading, Tolerances};
+use crate::dynamics::{
+    steered_rhs, steered_rhs_jacobians, AccelerationSecond, RhsJacobians, SailControl, Steering,
+};
 use crate::error::Result;
 use crate::scalar::Scalar;
-use nalgebra::{Matrix6, Matrix6x3, SMatrix, SVector, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Matrix6x3, SMatrix, SVector, Vector3, Vector6};
 
 /// Result of a segment propagation with sensitivities.
 #[derive(Debug, Clone, Copy)]
@@ -124,18 +129,121 @@ fn variational_rhs<D: Scalar>(
     let j = steered_rhs_jacobians(&x, s)?;
     out.set_column(0, &j.f);
     for c in 1..10 {
-        let m = y.fixed_columns::<1>(c);
-        let top = Vector3::new(m[0], m[1], m[2]);
-        let bottom = Vector3::new(m[3], m[4], m[5]);
-        let mut acc = j.dacc_dr * top + j.dacc_dv * bottom;
+        let mut acc = linear_column(&j, y, c, out);
         if c >= 7 {
             acc += j.dacc_du.column(c - 7);
         }
-        let mut o = out.fixed_columns_mut::<1>(c);
-        o.fixed_rows_mut::<3>(0).copy_from(&bottom);
-        o.fixed_rows_mut::<3>(3).copy_from(&acc);
+        out.fixed_view_mut::<3, 1>(3, c).copy_from(&acc);
     }
     Ok(())
+}
+
+/// Number of symmetric pairs `(a, b)`, `a ≤ b`, of the nine directions `(x(t_a), a, c, β)`.
+pub const SECOND_ORDER_PAIRS: usize = 45;
+
+/// The column of the pair `(a, b)` (either order, `a, b < 9`) among the
+/// [`SECOND_ORDER_PAIRS`] second-order sensitivities: `(0,0) (0,1) … (0,8) (1,1) … (8,8)`.
+#[inline]
+pub const fn pair_index(a: usize, b: usize) -> usize {
+    let (i, j) = if a <= b { (a, b) } else { (b, a) };
+    i * 9 - i * i.saturating_sub(1) / 2 + (j - i)
+}
+
+/// The state of the second-order variational equations: `[x | Φ | Ψ | T]` (6 × 55), `T` the
+/// [`SECOND_ORDER_PAIRS`] columns `∂²x/∂w_a∂w_b` ([`pair_index`] order). Steps are controlled
+/// on the leading 60 components `[x | Φ | Ψ]` only, so the step sequence is the one of
+/// [`propagate_variational`] and `T` is the exact second derivative of the discrete map.
+pub type SecondOrderState = Leading<SMatrix<f64, 6, 55>, 60>;
+
+/// Propagate `x`, `[Φ Ψ]` and the second-order sensitivities `T_ab = ∂²x(t_b)/∂w_a∂w_b`,
+/// `w = (x(t_a), a, c, β)`, over one segment in one `f64` pass:
+/// ```text
+/// T_ab' = (∂f/∂x) T_ab + ∂²f/∂z²[Y_a, Y_b],   T_ab(t_a) = 0,
+/// Y_a = (column a of [Φ Ψ], e_{a−6} if a ≥ 6 else 0)  (a direction of z = (x, u))
+/// ```
+/// with the hand-derived second derivatives of the acceleration
+/// ([`crate::dynamics::AccelerationSecond`]). Since the step sizes are chosen on
+/// `[x | Φ | Ψ]` alone ([`SecondOrderState`]) and a Runge–Kutta step of the variational
+/// system is the derivative of the Runge–Kutta step, `x`, `Φ`, `Ψ` and the step sequence are
+/// bit for bit those of [`propagate_variational`] and `T` equals the forward-mode derivative
+/// of its discrete map (`Dual64` seeded on `x(t_a)` and `u`) to round-off.
+pub fn propagate_second_order(
+    x: &Vector6<f64>,
+    u: &SailControl<f64>,
+    t_a: f64,
+    t_b: f64,
+    tol: &Tolerances,
+    h_hint: Option<f64>,
+) -> Result<(SMatrix<f64, 6, 55>, IntegrationStats)> {
+    let mut y0 = SMatrix::<f64, 6, 55>::zeros();
+    y0.set_column(0, x);
+    for i in 0..6 {
+        y0[(i, 1 + i)] = 1.0;
+    }
+    let s = Steering::new(u);
+    let kuu = s.sail_rth_duu();
+    let (y, stats) = integrate(
+        |y: &SecondOrderState, out: &mut SecondOrderState| {
+            second_order_rhs(&y.0, &s, &kuu, &mut out.0)
+        },
+        Leading(y0),
+        t_a,
+        t_b,
+        tol,
+        h_hint,
+    )?;
+    Ok((y.0, stats))
+}
+
+/// The right-hand side of [`propagate_second_order`], written into `out`.
+fn second_order_rhs(
+    y: &SMatrix<f64, 6, 55>,
+    s: &Steering<f64>,
+    kuu: &[Matrix3<f64>; 3],
+    out: &mut SMatrix<f64, 6, 55>,
+) -> Result<()> {
+    let x: Vector6<f64> = y.fixed_columns::<1>(0).into_owned();
+    let j = steered_rhs_jacobians(&x, s)?;
+    out.set_column(0, &j.f);
+    for c in 1..10 {
+        let mut acc = linear_column(&j, y, c, out);
+        if c >= 7 {
+            acc += j.dacc_du.column(c - 7);
+        }
+        out.fixed_view_mut::<3, 1>(3, c).copy_from(&acc);
+    }
+    // the directions Y_a in z = (x, u)
+    let mut dirs = SMatrix::<f64, 9, 9>::zeros();
+    dirs.fixed_view_mut::<6, 9>(0, 0)
+        .copy_from(&y.fixed_columns::<9>(1));
+    for m in 0..3 {
+        dirs[(6 + m, 6 + m)] = 1.0;
+    }
+    let second = AccelerationSecond::new(&x, s, kuu, &dirs)?;
+    for a in 0..9 {
+        for b in a..9 {
+            let c = 10 + pair_index(a, b);
+            let acc = linear_column(&j, y, c, out) + second.pair(a, b);
+            out.fixed_view_mut::<3, 1>(3, c).copy_from(&acc);
+        }
+    }
+    Ok(())
+}
+
+/// For column `c` of `y`: write its bottom half (the velocity rows) into the top half of
+/// column `c` of `out` and return `G m_top + H m_bottom` (`∂f/∂x = [[0, I], [G, H]]`).
+#[inline]
+fn linear_column<D: Scalar, const K: usize>(
+    j: &RhsJacobians<D>,
+    y: &SMatrix<D, 6, K>,
+    c: usize,
+    out: &mut SMatrix<D, 6, K>,
+) -> Vector3<D> {
+    let m = y.fixed_columns::<1>(c);
+    let top = Vector3::new(m[0], m[1], m[2]);
+    let bottom = Vector3::new(m[3], m[4], m[5]);
+    out.fixed_view_mut::<3, 1>(0, c).copy_from(&bottom);
+    j.dacc_dr * top + j.dacc_dv * bottom
 }
 
 /// States at `n + 1` equally spaced times from `t_a` to `t_b` (inclusive), for plotting.
