@@ -120,7 +120,8 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
 
 /// Committed study cells solved with the Newton solve are fixed points: re-solved from the
 /// reported optimum, β does not fall by > 1e-4 relative. The sample: S1 Earth self-cyclers
-/// (sixth session, finite-difference Hessian) and S1 Venus (tenth session, exact Hessian).
+/// (sixth session, finite-difference Hessian), S1 Venus and S1 Eden (tenth session, exact
+/// Hessian).
 /// (The fifth session's quasi-Newton cells fail this test — e.g. the near-ballistic S3 cell
 /// a2_b2, 0.0054545 → 0.0054509 — which is why they were rerun.)
 #[test]
@@ -130,6 +131,7 @@ fn committed_newton_cells_are_fixed_points() {
     for (study, keys) in [
         ("s1-earth-newton", &["n3_v1", "n5_v2", "n7_v1.5"][..]),
         ("s1-venus-newton", &["n3_v3", "n5_v4"][..]),
+        ("s1-eden-newton", &["n4_v1", "n6_v3"][..]),
     ] {
         let cfg = StudyConfig::from_toml(
             &std::fs::read_to_string(format!(
