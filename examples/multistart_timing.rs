@@ -43,20 +43,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .num_threads(threads)
             .build()?;
         let t = Instant::now();
-        let (ms, _) = pool.install(|| {
-            multistart::run_cell(
-                &chain,
-                &spec.problem,
-                &spec.key,
-                &warm,
-                multistart::TrialPlan {
-                    trials,
-                    fresh: 0,
-                    stale: 0,
-                },
-                &cfg.study.perturbation,
-            )
-        })?;
+        let ms = pool
+            .install(|| {
+                multistart::run_cell(
+                    &chain,
+                    &spec.problem,
+                    &spec.key,
+                    &warm,
+                    multistart::TrialPlan {
+                        trials,
+                        fresh: 0,
+                        stale: 0,
+                        screen: None,
+                    },
+                    &cfg.study.perturbation,
+                )
+            })?
+            .multi_start;
         let wall = t.elapsed().as_secs_f64();
         let feasible = ms.trials.iter().filter(|t| t.is_feasible()).count();
         let best = ms.best_trial().map(|t| t.beta);

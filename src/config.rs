@@ -28,6 +28,7 @@
 //! trials = 4                            # seeded trials; the best validated one wins
 //! beta = 0.05
 //! warm_start = "default"                # default | ballistic | mit | path of a solution file
+//! # screen = { iterations = 100, keep = 2 }  # optional: solve only the 2 trials lowest after 100 iterations
 //!
 //! [solver]                              # IPOPT options
 //! tol = 1e-6
@@ -44,6 +45,7 @@ use crate::chain::flyby::{FlybyBody, PeriapsisRule};
 use crate::chain::{Chain, ClassObjective, Closure, Sails, SpeedBounds};
 use crate::error::{Error, Result};
 use crate::leg::LegShape;
+use crate::nlp::multistart::Screening;
 use crate::nlp::warm_start::WarmStart;
 use crate::propagate::Tolerances;
 use crate::system::StarSystem;
@@ -273,6 +275,9 @@ pub struct GuessConfig {
     /// `sailcycler solve --help` and `docs/seeds.md`. `sailcycler solve --warm-start`
     /// overrides it.
     pub warm_start: WarmStart,
+    /// Screen the trials before solving them (`screen = { iterations = 100, keep = 2 }`;
+    /// absent: solve every trial): [`Screening`].
+    pub screen: Option<Screening>,
 }
 
 impl Default for GuessConfig {
@@ -283,6 +288,7 @@ impl Default for GuessConfig {
             beta: 0.05,
             cone: 0.6,
             warm_start: WarmStart::Default,
+            screen: None,
         }
     }
 }
@@ -629,6 +635,9 @@ impl ProblemConfig {
             std::f64::consts::FRAC_PI_2,
             "0 ≤ cone ≤ π/2 rad",
         )?;
+        if let Some(s) = &g.screen {
+            s.validate("guess.screen")?;
+        }
         let v = &self.solver;
         let positive =
             |field: &str, x: f64| range(field, x, f64::MIN_POSITIVE, 1.0, "0 < value ≤ 1");

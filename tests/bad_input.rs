@@ -157,6 +157,15 @@ fn problem_files() {
         (append("[guess]\ntrials = 100000000"), "guess.trials"),
         (append("[guess]\nwarm_start = \"\""), "guess.warm_start"),
         (
+            append("[guess]\nscreen = { iterations = 0, keep = 2 }"),
+            "guess.screen.iterations",
+        ),
+        (
+            append("[guess]\nscreen = { iterations = 100, keep = 0 }"),
+            "guess.screen.keep",
+        ),
+        (append("[guess]\nscreen = { iterations = 100 }"), "keep"),
+        (
             append("[guess]\nwarm_start = \"missing.json\""),
             "missing.json",
         ),
@@ -311,6 +320,14 @@ fn study_files() {
         (
             format!("{STUDY}[problem.guess]\nwarm_start = \"mit\"\n"),
             "problem.guess.warm_start",
+        ),
+        (
+            format!("{STUDY}[problem.guess]\nscreen = {{ iterations = 100, keep = 2 }}\n"),
+            "problem.guess.screen",
+        ),
+        (
+            add("screen = { iterations = 100, keep = 0 }"),
+            "study.screen.keep",
         ),
         (add("seeds = [\"previous\"]"), "study.seeds"),
         (

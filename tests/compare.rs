@@ -33,6 +33,7 @@ fn folder(dir: &Path, study: &str, betas: &[(&str, Option<f64>)]) {
             converged: Some(beta.is_some()),
             feasible_trials: usize::from(beta.is_some()),
             skipped_trials: 0,
+            screened_out_trials: 0,
             fingerprint: None,
             sweep: 0,
             cross_model: None,

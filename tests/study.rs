@@ -250,6 +250,7 @@ fn a_batch_that_does_not_improve_stops_the_cell() {
         trials,
         fresh: 0,
         stale,
+        screen: None,
     };
     let run = |warm: &[Vec<f64>], p| {
         multistart::run_cell(
@@ -262,11 +263,15 @@ fn a_batch_that_does_not_improve_stops_the_cell() {
         )
         .unwrap()
     };
-    let (first, _) = run(&[], plan(1, 0));
+    let first = run(&[], plan(1, 0)).multi_start;
     let x = first.best_trial().expect("a feasible trial").x.clone();
     // four trials from the same solution, batches of one: the second batch repeats the first
     // one's β exactly, so the cell stops there
-    let (ms, skipped) = run(&vec![x; 4], plan(4, 1));
+    let multistart::CellRun {
+        multi_start: ms,
+        skipped,
+        ..
+    } = run(&vec![x; 4], plan(4, 1));
     assert_eq!(
         ms.trials.len(),
         2,
@@ -289,9 +294,11 @@ fn solve_and_a_study_cell_draw_the_same_trials() {
         trials: 2,
         fresh: 0,
         stale: 0,
+        screen: None,
     };
-    let (cell_run, _) =
-        multistart::run_cell(&chain, &problem, "", &[], plan, &cfg.study.perturbation).unwrap();
+    let cell_run = multistart::run_cell(&chain, &problem, "", &[], plan, &cfg.study.perturbation)
+        .unwrap()
+        .multi_start;
     assert_eq!(solved.trials.len(), 2);
     for (a, b) in solved.trials.iter().zip(&cell_run.trials) {
         assert_eq!(a.x, b.x);
@@ -314,13 +321,15 @@ fn multistart_with_a_fixed_seed_is_reproducible() {
                 trials: 1,
                 fresh: 0,
                 stale: 0,
+                screen: None,
             },
             &cfg.study.perturbation,
         )
         .unwrap()
     };
-    let ((r1, skipped), (r2, _)) = (run(), run());
-    assert_eq!(skipped, 0);
+    let (first, second) = (run(), run());
+    assert_eq!(first.skipped, 0);
+    let (r1, r2) = (first.multi_start, second.multi_start);
     assert_eq!(r1.best, r2.best);
     for (a, b) in r1.trials.iter().zip(&r2.trials) {
         assert_eq!(a.x, b.x);

@@ -27,8 +27,9 @@ fn a_trial_returning_its_own_start_crosses_the_process_boundary() {
         trials: 1,
         fresh: 0,
         stale: 0,
+        screen: None,
     };
-    let (child, _) = multistart::run_cell(
+    let child = multistart::run_cell(
         &chain,
         &problem,
         &cell.key,
@@ -36,7 +37,8 @@ fn a_trial_returning_its_own_start_crosses_the_process_boundary() {
         plan,
         &cfg.study.perturbation,
     )
-    .unwrap();
+    .unwrap()
+    .multi_start;
     let t = &child.trials[0];
     assert!(
         !t.status.starts_with("child process failed"),

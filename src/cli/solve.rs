@@ -89,6 +89,7 @@ pub fn solve(
                 "IPOPT failed repeatedly at the largest proximal weight; more trials or another \
                  warm start may converge"
             }
+            StopReason::Screened => "it was screened out; raise guess.screen.keep",
             _ => "raise solver.proximal_rounds",
         };
         eprintln!(

@@ -192,7 +192,8 @@ pub fn trial_starts(
         .collect()
 }
 
-/// How many trials a cell runs ([`trial_starts`]) and the early-stop batch ([`run_cell`]).
+/// How many trials a cell runs ([`trial_starts`]), the early-stop batch and the screening
+/// ([`run_cell`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TrialPlan {
     /// Trials from the warm starts (seeded default guesses without any).
@@ -201,15 +202,79 @@ pub struct TrialPlan {
     pub fresh: usize,
     /// Early-stop batch size k (`study.stale_trials`; 0: run every trial).
     pub stale: usize,
+    /// Screening of the trials before their full solves (`None`: solve every trial).
+    pub screen: Option<Screening>,
+}
+
+/// Screening of a cell's trials (`screen = { iterations, keep }` in `[guess]` or `[study]`):
+/// every trial first runs one minimum-β round cut at `iterations` IPOPT iterations, from its
+/// own start; only the `keep` trials whose screened β is lowest (ties: lower trial index) are
+/// then solved in full, **from their original starts**, so a kept trial's outcome is exactly
+/// the one it has without screening. The others keep their screening outcome (stop reason
+/// [`StopReason::Screened`]). Measured on the relaxed 7-pair Earth–Mars cells with 8 fresh
+/// trials and 100 iterations (benches/NLP.md): in the simple model the two lowest screened β
+/// were the two lowest final β (keep 2: same best β for ~1/6 of the trial time); in the solar
+/// model the best trial ranked 4th after screening (keep 2: best β 21 % higher; keep 4: same
+/// best β for ~3/4 of the time). Off by default.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Screening {
+    /// IPOPT iteration budget of a trial's screening solve (one round).
+    pub iterations: u32,
+    /// Trials solved in full after the screening.
+    pub keep: usize,
+}
+
+impl Screening {
+    /// Check the ranges (`field` names the table in the error).
+    pub fn validate(&self, field: &str) -> Result<()> {
+        if !(1..=100_000).contains(&self.iterations) {
+            return Err(Error::invalid(
+                format!("{field}.iterations"),
+                self.iterations,
+                "an integer in [1, 100000]",
+            ));
+        }
+        if !(1..=crate::config::MAX_TRIALS).contains(&self.keep) {
+            return Err(Error::invalid(
+                format!("{field}.keep"),
+                self.keep,
+                format!("an integer in [1, {}]", crate::config::MAX_TRIALS),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The problem of a screening solve: `cfg` with one proximal round of at most
+    /// `iterations` IPOPT iterations.
+    fn problem(&self, cfg: &ProblemConfig) -> ProblemConfig {
+        let mut p = cfg.clone();
+        p.solver.max_iter = self.iterations;
+        p.solver.round_max_iter = self.iterations;
+        p.solver.proximal_rounds = 1;
+        p
+    }
+}
+
+/// The trials of one cell ([`run_cell`]).
+#[derive(Debug, Clone)]
+pub struct CellRun {
+    /// Every trial's outcome (screened-out trials with their screening outcome), by index.
+    pub multi_start: MultiStart,
+    /// Trials not run because a batch did not improve β (`stale`).
+    pub skipped: usize,
+    /// Trials screened out (not solved in full).
+    pub screened_out: usize,
 }
 
 /// Run the trials of one cell in parallel and pick the best validated-feasible one.
 ///
-/// With `stale = k > 0` the trials run in batches of k, in trial order (each batch in
-/// parallel), and the cell stops after the first batch (not the first one) that did not lower
-/// the best validated-feasible β by more than [`STALE_IMPROVEMENT`] relative; the number of
-/// trials not run is returned with the outcome. The rule depends only on the trials'
-/// outcomes in index order, not on the number of cores.
+/// With a [`Screening`] (and more trials than it keeps) every trial is screened first and
+/// only the kept ones go on. With `stale = k > 0` the trials (the kept ones) run in batches
+/// of k, in trial order (each batch in parallel), and the cell stops after the first batch
+/// (not the first one) that did not lower the best validated-feasible β by more than
+/// [`STALE_IMPROVEMENT`] relative. Both rules depend only on the trials' outcomes in index
+/// order, not on the number of cores.
 pub fn run_cell(
     chain: &Chain,
     cfg: &ProblemConfig,
@@ -217,26 +282,27 @@ pub fn run_cell(
     warm: &[Vec<f64>],
     plan: TrialPlan,
     sizes: &PerturbationSizes,
-) -> Result<(MultiStart, usize)> {
+) -> Result<CellRun> {
     let TrialPlan {
         trials,
         fresh,
         stale,
+        screen,
     } = plan;
     let starts = trial_starts(chain, cfg, key, warm, trials, fresh, sizes);
     let total = starts.len();
     let batch = if stale == 0 { total.max(1) } else { stale };
-    let run = |(i, x0): (usize, Vec<f64>)| match TRIAL_EXE.get() {
+    let run = |problem: &ProblemConfig, (i, x0): (usize, Vec<f64>)| match TRIAL_EXE.get() {
         Some(exe) => Ok(trial_in_child(
             exe,
             &TrialRequest {
-                problem: cfg.clone(),
+                problem: problem.clone(),
                 start: x0,
                 trial: i,
             },
             key,
         )),
-        None => solve_from(chain, x0, i, &cfg.solver, &cfg.integrator),
+        None => solve_from(chain, x0, i, &problem.solver, &problem.integrator),
     };
     let best_beta = |outcomes: &[TrialOutcome]| {
         outcomes
@@ -245,20 +311,60 @@ pub fn run_cell(
             .map(|t| t.beta)
             .fold(f64::INFINITY, f64::min)
     };
+    let mut starts: Vec<(usize, Vec<f64>)> = starts.into_iter().enumerate().collect();
+    let mut screened: Vec<TrialOutcome> = Vec::new();
+    if let Some(s) = screen.filter(|s| s.keep < total) {
+        let problem = s.problem(cfg);
+        let mut outcomes = starts
+            .clone()
+            .into_par_iter()
+            .map(|t| run(&problem, t))
+            .collect::<Result<Vec<_>>>()?;
+        let mut rank: Vec<usize> = (0..total).collect();
+        rank.sort_by(|&a, &b| {
+            outcomes[a]
+                .beta
+                .total_cmp(&outcomes[b].beta)
+                .then(a.cmp(&b))
+        });
+        let mut kept = vec![false; total];
+        for &i in &rank[..s.keep] {
+            kept[i] = true;
+        }
+        starts.retain(|(i, _)| kept[*i]);
+        outcomes.retain(|t| !kept[t.trial]);
+        for t in &mut outcomes {
+            t.converged = false;
+            t.stop = StopReason::Screened;
+        }
+        screened = outcomes;
+    }
+    let screened_out = screened.len();
     let mut outcomes: Vec<TrialOutcome> = Vec::with_capacity(total);
-    let mut starts = starts.into_iter().enumerate().peekable();
+    let mut starts = starts.into_iter().peekable();
     while starts.peek().is_some() {
         let before = best_beta(&outcomes);
         let chunk: Vec<_> = starts.by_ref().take(batch).collect();
-        outcomes.extend(chunk.into_par_iter().map(run).collect::<Result<Vec<_>>>()?);
+        outcomes.extend(
+            chunk
+                .into_par_iter()
+                .map(|t| run(cfg, t))
+                .collect::<Result<Vec<_>>>()?,
+        );
         let after = best_beta(&outcomes);
         let improved = !before.is_finite() || after < before * (1.0 - STALE_IMPROVEMENT);
         if stale > 0 && !improved {
             break;
         }
     }
-    let skipped = total - outcomes.len();
-    Ok((MultiStart::from_trials(outcomes), skipped))
+    let skipped = total - screened_out - outcomes.len();
+    outcomes.extend(screened);
+    outcomes.sort_by_key(|t| t.trial);
+    Ok(CellRun {
+        multi_start: MultiStart::from_trials(outcomes),
+        skipped,
+        screened_out,
+    })
 }
 
 /// Relative decrease of the best β below which a batch of trials counts as no improvement

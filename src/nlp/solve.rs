@@ -22,6 +22,10 @@ pub enum StopReason {
     RoundCap,
     /// IPOPT failed repeatedly at the largest proximal weight: no further progress possible.
     SolverFailure,
+    /// A screening solve (`screen = { iterations, keep }`, [`crate::nlp::multistart::Screening`])
+    /// whose β was not among the lowest: the trial was not solved further. Its point is the
+    /// screening solve's (validated, a cycler if feasible, never a proven minimum).
+    Screened,
 }
 
 impl StopReason {
@@ -31,6 +35,7 @@ impl StopReason {
             StopReason::Converged => "converged",
             StopReason::RoundCap => "round_cap",
             StopReason::SolverFailure => "solver_failure",
+            StopReason::Screened => "screened_out",
         }
     }
 }
@@ -453,10 +458,11 @@ pub fn multi_start(chain: &Chain, cfg: &ProblemConfig, warm: Option<&[f64]>) -> 
         trials: cfg.guess.trials,
         fresh: 0,
         stale: 0,
+        screen: cfg.guess.screen,
     };
-    let (ms, _) =
+    let run =
         super::multistart::run_cell(chain, cfg, "", &warm, plan, &PerturbationSizes::default())?;
-    Ok(ms)
+    Ok(run.multi_start)
 }
 
 /// Multi-start from seeded default guesses ([`multi_start`] without a warm start).

@@ -217,7 +217,11 @@ pub fn solve_cell(
     }
     // a seed at which the constraints cannot be evaluated would fail at once: not a trial
     warm.retain(|x| warm_start::usable_start(&chain, x));
-    let (ms, skipped_trials) = multistart::run_cell(
+    let multistart::CellRun {
+        multi_start: ms,
+        skipped: skipped_trials,
+        screened_out: screened_out_trials,
+    } = multistart::run_cell(
         &chain,
         &cell.problem,
         &cell.key,
@@ -226,6 +230,7 @@ pub fn solve_cell(
             trials: cfg.study.trials.max(warm.len()),
             fresh: cfg.study.fresh_trials,
             stale: cfg.study.stale_trials,
+            screen: cfg.study.screen,
         },
         &cfg.study.perturbation,
     )?;
@@ -246,6 +251,7 @@ pub fn solve_cell(
         converged: ms.best_trial().map(|t| t.converged),
         feasible_trials,
         skipped_trials,
+        screened_out_trials,
         fingerprint: Some(cell_fingerprint(cell)),
         sweep: 0,
         cross_model: None,

@@ -9,6 +9,7 @@ use super::cells::{departure_slices, DepartureSlice};
 use crate::config::ProblemConfig;
 use crate::error::{Error, Result};
 use crate::nlp::guess::PerturbationSizes;
+use crate::nlp::multistart::Screening;
 use crate::system::StarSystem;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -104,6 +105,10 @@ pub struct StudySpec {
     /// after a batch that did not lower the best β (0, the default: run every trial). See
     /// `multistart::run_cell`; each cell records how many trials it skipped.
     pub stale_trials: usize,
+    /// Screen each cell's trials before their full solves (`screen = { iterations = 100,
+    /// keep = 2 }`; absent: solve every trial): `multistart::Screening`. Each cell records how
+    /// many trials it screened out.
+    pub screen: Option<Screening>,
     /// Optional cell file (e.g. `…/cells/p7.json` of an extension study) whose solution
     /// warm-starts the cells without dependencies — the stop-over cycler of a continuation.
     pub initial_solution: Option<PathBuf>,
@@ -181,6 +186,7 @@ pub struct StudyTable {
     fresh_trials: usize,
     #[serde(default)]
     stale_trials: usize,
+    screen: Option<Screening>,
     warm_from_neighbours: Option<bool>,
     initial_solution: Option<PathBuf>,
     #[serde(default = "default_seeds")]
@@ -300,6 +306,7 @@ impl TryFrom<StudyTable> for StudySpec {
             perturbation: t.perturbation,
             fresh_trials: t.fresh_trials,
             stale_trials: t.stale_trials,
+            screen: t.screen,
             initial_solution: t.initial_solution,
             seeds: t.seeds,
             previous_run: t.previous_run,
@@ -450,6 +457,13 @@ impl StudyConfig {
                 return Err(Error::invalid(field, value, cell_sets));
             }
         }
+        if let Some(s) = &t.guess.screen {
+            return Err(Error::invalid(
+                "problem.guess.screen",
+                format!("{{ iterations = {}, keep = {} }}", s.iterations, s.keep),
+                "absent: a study screens its cells' trials by study.screen",
+            ));
+        }
         if sweep {
             for (field, missing) in [
                 ("problem.sequence", t.sequence.is_empty()),
@@ -486,6 +500,9 @@ impl StudyConfig {
                     format!("an integer in [{lo}, {MAX_TRIALS}]"),
                 ));
             }
+        }
+        if let Some(sc) = &s.screen {
+            sc.validate("study.screen")?;
         }
         let (axes, pairs): (Vec<(&str, &Vec<f64>)>, _) = match &s.kind {
             StudyKind::SelfCycler {

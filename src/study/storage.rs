@@ -40,6 +40,9 @@ pub struct CellResult {
     /// Trials not run because a batch of `study.stale_trials` trials did not improve β.
     #[serde(default)]
     pub skipped_trials: usize,
+    /// Trials screened out by `study.screen` (not solved in full; 0 without screening).
+    #[serde(default)]
+    pub screened_out_trials: usize,
     /// Fingerprint of the cell's problem ([`cell_fingerprint`]); resume and merge refuse a
     /// cell file whose fingerprint differs (absent in files written before it existed).
     #[serde(default)]

@@ -168,7 +168,7 @@ fn visit(
         return Ok(0.0);
     }
     let key = format!("{}#sweep{sweep}", cell.key);
-    let (ms, _) = multistart::run_cell(
+    let ms = multistart::run_cell(
         &chain,
         &cell.problem,
         &key,
@@ -177,9 +177,11 @@ fn visit(
             trials: warm.len(),
             fresh: 0,
             stale: 0,
+            screen: None,
         },
         &cfg.study.perturbation,
-    )?;
+    )?
+    .multi_start;
     let offset = result.trials.len();
     for t in &ms.trials {
         let mut s = TrialSummary::from(t);

@@ -25,8 +25,9 @@ pub fn run_cell() -> sailcycler::Result<sailcycler::nlp::solve::MultiStart> {
         trials: 2,
         fresh: 0,
         stale: 0,
+        screen: None,
     };
-    let (ms, _) = multistart::run_cell(
+    let run = multistart::run_cell(
         &chain,
         &cell.problem,
         &cell.key,
@@ -34,5 +35,5 @@ pub fn run_cell() -> sailcycler::Result<sailcycler::nlp::solve::MultiStart> {
         plan,
         &cfg.study.perturbation,
     )?;
-    Ok(ms)
+    Ok(run.multi_start)
 }
