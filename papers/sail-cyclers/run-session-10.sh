@@ -10,3 +10,5 @@ run session/s1-eden-newton.toml s1-eden-newton
 run session/s3-simple-earth-mars-coarse-newton.toml s3-simple-earth-mars-coarse-newton
 run session/s3-solar-earth-mars-coarse-newton.toml s3-solar-earth-mars-coarse-newton
 run session/s3-altaira-eden-yavin-coarse-newton.toml s3-altaira-eden-yavin-coarse-newton
+# then the default S3 simple grid with the same solve (not reached in the tenth session)
+run session/s3-simple-earth-mars-grid-newton.toml s3-simple-earth-mars-grid-newton
