@@ -102,15 +102,10 @@ pub fn propagate_variational<D: Scalar>(
     tol: &Tolerances,
     h_hint: Option<f64>,
 ) -> Result<(SMatrix<D, 6, 10>, IntegrationStats)> {
-    let mut y0 = SMatrix::<D, 6, 10>::from_element(D::from(0.0));
-    y0.set_column(0, x);
-    for i in 0..6 {
-        y0[(i, 1 + i)] = D::from(1.0);
-    }
     let s = Steering::new(u);
     integrate(
         |y: &SMatrix<D, 6, 10>, out: &mut SMatrix<D, 6, 10>| variational_rhs(y, &s, out),
-        y0,
+        variational_start(x),
         D::from(t_a),
         D::from(t_b),
         tol,
@@ -126,16 +121,35 @@ fn variational_rhs<D: Scalar>(
     out: &mut SMatrix<D, 6, 10>,
 ) -> Result<()> {
     let x: SVector<D, 6> = y.fixed_columns::<1>(0).into_owned();
-    let j = steered_rhs_jacobians(&x, s)?;
+    first_order_columns(&steered_rhs_jacobians(&x, s)?, y, out);
+    Ok(())
+}
+
+/// `[x | I | 0]`: the start of a variational propagation (columns after the STM zero).
+fn variational_start<D: Scalar, const K: usize>(x: &SVector<D, 6>) -> SMatrix<D, 6, K> {
+    let mut y0 = SMatrix::<D, 6, K>::from_element(D::from(0.0));
+    y0.set_column(0, x);
+    for i in 0..6 {
+        y0[(i, 1 + i)] = D::from(1.0);
+    }
+    y0
+}
+
+/// Columns 0–9 of `Y' = [f | (∂f/∂x) Φ | (∂f/∂x) Ψ + ∂f/∂u]` written into `out` (`Y`'s
+/// columns 1–9 are `[Φ Ψ]`; further columns of `out` are left alone).
+fn first_order_columns<D: Scalar, const K: usize>(
+    j: &RhsJacobians<D>,
+    y: &SMatrix<D, 6, K>,
+    out: &mut SMatrix<D, 6, K>,
+) {
     out.set_column(0, &j.f);
     for c in 1..10 {
-        let mut acc = linear_column(&j, y, c, out);
+        let mut acc = linear_column(j, y, c, out);
         if c >= 7 {
             acc += j.dacc_du.column(c - 7);
         }
         out.fixed_view_mut::<3, 1>(3, c).copy_from(&acc);
     }
-    Ok(())
 }
 
 /// Number of symmetric pairs `(a, b)`, `a ≤ b`, of the nine directions `(x(t_a), a, c, β)`.
@@ -175,18 +189,13 @@ pub fn propagate_second_order(
     tol: &Tolerances,
     h_hint: Option<f64>,
 ) -> Result<(SMatrix<f64, 6, 55>, IntegrationStats)> {
-    let mut y0 = SMatrix::<f64, 6, 55>::zeros();
-    y0.set_column(0, x);
-    for i in 0..6 {
-        y0[(i, 1 + i)] = 1.0;
-    }
     let s = Steering::new(u);
     let kuu = s.sail_rth_duu();
     let (y, stats) = integrate(
         |y: &SecondOrderState, out: &mut SecondOrderState| {
             second_order_rhs(&y.0, &s, &kuu, &mut out.0)
         },
-        Leading(y0),
+        Leading(variational_start(x)),
         t_a,
         t_b,
         tol,
@@ -204,14 +213,7 @@ fn second_order_rhs(
 ) -> Result<()> {
     let x: Vector6<f64> = y.fixed_columns::<1>(0).into_owned();
     let j = steered_rhs_jacobians(&x, s)?;
-    out.set_column(0, &j.f);
-    for c in 1..10 {
-        let mut acc = linear_column(&j, y, c, out);
-        if c >= 7 {
-            acc += j.dacc_du.column(c - 7);
-        }
-        out.fixed_view_mut::<3, 1>(3, c).copy_from(&acc);
-    }
+    first_order_columns(&j, y, out);
     // the directions Y_a in z = (x, u)
     let mut dirs = SMatrix::<f64, 9, 9>::zeros();
     dirs.fixed_view_mut::<6, 9>(0, 0)
