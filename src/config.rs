@@ -255,6 +255,20 @@ impl ClosureConfig {
 /// Largest number of synodic periods of a periodic closure.
 pub const MAX_CLOSURE_PERIODS: u32 = 1000;
 
+/// Check that the integer setting `field` lies in `[lo, hi]`; the error names the field, the
+/// value and the range.
+pub(crate) fn count(field: &str, v: u64, lo: u64, hi: u64) -> Result<()> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            field,
+            v,
+            format!("an integer in [{lo}, {hi}]"),
+        ))
+    }
+}
+
 /// Largest weight of the weighted objective of separate sails.
 pub const MAX_WEIGHT: f64 = 1e6;
 
@@ -562,17 +576,6 @@ impl ProblemConfig {
                 Ok(())
             } else {
                 Err(Error::invalid(field, v, allowed))
-            }
-        }
-        fn count(field: &str, v: u64, lo: u64, hi: u64) -> Result<()> {
-            if (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(Error::invalid(
-                    field,
-                    v,
-                    format!("an integer in [{lo}, {hi}]"),
-                ))
             }
         }
         count("n_seg", self.n_seg as u64, 1, MAX_SEGMENTS as u64)?;

@@ -228,21 +228,19 @@ pub struct Screening {
 impl Screening {
     /// Check the ranges (`field` names the table in the error).
     pub fn validate(&self, field: &str) -> Result<()> {
-        if !(1..=100_000).contains(&self.iterations) {
-            return Err(Error::invalid(
-                format!("{field}.iterations"),
-                self.iterations,
-                "an integer in [1, 100000]",
-            ));
-        }
-        if !(1..=crate::config::MAX_TRIALS).contains(&self.keep) {
-            return Err(Error::invalid(
-                format!("{field}.keep"),
-                self.keep,
-                format!("an integer in [1, {}]", crate::config::MAX_TRIALS),
-            ));
-        }
-        Ok(())
+        use crate::config::{count, MAX_TRIALS};
+        count(
+            &format!("{field}.iterations"),
+            self.iterations.into(),
+            1,
+            100_000,
+        )?;
+        count(
+            &format!("{field}.keep"),
+            self.keep as u64,
+            1,
+            MAX_TRIALS as u64,
+        )
     }
 
     /// The problem of a screening solve: `cfg` with one proximal round of at most

@@ -492,14 +492,8 @@ impl StudyConfig {
             ("study.fresh_trials", s.fresh_trials),
             ("study.stale_trials", s.stale_trials),
         ] {
-            let lo = usize::from(field == "study.trials");
-            if n < lo || n > MAX_TRIALS {
-                return Err(Error::invalid(
-                    field,
-                    n,
-                    format!("an integer in [{lo}, {MAX_TRIALS}]"),
-                ));
-            }
+            let lo = u64::from(field == "study.trials");
+            crate::config::count(field, n as u64, lo, MAX_TRIALS as u64)?;
         }
         if let Some(sc) = &s.screen {
             sc.validate("study.screen")?;
