@@ -193,19 +193,30 @@ impl<D: Scalar, const R: usize, const K: usize> OdeState<D> for SMatrix<D, R, K>
 
 /// `(Σ_e (w5_e / sc_e)², Σ_e (w3_e / sc_e)²)` of `w5 = Σ_j E5_j k_j`, `w3 = Σ_j E3_j k_j`,
 /// scaled by `sc_e = atol + rtol·max(|y_e|, |y⁺_e|)`, over the controlled components
-/// ([`OdeState::controlled_dim`]).
+/// ([`OdeState::controlled_dim`]) only: `w5`, `w3` are formed component by component from
+/// the real parts, so the trailing part of a [`Leading`] state (270 of the 330 components of
+/// the second-order state) and the derivative parts of a dual state cost nothing here. The
+/// sums run over the stages in index order, as [`OdeState::combine`] does (same values).
 fn error_norms2<D: Scalar, S: OdeState<D>>(
     ks: &[S; STAGES],
     y: &S,
     y1: &S,
     tol: &Tolerances,
 ) -> (f64, f64) {
-    let w5 = S::zero().combine(D::from(1.0), &E5, ks);
-    let w3 = S::zero().combine(D::from(1.0), &E3, ks);
     let (mut e5, mut e3) = (0.0, 0.0);
     for e in 0..y.controlled_dim() {
+        let (mut w5, mut w3) = (0.0, 0.0);
+        for (k, (c5, c3)) in ks.iter().zip(E5.iter().zip(&E3)) {
+            let ke = k.re_at(e);
+            if *c5 != 0.0 {
+                w5 += ke * c5;
+            }
+            if *c3 != 0.0 {
+                w3 += ke * c3;
+            }
+        }
         let sc = tol.atol + tol.rtol * y.re_at(e).abs().max(y1.re_at(e).abs());
-        let (q5, q3) = (w5.re_at(e) / sc, w3.re_at(e) / sc);
+        let (q5, q3) = (w5 / sc, w3 / sc);
         e5 += q5 * q5;
         e3 += q3 * q3;
     }
@@ -379,4 +390,56 @@ where
         (0.01 / d1.max(d2)).powf(1.0 / 8.0)
     };
     Ok((100.0 * h0).min(h1).min(len) / len)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::Dual64;
+
+    /// The error norms from the controlled components alone equal the norms of `w5`, `w3`
+    /// formed over the whole state with [`OdeState::combine`] (bit for bit: same products,
+    /// same order), for a [`Leading`] state and for a dual one.
+    #[test]
+    fn error_norms_match_the_whole_state_combinations() {
+        fn reference<D: Scalar, S: OdeState<D>>(
+            ks: &[S; STAGES],
+            y: &S,
+            y1: &S,
+            tol: &Tolerances,
+        ) -> (f64, f64) {
+            let w5 = S::zero().combine(D::from(1.0), &E5, ks);
+            let w3 = S::zero().combine(D::from(1.0), &E3, ks);
+            let (mut e5, mut e3) = (0.0, 0.0);
+            for e in 0..y.controlled_dim() {
+                let sc = tol.atol + tol.rtol * y.re_at(e).abs().max(y1.re_at(e).abs());
+                let (q5, q3) = (w5.re_at(e) / sc, w3.re_at(e) / sc);
+                e5 += q5 * q5;
+                e3 += q3 * q3;
+            }
+            (e5, e3)
+        }
+        let value = |i: usize, j: usize| ((i * 31 + j * 17) as f64 * 0.37).sin();
+        let tol = Tolerances {
+            rtol: 1e-9,
+            atol: 1e-11,
+            max_steps: 10,
+        };
+        type L = Leading<SMatrix<f64, 6, 5>, 12>;
+        let ks: [L; STAGES] =
+            std::array::from_fn(|j| Leading(SMatrix::from_fn(|r, c| value(6 * c + r, j))));
+        let (y, y1) = (ks[3], ks[7]);
+        assert_eq!(
+            error_norms2(&ks, &y, &y1, &tol),
+            reference(&ks, &y, &y1, &tol)
+        );
+        type V = SMatrix<Dual64, 6, 1>;
+        let ks: [V; STAGES] = std::array::from_fn(|j| {
+            SMatrix::from_fn(|r, _| Dual64::new(value(r, j), value(r + 7, j)))
+        });
+        let (y, y1) = (ks[2], ks[5]);
+        let got = error_norms2(&ks, &y, &y1, &tol);
+        assert!(got.0 > 0.0 && got.1 > 0.0);
+        assert_eq!(got, reference(&ks, &y, &y1, &tol));
+    }
 }
