@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Eleventh session: the default S3 simple grid (9 × 13) with the Newton minimum-β solve (exact
+# Hessian) and every seed kind, queued at the end of the tenth session. Two shards share the
+# results folder (cells of one anti-diagonal are independent; a cell waits for its neighbours'
+# files), so the second core is not idle while one cell's last trial runs; the unsharded run
+# at the end finds every cell done and writes grid.csv, summary.json and the figures.
+# Resumable: re-run the script after an interruption and the finished cells are kept.
+times=times-session-11.txt
+source "$(dirname "$0")/lib.sh"
+shards() { # config, results directory name, number of shards
+  for s in $(seq "$3"); do
+    /usr/bin/time -a -o "papers/sail-cyclers/results/$times" -f "$2 shard $s/$3: %e s wall" \
+      "$bin" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" \
+      --shard "$s/$3" --quiet &
+  done
+  wait
+  run "$1" "$2"
+}
+shards session/s3-simple-earth-mars-grid-newton.toml s3-simple-earth-mars-grid-newton 2
