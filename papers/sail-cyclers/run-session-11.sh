@@ -17,3 +17,6 @@ shards() { # config, results directory name, number of shards
   run "$1" "$2"
 }
 shards session/s3-simple-earth-mars-grid-newton.toml s3-simple-earth-mars-grid-newton 2
+# then the default solar and altaira grids with the same solve (each ~6–7 h on 2 cores)
+shards session/s3-solar-earth-mars-grid-newton.toml s3-solar-earth-mars-grid-newton 2
+shards session/s3-altaira-eden-yavin-grid-newton.toml s3-altaira-eden-yavin-grid-newton 2
