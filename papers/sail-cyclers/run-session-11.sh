@@ -17,6 +17,10 @@ shards() { # config, results directory name, number of shards
   run "$1" "$2"
 }
 shards session/s3-simple-earth-mars-grid-newton.toml s3-simple-earth-mars-grid-newton 2
-# then the default solar and altaira grids with the same solve (each ~6–7 h on 2 cores)
+# then S2 (the simple p7 cell, solar and altaira; cells depend on each other in turn, so one
+# shard) and the default solar and altaira grids with the same solve (each ~6–7 h on 2 cores)
+run session/s2-simple-earth-mars-newton.toml s2-simple-earth-mars-newton
+run session/s2-solar-earth-mars-newton.toml s2-solar-earth-mars-newton
+run session/s2-altaira-eden-yavin-newton.toml s2-altaira-eden-yavin-newton
 shards session/s3-solar-earth-mars-grid-newton.toml s3-solar-earth-mars-grid-newton 2
 shards session/s3-altaira-eden-yavin-grid-newton.toml s3-altaira-eden-yavin-grid-newton 2
