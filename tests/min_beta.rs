@@ -121,7 +121,8 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
 /// Committed study cells solved with the Newton solve are fixed points: re-solved from the
 /// reported optimum, β does not fall by > 1e-4 relative. The sample: S1 Earth self-cyclers
 /// (sixth session, finite-difference Hessian), S1 Venus and S1 Eden (tenth session, exact
-/// Hessian).
+/// Hessian), and two 7-pair cells of the default S3 simple grid (eleventh session): 4/6 km/s
+/// and the near-ballistic relaxed corner 8/12 km/s.
 /// (The fifth session's quasi-Newton cells fail this test — e.g. the near-ballistic S3 cell
 /// a2_b2, 0.0054545 → 0.0054509 — which is why they were rerun.)
 #[test]
@@ -132,6 +133,7 @@ fn committed_newton_cells_are_fixed_points() {
         ("s1-earth-newton", &["n3_v1", "n5_v2", "n7_v1.5"][..]),
         ("s1-venus-newton", &["n3_v3", "n5_v4"][..]),
         ("s1-eden-newton", &["n4_v1", "n6_v3"][..]),
+        ("s3-simple-earth-mars-grid-newton", &["a4_b6", "a8_b12"][..]),
     ] {
         let cfg = StudyConfig::from_toml(
             &std::fs::read_to_string(format!(
