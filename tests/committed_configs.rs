@@ -1,4 +1,5 @@
-//! Every committed input still loads: the paper's study and problem files, the examples, and
+//! Every committed input still loads: the paper's study and problem files (with the ballistic
+//! searches' problems), the examples, and
 //! the `study.toml` recorded in every committed results folder (the TOML format is frozen).
 
 use sailcycler::config::ProblemConfig;
@@ -22,6 +23,7 @@ fn committed_inputs_load() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
     tomls(&root.join("papers/sail-cyclers/configs"), None, &mut files);
+    tomls(&root.join("papers/sail-cyclers/ballistic"), None, &mut files);
     tomls(&root.join("papers/real-dates/configs"), None, &mut files);
     tomls(
         &root.join("papers/real-dates/results"),
