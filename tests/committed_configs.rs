@@ -23,7 +23,11 @@ fn committed_inputs_load() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
     tomls(&root.join("papers/sail-cyclers/configs"), None, &mut files);
-    tomls(&root.join("papers/sail-cyclers/ballistic"), None, &mut files);
+    tomls(
+        &root.join("papers/sail-cyclers/ballistic"),
+        None,
+        &mut files,
+    );
     tomls(&root.join("papers/real-dates/configs"), None, &mut files);
     tomls(
         &root.join("papers/real-dates/results"),
