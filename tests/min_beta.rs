@@ -66,6 +66,45 @@ fn one_newton_round_is_not_convergence() {
     assert!(!t.converged);
 }
 
+/// A stop test that holds in a worse minimum than the point returned is not convergence: the
+/// committed S3 simple cell a6_b10 (v∞ ≤ 6/10 km/s, β = 0.005452), re-solved from itself,
+/// settles at β ≈ 0.0213 in two confirming rounds; the start is kept (it is lower) and the
+/// trial reports `settled_higher`, not `converged` (nor a round cap: no cap was hit).
+#[test]
+fn settling_in_a_higher_minimum_is_not_convergence() {
+    use sailcycler::study::{read_cell, StudyConfig};
+    let root = env!("CARGO_MANIFEST_DIR");
+    let study = "s3-simple-earth-mars-grid-newton";
+    let cfg = StudyConfig::from_toml(
+        &std::fs::read_to_string(format!(
+            "{root}/papers/sail-cyclers/configs/session/{study}.toml"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let cells = cfg.cells().unwrap();
+    let cell = cells.iter().find(|c| c.key == "a6_b10").unwrap();
+    let dir = std::path::Path::new(root)
+        .join("papers/sail-cyclers/results")
+        .join(study);
+    let r = read_cell(&dir, "a6_b10").unwrap();
+    let (beta, x) = (r.beta.unwrap(), r.x.unwrap());
+    let chain = cell.problem.to_chain().unwrap();
+    let p = &cell.problem;
+    let t = solve_from(&chain, x, 0, &p.solver, &p.integrator).unwrap();
+    let settled = t.history.last().unwrap();
+    assert!(
+        settled.feasible && settled.beta > 1.5 * beta,
+        "{:?}",
+        t.history
+    );
+    assert_eq!(t.status, "start");
+    assert_eq!(t.beta, beta);
+    assert_eq!(t.stop, StopReason::SettledHigher, "{:?}", t.history);
+    assert!(!t.converged);
+    assert!(t.is_feasible());
+}
+
 /// Solve to convergence, then re-solve from the optimum: β must not drop by > 1e-4 relative.
 fn fixed_point(cfg: &ProblemConfig, start: Vec<f64>) -> (f64, f64) {
     let chain = cfg.to_chain().unwrap();

@@ -90,13 +90,21 @@ pub fn solve(
                  warm start may converge"
             }
             StopReason::Screened => "it was screened out; raise guess.screen.keep",
+            StopReason::SettledHigher => {
+                "its rounds settled in a higher-β minimum and this lower point was kept; more \
+                 trials or another warm start may find the minimum here"
+            }
             _ => "raise solver.proximal_rounds",
         };
         eprintln!(
-            "note: the best trial stopped on its {} before the minimum-β stop test held: {} = {:.6} \
+            "note: the best trial did not pass the minimum-β stop test (stop: {}): {} = {:.6} \
              is a validated cycler, not a proven minimum ({hint})",
-            ms.trials[best].stop.name().replace('_', " "),
-            if report.sails.is_some() { "the objective" } else { "β" },
+            ms.trials[best].stop.name(),
+            if report.sails.is_some() {
+                "the objective"
+            } else {
+                "β"
+            },
             ms.trials[best].beta
         );
     }

@@ -22,6 +22,11 @@ pub enum StopReason {
     RoundCap,
     /// IPOPT failed repeatedly at the largest proximal weight: no further progress possible.
     SolverFailure,
+    /// The stop test held, but at a round whose β is higher than the returned point's (the
+    /// feasible start or an earlier round, kept as the lowest validated point): the
+    /// iteration settled in another, worse minimum, so the returned point is a validated
+    /// cycler, **not** a proven minimum.
+    SettledHigher,
     /// A screening solve (`screen = { iterations, keep }`, [`crate::nlp::multistart::Screening`])
     /// whose β was not among the lowest: the trial was not solved further. Its point is the
     /// screening solve's (validated, a cycler if feasible, never a proven minimum).
@@ -35,6 +40,7 @@ impl StopReason {
             StopReason::Converged => "converged",
             StopReason::RoundCap => "round_cap",
             StopReason::SolverFailure => "solver_failure",
+            StopReason::SettledHigher => "settled_higher",
             StopReason::Screened => "screened_out",
         }
     }
@@ -204,7 +210,8 @@ struct Point {
 /// `ρ S⁻²(x − x̄)`; the iteration has converged when a successful round solved with
 /// `ρ ≤ ρ_min` changes β by at most `proximal_beta_tol` relative (so β no longer moves even
 /// with the proximal term practically switched off). Stopping on `proximal_rounds` is
-/// reported as [`StopReason::RoundCap`], not converged.
+/// reported as [`StopReason::RoundCap`], not converged; a stop test that holds at a higher β
+/// than the returned (lower, earlier) point as [`StopReason::SettledHigher`], not converged.
 ///
 /// Every candidate point is validated independently; the returned point is the
 /// **lowest-β validated-feasible** point of the start and all rounds (not the last round),
@@ -398,7 +405,7 @@ pub fn solve_from(
         && (chain.objective(&x) - settled_beta).abs()
             <= solver.proximal_beta_tol * settled_beta.abs().max(1e-6);
     let stop = if stop == StopReason::Converged && !converged {
-        StopReason::RoundCap
+        StopReason::SettledHigher
     } else {
         stop
     };

@@ -144,7 +144,8 @@ pub struct SolverReport {
     /// Whether the best trial passed the minimum-β stop test (`false`: the best validated
     /// point of a trial stopped by its round cap — a cycler of this β, not a proven minimum).
     pub converged: bool,
-    /// Why the best trial stopped: `converged`, `round_cap` or `solver_failure`.
+    /// Why the best trial stopped: `converged`, `round_cap`, `solver_failure`, `settled_higher`
+    /// or `screened_out` ([`crate::nlp::solve::StopReason`]).
     pub stop: String,
     /// Warm start of trial 0 (`default`, `ballistic`, `mit` or a file).
     pub warm_start: String,

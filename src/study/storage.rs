@@ -75,8 +75,8 @@ pub struct TrialSummary {
     pub max_violation: Option<f64>,
     /// Validated feasible.
     pub feasible: bool,
-    /// Why the trial stopped: `converged`, `round_cap`, `solver_failure` (absent in files
-    /// written before the stop test existed).
+    /// Why the trial stopped: `converged`, `round_cap`, `solver_failure`, `settled_higher`,
+    /// `screened_out` (absent in files written before the stop test existed).
     #[serde(default)]
     pub stop: Option<StopReason>,
     /// Iterations.
