@@ -66,15 +66,11 @@ fn one_newton_round_is_not_convergence() {
     assert!(!t.converged);
 }
 
-/// A stop test that holds in a worse minimum than the point returned is not convergence: the
-/// committed S3 simple cell a6_b10 (v∞ ≤ 6/10 km/s, β = 0.005452), re-solved from itself,
-/// settles at β ≈ 0.0213 in two confirming rounds; the start is kept (it is lower) and the
-/// trial reports `settled_higher`, not `converged` (nor a round cap: no cap was hit).
-#[test]
-fn settling_in_a_higher_minimum_is_not_convergence() {
+/// The problem of cell `key` of the committed study `study` (its config under
+/// `papers/sail-cyclers/configs/session/`) and the cell's result file.
+fn committed_cell(study: &str, key: &str) -> (ProblemConfig, sailcycler::study::CellResult) {
     use sailcycler::study::{read_cell, StudyConfig};
     let root = env!("CARGO_MANIFEST_DIR");
-    let study = "s3-simple-earth-mars-grid-newton";
     let cfg = StudyConfig::from_toml(
         &std::fs::read_to_string(format!(
             "{root}/papers/sail-cyclers/configs/session/{study}.toml"
@@ -82,15 +78,27 @@ fn settling_in_a_higher_minimum_is_not_convergence() {
         .unwrap(),
     )
     .unwrap();
-    let cells = cfg.cells().unwrap();
-    let cell = cells.iter().find(|c| c.key == "a6_b10").unwrap();
+    let cell = cfg
+        .cells()
+        .unwrap()
+        .into_iter()
+        .find(|c| c.key == key)
+        .expect("cell of the grid");
     let dir = std::path::Path::new(root)
         .join("papers/sail-cyclers/results")
         .join(study);
-    let r = read_cell(&dir, "a6_b10").unwrap();
+    (cell.problem, read_cell(&dir, key).expect("committed cell"))
+}
+
+/// A stop test that holds in a worse minimum than the point returned is not convergence: the
+/// committed S3 simple cell a6_b10 (v∞ ≤ 6/10 km/s, β = 0.005452), re-solved from itself,
+/// settles at β ≈ 0.0213 in two confirming rounds; the start is kept (it is lower) and the
+/// trial reports `settled_higher`, not `converged` (nor a round cap: no cap was hit).
+#[test]
+fn settling_in_a_higher_minimum_is_not_convergence() {
+    let (p, r) = committed_cell("s3-simple-earth-mars-grid-newton", "a6_b10");
     let (beta, x) = (r.beta.unwrap(), r.x.unwrap());
-    let chain = cell.problem.to_chain().unwrap();
-    let p = &cell.problem;
+    let chain = p.to_chain().unwrap();
     let t = solve_from(&chain, x, 0, &p.solver, &p.integrator).unwrap();
     let settled = t.history.last().unwrap();
     assert!(
@@ -166,34 +174,16 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
 /// a2_b2, 0.0054545 → 0.0054509 — which is why they were rerun.)
 #[test]
 fn committed_newton_cells_are_fixed_points() {
-    use sailcycler::study::{read_cell, StudyConfig};
-    let root = env!("CARGO_MANIFEST_DIR");
     for (study, keys) in [
         ("s1-earth-newton", &["n3_v1", "n5_v2", "n7_v1.5"][..]),
         ("s1-venus-newton", &["n3_v3", "n5_v4"][..]),
         ("s1-eden-newton", &["n4_v1", "n6_v3"][..]),
         ("s3-simple-earth-mars-grid-newton", &["a4_b6", "a8_b12"][..]),
     ] {
-        let cfg = StudyConfig::from_toml(
-            &std::fs::read_to_string(format!(
-                "{root}/papers/sail-cyclers/configs/session/{study}.toml"
-            ))
-            .unwrap(),
-        )
-        .unwrap();
-        let dir = std::path::Path::new(root)
-            .join("papers/sail-cyclers/results")
-            .join(study);
-        let cells = cfg.cells().unwrap();
         for &key in keys {
-            let cell = cells
-                .iter()
-                .find(|c| c.key == key)
-                .expect("cell of the grid");
-            let r = read_cell(&dir, key).expect("committed cell");
+            let (p, r) = committed_cell(study, key);
             let beta = r.beta.unwrap();
-            let chain = cell.problem.to_chain().unwrap();
-            let p = &cell.problem;
+            let chain = p.to_chain().unwrap();
             let again = solve_from(&chain, r.x.unwrap(), 0, &p.solver, &p.integrator).unwrap();
             eprintln!(
                 "{study} {key}: committed β = {beta} ({}), re-solved {} ({:?})",
