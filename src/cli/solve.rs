@@ -94,7 +94,7 @@ pub fn solve(
                 "its rounds settled in a higher-β minimum and this lower point was kept; more \
                  trials or another warm start may find the minimum here"
             }
-            _ => "raise solver.proximal_rounds",
+            StopReason::RoundCap | StopReason::Converged => "raise solver.proximal_rounds",
         };
         eprintln!(
             "note: the best trial did not pass the minimum-β stop test (stop: {}): {} = {:.6} \

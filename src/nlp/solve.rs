@@ -404,10 +404,14 @@ pub fn solve_from(
         && validation.as_ref().is_some_and(|v| v.feasible)
         && (chain.objective(&x) - settled_beta).abs()
             <= solver.proximal_beta_tol * settled_beta.abs().max(1e-6);
-    let stop = if stop == StopReason::Converged && !converged {
-        StopReason::SettledHigher
-    } else {
-        stop
+    // a stop test that does not speak for the returned point: the rounds settled above it
+    // (a lower start or earlier round was kept), or the returned point failed validation
+    let stop = match stop {
+        StopReason::Converged if !converged && chain.objective(&x) < settled_beta => {
+            StopReason::SettledHigher
+        }
+        StopReason::Converged if !converged => StopReason::RoundCap,
+        other => other,
     };
     Ok(TrialOutcome {
         trial,
