@@ -183,6 +183,13 @@ enum Command {
         /// Maximum SCP iterations.
         #[arg(long)]
         max_iter: Option<usize>,
+        /// Iterations without the constraint violation halving after which the SCP raises
+        /// its penalty μ tenfold (0: only when the model is stationary at an infeasible point).
+        #[arg(long)]
+        penalty_window: Option<usize>,
+        /// Do not retry a step whose merit ratio is poor with its second-order correction.
+        #[arg(long)]
+        no_second_order_correction: bool,
         /// Skip the IPOPT smoothed-ℓ1 cross-check.
         #[arg(long)]
         no_cross_check: bool,
@@ -260,17 +267,19 @@ fn main() -> ExitCode {
             warm_start,
             penalty,
             max_iter,
+            penalty_window,
+            no_second_order_correction,
             no_cross_check,
             quiet,
-        } => cli::mit::run(
-            &problem,
-            out,
-            warm_start,
+        } => cli::mit::settings(
             penalty,
             max_iter,
-            !no_cross_check,
-            quiet,
-        ),
+            penalty_window,
+            !no_second_order_correction,
+        )
+        .and_then(|settings| {
+            cli::mit::run(&problem, out, warm_start, &settings, !no_cross_check, quiet)
+        }),
         Command::Ballistic { problem, out, top } => cli::ballistic::run(problem, out, top),
     };
     match result {

@@ -117,3 +117,135 @@ fn ballistic_aldrin_reference_is_sane() {
     let phi = r.earth_turns[0] - c11.max_turn_deg.to_radians();
     assert!((c11.dv_per_flyby_m_s - 2000.0 * ve * (0.5 * phi).sin()).abs() < 1e-6);
 }
+
+/// The 7-pair simple Earth–Mars chain of the near-ballistic example with v∞ caps
+/// `earth`/`mars` km/s (14 legs, 10 impulses each), started from the ballistic reference.
+fn seven_pairs(earth: f64, mars: f64) -> (MitProblem, Vec<f64>) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/earth_mars_near_ballistic.toml"
+    ))
+    .unwrap()
+    .replace("upper_km_s = 8.0", &format!("upper_km_s = {earth:.1}"))
+    .replace("upper_km_s = 12.0", &format!("upper_km_s = {mars:.1}"));
+    let cfg = ProblemConfig::from_toml(&text).unwrap();
+    let p = MitProblem::new(cfg.to_chain().unwrap(), cfg.n_seg).unwrap();
+    let x0 = warm_start::ballistic_warm_start(&p, &ballistic::compute().unwrap()).unwrap();
+    (p, x0)
+}
+
+/// The SCP without its second-order correction and violation-driven penalty update, as it
+/// was before the twelfth session.
+fn first_order_settings() -> scp::ScpSettings {
+    scp::ScpSettings {
+        second_order_correction: false,
+        penalty_window: 0,
+        ..scp::ScpSettings::default()
+    }
+}
+
+#[test]
+fn second_order_correction_reaches_the_same_optimum_in_far_fewer_iterations() {
+    // near-ballistic caps 8/12 km/s: the first-order SCP creeps along its trust-region box
+    // (743 iterations when measured); the corrected steps let the region grow
+    let (p, x0) = seven_pairs(8.0, 12.0);
+    let plain = scp::solve(&p, &x0, &first_order_settings()).unwrap();
+    let corrected = scp::solve(&p, &x0, &scp::ScpSettings::default()).unwrap();
+    assert!(
+        plain.converged && corrected.converged,
+        "{} / {}",
+        plain.message,
+        corrected.message
+    );
+    assert!(
+        plain.history.len() > 400,
+        "first-order: {} iterations",
+        plain.history.len()
+    );
+    assert!(
+        corrected.history.len() < 150,
+        "corrected: {} iterations",
+        corrected.history.len()
+    );
+    assert!(corrected.history.iter().any(|h| h.corrected && h.accepted));
+    // the same local optimum (or a lower one), to the SCP's optimality tolerance
+    let rel = (corrected.objective - plain.objective) / plain.objective;
+    assert!(
+        rel < 1e-5,
+        "Σ|Δv| {} vs {} (relative {rel:e})",
+        corrected.objective,
+        plain.objective
+    );
+    assert!(corrected.violation <= 1e-10);
+}
+
+#[test]
+fn a_stalled_violation_raises_the_penalty() {
+    // tight caps 1/10 km/s: at the initial μ = 1 the merit's minimum is infeasible and the
+    // first-order SCP lowers Σ|Δv| at a constant violation of ~0.1 for ~1000 iterations
+    let (p, x0) = seven_pairs(1.0, 10.0);
+    let budget = scp::ScpSettings {
+        max_iter: 400,
+        ..first_order_settings()
+    };
+    let plain = scp::solve(&p, &x0, &budget).unwrap();
+    assert!(
+        !plain.converged && plain.violation > 1e-2,
+        "{}",
+        plain.message
+    );
+    assert!(plain.history.iter().all(|h| h.penalty == 1.0));
+    let res = scp::solve(
+        &p,
+        &x0,
+        &scp::ScpSettings {
+            max_iter: 400,
+            ..scp::ScpSettings::default()
+        },
+    )
+    .unwrap();
+    assert!(res.converged && res.violation <= 1e-10, "{}", res.message);
+    // the penalty was raised while the violation stalled, not only at a stationary point
+    let window = scp::ScpSettings::default().penalty_window;
+    let first_raise = res.history.iter().position(|h| h.penalty > 1.0).unwrap();
+    assert!(
+        first_raise <= 4 * window,
+        "first raise at iteration {first_raise}"
+    );
+    let v = |i: usize| res.history[i].violation;
+    assert!(
+        v(first_raise) > 0.5 * v(first_raise - window),
+        "the violation had halved in the window before the raise"
+    );
+}
+
+#[test]
+fn scp_settings_out_of_range_are_named() {
+    let (p, x0) = seven_pairs(8.0, 12.0);
+    for (settings, field) in [
+        (
+            scp::ScpSettings {
+                penalty: -1.0,
+                ..Default::default()
+            },
+            "penalty",
+        ),
+        (
+            scp::ScpSettings {
+                feas_tol: f64::NAN,
+                ..Default::default()
+            },
+            "feas_tol",
+        ),
+        (
+            scp::ScpSettings {
+                max_iter: 0,
+                ..Default::default()
+            },
+            "max_iter",
+        ),
+    ] {
+        let err = scp::solve(&p, &x0, &settings).unwrap_err().to_string();
+        assert!(err.contains(field), "{err}");
+    }
+}

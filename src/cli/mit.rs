@@ -7,18 +7,14 @@ use sailcycler::report::{mit as report, output};
 use sailcycler::{Error, Result};
 use std::path::{Path, PathBuf};
 
-/// Solve the MIT of `problem` from `warm_start`, cross-check it (unless `cross_check` is
-/// false), write the report and figure to `out` (default `results/mit/<stem>`) and print the
-/// total Δv [m/s]; an unconverged SCP is an error after the outputs are written.
-pub fn run(
-    problem: &Path,
-    out: Option<PathBuf>,
-    warm_start: MitWarmStart,
+/// The SCP settings of the command line: the defaults with the options given, checked
+/// ([`ScpSettings::validate`]) before any work.
+pub fn settings(
     penalty: Option<f64>,
     max_iter: Option<usize>,
-    cross_check: bool,
-    quiet: bool,
-) -> Result<()> {
+    penalty_window: Option<usize>,
+    second_order_correction: bool,
+) -> Result<ScpSettings> {
     let mut settings = ScpSettings::default();
     if let Some(p) = penalty {
         settings.penalty = p;
@@ -26,18 +22,37 @@ pub fn run(
     if let Some(m) = max_iter {
         settings.max_iter = m;
     }
+    if let Some(w) = penalty_window {
+        settings.penalty_window = w;
+    }
+    settings.second_order_correction = second_order_correction;
+    settings.validate()?;
+    Ok(settings)
+}
+
+/// Solve the MIT of `problem` from `warm_start`, cross-check it (unless `cross_check` is
+/// false), write the report and figure to `out` (default `results/mit/<stem>`) and print the
+/// total Δv [m/s]; an unconverged SCP is an error after the outputs are written.
+pub fn run(
+    problem: &Path,
+    out: Option<PathBuf>,
+    warm_start: MitWarmStart,
+    settings: &ScpSettings,
+    cross_check: bool,
+    quiet: bool,
+) -> Result<()> {
     let out = out
         .unwrap_or_else(|| output::default_out_dir(Path::new("results/mit"), problem, "problem"));
     output::ensure_writable_dir(&out)?;
     let cfg = super::read_problem(problem)?;
-    let (p, res) = solve_problem(&cfg, warm_start, &settings)?;
+    let (p, res) = solve_problem(&cfg, warm_start, settings)?;
     if !quiet {
         print_history(&p, &res);
     }
     let cross = cross_check
         .then(|| report::cross_check(&p, &res))
         .transpose()?;
-    let rep = report::report(&p, &cfg, warm_start, &settings, &res, cross)?;
+    let rep = report::report(&p, &cfg, warm_start, settings, &res, cross)?;
     report::write(&p, &res.x, &rep, &out)?;
     if !quiet {
         eprintln!(
@@ -71,7 +86,7 @@ fn print_history(p: &MitProblem, res: &ScpResult) {
     let u = p.chain.system.units();
     for h in &res.history {
         eprintln!(
-            "  it {:>3}: Σ|Δv| = {:>10.3} m/s  viol = {:.2e}  Δ = {:.2e}  μ = {:.0e}  pred = {:.2e}  ared = {:.2e}  {}",
+            "  it {:>3}: Σ|Δv| = {:>10.3} m/s  viol = {:.2e}  Δ = {:.2e}  μ = {:.0e}  pred = {:.2e}  ared = {:.2e}  {}{}",
             h.iteration,
             1000.0 * u.nd_to_kms(h.objective),
             h.violation,
@@ -79,7 +94,8 @@ fn print_history(p: &MitProblem, res: &ScpResult) {
             h.penalty,
             h.predicted,
             h.actual,
-            if h.accepted { "accepted" } else { "rejected" }
+            if h.accepted { "accepted" } else { "rejected" },
+            if h.corrected { " (corrected)" } else { "" }
         );
     }
     eprintln!("SCP: {}", res.message);

@@ -24,6 +24,25 @@
 //! `ρ > ETA_GROW` and the step reached the box (`‖δ/σ‖∞ ≥ 0.9Δ`); `Δ ← Δ/2` (step
 //! rejected) if `ρ ≤ ETA_ACCEPT`, `Δ ← Δ/2` (step accepted) if `ρ < ETA_SHRINK`.
 //!
+//! # Second-order correction
+//! The subproblem has no curvature of the constraints, so along a curved constraint surface
+//! a step on the box edge leaves `c(x̄ + δ) = ½ δᵀ∇²c δ + …` of new violation, which the
+//! merit charges and the next step repairs: the iteration creeps along the box with
+//! ρ ≈ 0.4, neither growing nor shrinking the region. When a step's ρ is below `ETA_GROW`
+//! (or its merit cannot be evaluated), the subproblem is solved once more with the constant
+//! terms shifted to `c(x̄ + δ) − J_c δ` and `g(x̄ + δ) − J_g δ` (Fletcher's second-order
+//! correction; same Jacobians, cones and box), and its step `δ₂` is tried in place of `δ`
+//! if its merit is lower; ρ is measured against the first step's `pred`. Measured on the
+//! simple 7-pair Earth–Mars chain (v∞ ≤ 8/12 km/s): 743 → 52 iterations, the same optimum
+//! (benches/NLP.md).
+//!
+//! # Penalty update
+//! An ℓ1 penalty below the constraints' multipliers makes the merit's minimum infeasible:
+//! the iteration then lowers Σ|Δv| at a constant violation. Besides the stationary rule
+//! below, μ is multiplied by 10 whenever the violation has not halved within
+//! `penalty_window` iterations since the last halving or penalty update (while above
+//! `feas_tol` and below `max_penalty`).
+//!
 //! # Convergence (stated criterion)
 //! Converged when the current iterate has max constraint violation ≤ `feas_tol` and the
 //! model predicts no further merit decrease, `pred ≤ opt_tol · max(1, φ)`, with a trust
@@ -34,7 +53,7 @@
 //! iterate is infeasible, μ is multiplied by 10 (up to `max_penalty`) and the iteration
 //! goes on. Otherwise the run stops at `max_iter` (not converged).
 
-use super::{vec3, MitProblem};
+use super::{vec3, Linearisation, MitProblem};
 use crate::error::{Error, Result};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -74,6 +93,11 @@ pub struct ScpSettings {
     pub opt_tol: f64,
     /// Maximum SCP iterations.
     pub max_iter: usize,
+    /// Iterations without the violation halving after which μ is multiplied by 10
+    /// (0: never; μ then grows only at a stationary infeasible point).
+    pub penalty_window: usize,
+    /// Try a second-order correction when the step's ratio ρ is below `ETA_GROW`.
+    pub second_order_correction: bool,
 }
 
 impl Default for ScpSettings {
@@ -88,7 +112,35 @@ impl Default for ScpSettings {
             feas_tol: 1e-10,
             opt_tol: 1e-6,
             max_iter: 3000,
+            second_order_correction: true,
+            penalty_window: 50,
         }
+    }
+}
+
+impl ScpSettings {
+    /// Check every setting before any work: an error names the field, its value and the
+    /// allowed range.
+    pub fn validate(&self) -> Result<()> {
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(name, v, "a finite number > 0"))
+            }
+        };
+        positive("penalty", self.penalty)?;
+        positive("max_penalty", self.max_penalty)?;
+        positive("radius", self.radius)?;
+        positive("max_radius", self.max_radius)?;
+        positive("confirm_radius", self.confirm_radius)?;
+        positive("min_radius", self.min_radius)?;
+        positive("feas_tol", self.feas_tol)?;
+        positive("opt_tol", self.opt_tol)?;
+        if self.max_iter == 0 {
+            return Err(Error::invalid("max_iter", self.max_iter, "≥ 1"));
+        }
+        Ok(())
     }
 }
 
@@ -111,6 +163,8 @@ pub struct ScpIteration {
     pub actual: f64,
     /// Whether the step was accepted.
     pub accepted: bool,
+    /// Whether the step tried is the second-order correction of the subproblem's step.
+    pub corrected: bool,
     /// clarabel status of the subproblem.
     pub subproblem_status: String,
 }
@@ -166,14 +220,18 @@ impl Rows {
     }
 }
 
-/// Solve one subproblem; returns `(δ, model value m(δ), status)`.
+/// Solve one subproblem around `x` with the Jacobians of `lin` and the constant terms `eq`,
+/// `ineq` of the linearised constraints (`lin.eq`, `lin.ineq` for the step itself; the
+/// shifted terms of a second-order correction, see [`solve`]); returns
+/// `(δ, model value m(δ), status)`.
 fn subproblem(
     p: &MitProblem,
     x: &[f64],
+    lin: &Linearisation,
+    (eq, ineq): (&[f64], &[f64]),
     radius: f64,
     mu: f64,
 ) -> Result<(Vec<f64>, f64, SolverStatus)> {
-    let lin = p.linearise(x)?;
     let nv = p.n_var();
     let ni = p.n_impulses();
     let (me, mi) = (lin.eq.len(), lin.ineq.len());
@@ -188,19 +246,19 @@ fn subproblem(
     };
     let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
     // zero cone: J δ − p + q = −c
-    for r in 0..me {
+    for (r, c) in eq.iter().enumerate() {
         rows.dense_row(&lin.jac_eq, r);
         rows.entry(cp + r, -1.0);
         rows.entry(cq + r, 1.0);
-        rows.end(-lin.eq[r]);
+        rows.end(-c);
     }
     cones.push(SupportedConeT::ZeroConeT(me));
     // non-negative cone rows
     let mut n_nonneg = 0;
-    for r in 0..mi {
+    for (r, g) in ineq.iter().enumerate() {
         rows.dense_row(&lin.jac_ineq, r);
         rows.entry(cr + r, -1.0);
-        rows.end(-lin.ineq[r]);
+        rows.end(-g);
         n_nonneg += 1;
     }
     for c in cp..nz {
@@ -289,6 +347,41 @@ fn subproblem(
     Ok((z[..nv].to_vec(), model, status))
 }
 
+/// Second-order correction of the step `δ` (Fletcher): the subproblem at `x` solved again
+/// with the constant terms of the linearised constraints shifted to
+/// `c(x + δ) − J_c δ` and `g(x + δ) − J_g δ`, so that the new step `δ₂` satisfies
+/// `c(x + δ) + J_c (δ₂ − δ) = p − q`: the constraints' curvature along `δ`, which the linear
+/// model misses, is corrected to second order. Returns `δ₂` and the merit at `x + δ₂`, or
+/// `None` when the constraints cannot be evaluated at `x + δ` or the subproblem fails.
+fn second_order_correction(
+    p: &MitProblem,
+    x: &[f64],
+    lin: &Linearisation,
+    step: &[f64],
+    radius: f64,
+    mu: f64,
+) -> Result<Option<(Vec<f64>, f64)>> {
+    let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+    let Ok(c) = p.constraints(&trial) else {
+        return Ok(None);
+    };
+    let d = nalgebra::DVector::from_column_slice(step);
+    let shift = |values: &[f64], jac: &DMatrix<f64>| -> Vec<f64> {
+        let jd = jac * &d;
+        values.iter().zip(jd.iter()).map(|(v, j)| v - j).collect()
+    };
+    let (eq, ineq) = (shift(&c.eq, &lin.jac_eq), shift(&c.ineq, &lin.jac_ineq));
+    let (corrected, _, status) = subproblem(p, x, lin, (&eq, &ineq), radius, mu)?;
+    if !matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        return Ok(None);
+    }
+    let moved: Vec<f64> = x.iter().zip(corrected.iter()).map(|(a, b)| a + b).collect();
+    Ok(merit(p, &moved, mu)
+        .ok()
+        .filter(|m| m.is_finite())
+        .map(|m| (corrected, m)))
+}
+
 /// Project `x` onto the exactly kept constraints so that every subproblem is feasible:
 /// t0 clamped into its window, `T_k ≥ T_min`, durations scaled down to `Σ T_k ≤ T_max`
 /// (when the minimum durations allow it), excess velocities scaled to `|v∞| = PROJECTION_MARGIN · v_up` where above the cap.
@@ -322,6 +415,7 @@ pub fn project(p: &MitProblem, x: &[f64]) -> Vec<f64> {
 
 /// Run the SCP from `x0`, first [`project`]ed onto the exactly kept constraints.
 pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpResult> {
+    settings.validate()?;
     if x0.len() != p.n_var() {
         return Err(Error::invalid(
             "x0",
@@ -334,16 +428,32 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
     let mut radius = settings.radius;
     let mut history = Vec::new();
     let mut phi = merit(p, &x, mu)?;
+    let mut lin = p.linearise(&x)?;
     let mut converged = false;
     let mut confirming = false;
     let mut message = format!(
         "maximum number of iterations ({}) reached",
         settings.max_iter
     );
+    // (iteration, violation) at the last penalty update or halving of the violation
+    let mut progress = (0, p.max_violation(&x)?);
     for it in 0..settings.max_iter {
         let violation = p.max_violation(&x)?;
         let objective = p.objective(&x);
-        let (step, model, status) = subproblem(p, &x, radius, mu)?;
+        if violation <= 0.5 * progress.1 {
+            progress = (it, violation);
+        } else if settings.penalty_window > 0
+            && violation > settings.feas_tol
+            && it >= progress.0 + settings.penalty_window
+            && mu < settings.max_penalty
+        {
+            // the violation has not halved in `penalty_window` iterations: the ℓ1 penalty
+            // is too weak for the merit's minimum to be feasible
+            mu *= 10.0;
+            phi = merit(p, &x, mu)?;
+            progress = (it, violation);
+        }
+        let (step, model, status) = subproblem(p, &x, &lin, (&lin.eq, &lin.ineq), radius, mu)?;
         let ok_status = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
         let pred = phi - model;
         let mut rec = ScpIteration {
@@ -355,6 +465,7 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
             predicted: pred,
             actual: f64::NAN,
             accepted: false,
+            corrected: false,
             subproblem_status: format!("{status:?}"),
         };
         if ok_status && pred <= settings.opt_tol * phi.max(1.0) {
@@ -384,24 +495,38 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
             );
             break;
         }
-        let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-        let phi_trial = if ok_status {
-            merit(p, &trial, mu).ok()
+        let mut step = step;
+        let mut trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+        let mut phi_trial = if ok_status {
+            merit(p, &trial, mu).ok().filter(|pt| pt.is_finite())
         } else {
             None
         };
+        let poor_model = phi_trial.is_none_or(|pt| (phi - pt) / pred < ETA_GROW);
+        if ok_status && settings.second_order_correction && poor_model {
+            if let Some((corrected, pc)) = second_order_correction(p, &x, &lin, &step, radius, mu)?
+            {
+                if phi_trial.is_none_or(|pt| pc < pt) {
+                    trial = x.iter().zip(corrected.iter()).map(|(a, b)| a + b).collect();
+                    step = corrected;
+                    phi_trial = Some(pc);
+                    rec.corrected = true;
+                }
+            }
+        }
         let step_norm = step
             .iter()
             .enumerate()
             .map(|(c, d)| d.abs() / if p.is_time(c) { 1.0 } else { 0.1 })
             .fold(0.0, f64::max);
         match phi_trial {
-            Some(pt) if pt.is_finite() && (phi - pt) / pred > ETA_ACCEPT => {
+            Some(pt) if (phi - pt) / pred > ETA_ACCEPT => {
                 let rho = (phi - pt) / pred;
                 rec.actual = phi - pt;
                 rec.accepted = true;
                 confirming = false;
                 x = trial;
+                lin = p.linearise(&x)?;
                 phi = pt;
                 if rho > ETA_GROW && step_norm >= 0.9 * radius {
                     radius = (2.0 * radius).min(settings.max_radius);

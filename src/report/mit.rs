@@ -64,6 +64,8 @@ pub struct HistoryReport {
     pub actual_reduction: Option<f64>,
     /// Step accepted.
     pub accepted: bool,
+    /// The step tried is the second-order correction of the subproblem's step.
+    pub corrected: bool,
     /// clarabel status.
     pub subproblem_status: String,
 }
@@ -174,6 +176,7 @@ pub fn report(
         predicted_reduction: h.predicted,
         actual_reduction: h.actual.is_finite().then_some(h.actual),
         accepted: h.accepted,
+        corrected: h.corrected,
         subproblem_status: h.subproblem_status.clone(),
     });
     let (dr, dv) = repropagate(p, x, 4)?;
