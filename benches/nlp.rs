@@ -16,6 +16,9 @@
 //!   (`examples/earth_mars_stopover.toml`), its trial 0 from the default guess: all
 //!   proximal IPOPT rounds plus the independent validation (`nlp::solve::solve_from`),
 //!   10 samples of one solve each.
+//! * `mit_scp/{first_order,corrected}/8_12`: one SCP solve of the MIT of the near-ballistic
+//!   example's chain (7 pairs, v∞ ≤ 8/12 km/s, 10 impulses per leg) from its ballistic warm
+//!   start, without and with the second-order correction and penalty window, side by side.
 //! * `nlp_solve/stopover_multistart` (only with `SAILCYCLER_BENCH_MULTISTART=1`, ~10 min):
 //!   the whole 4-trial multi-start as `sailcycler solve` runs it.
 //!
@@ -33,6 +36,9 @@ use rand_chacha::ChaCha8Rng;
 use sailcycler::chain::hessian::ChainHessian;
 use sailcycler::chain::Chain;
 use sailcycler::config::ProblemConfig;
+use sailcycler::mit::scp::{self, ScpSettings};
+use sailcycler::mit::warm_start::ballistic_warm_start;
+use sailcycler::mit::{ballistic, MitProblem};
 use sailcycler::nlp::guess::default_guess;
 use sailcycler::nlp::hessian::ColouredHessian;
 use sailcycler::nlp::problem::variable_scales;
@@ -179,5 +185,55 @@ fn solve_benches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(nlp, eval_benches, hessian_benches, solve_benches);
+/// The MIT of the near-ballistic example's chain (7 pairs, 10 impulses per leg) with v∞ caps
+/// `earth`/`mars` km/s and its ballistic warm start.
+fn mit_seven_pairs(earth: f64, mars: f64) -> (MitProblem, Vec<f64>) {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/earth_mars_near_ballistic.toml"
+    );
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("upper_km_s = 8.0", &format!("upper_km_s = {earth:.1}"))
+        .replace("upper_km_s = 12.0", &format!("upper_km_s = {mars:.1}"));
+    let cfg = ProblemConfig::from_toml(&text).unwrap();
+    let p = MitProblem::new(cfg.to_chain().unwrap(), cfg.n_seg).unwrap();
+    let x0 = ballistic_warm_start(&p, &ballistic::compute().unwrap()).unwrap();
+    (p, x0)
+}
+
+fn mit_benches(c: &mut Criterion) {
+    let mut g = c.benchmark_group("mit_scp");
+    g.sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(1))
+        .measurement_time(Duration::from_secs(30));
+    let first_order = ScpSettings {
+        second_order_correction: false,
+        penalty_window: 0,
+        ..ScpSettings::default()
+    };
+    let (p, x0) = mit_seven_pairs(8.0, 12.0);
+    for (name, settings) in [
+        ("first_order", first_order),
+        ("corrected", ScpSettings::default()),
+    ] {
+        g.bench_with_input(BenchmarkId::new(name, "8_12"), &settings, |b, s| {
+            b.iter(|| {
+                let r = scp::solve(&p, &x0, s).unwrap();
+                assert!(r.converged, "{}", r.message);
+                r.objective
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    nlp,
+    eval_benches,
+    hessian_benches,
+    solve_benches,
+    mit_benches
+);
 criterion_main!(nlp);
