@@ -174,7 +174,8 @@ enum Command {
         /// Output directory [default: results/mit/<problem file stem>].
         #[arg(short, long)]
         out: Option<PathBuf>,
-        /// Warm start: `ballistic` (simple Earth–Mars chains, from the S5 reference) or `lambert`.
+        /// Warm start: `ballistic` (simple Earth–Mars chains, from the S5 reference), `lambert`
+        /// (the generic Lambert chain) or `search` (the best ballistic chain-search candidate).
         #[arg(long, value_enum, default_value_t = MitWarmStart::Ballistic)]
         warm_start: MitWarmStart,
         /// Initial slack penalty μ of the SCP.

@@ -249,3 +249,37 @@ fn scp_settings_out_of_range_are_named() {
         assert!(err.contains(field), "{err}");
     }
 }
+
+#[test]
+fn solar_mit_starts_from_the_chain_search() {
+    // the relaxed S3 solar corner (7 pairs, v∞ ≤ 8/12 km/s): the generic Lambert chain
+    // leads the SCP to a far worse local optimum than the best ballistic-search candidate
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/papers/sail-cyclers/ballistic/problems/solar-earth-mars.toml"
+    ))
+    .unwrap();
+    let cfg = ProblemConfig::from_toml(&text).unwrap();
+    let settings = scp::ScpSettings::default();
+    let m_s = |p: &MitProblem, j: f64| 1000.0 * p.chain.system.units().nd_to_kms(j);
+    let (p, search) =
+        warm_start::solve_problem(&cfg, warm_start::MitWarmStart::Search, &settings).unwrap();
+    let (_, lambert) =
+        warm_start::solve_problem(&cfg, warm_start::MitWarmStart::Lambert, &settings).unwrap();
+    assert!(
+        search.converged && lambert.converged,
+        "{} / {}",
+        search.message,
+        lambert.message
+    );
+    let (s, l) = (m_s(&p, search.objective), m_s(&p, lambert.objective));
+    assert!(
+        s < 2000.0 && l > 10.0 * s,
+        "search {s} m/s, Lambert {l} m/s"
+    );
+    // the study's MIT seed keeps the better of the two
+    let chain = cfg.to_chain().unwrap();
+    let (_, _, dv, converged) = sailcycler::nlp::warm_start::solve_mit(&chain).unwrap();
+    assert!(converged);
+    assert!((m_s(&p, dv) - s).abs() < 1e-6 * s, "{} vs {s}", m_s(&p, dv));
+}

@@ -19,6 +19,10 @@ pub enum MitWarmStart {
     Ballistic,
     /// The generic Lambert chain ([`lambert_warm_start`]).
     Lambert,
+    /// The best candidate of the ballistic Lambert-arc chain search
+    /// ([`ballistic::search_chain`], as `sailcycler ballistic` lists them; any alternating
+    /// chain A, B, …, A).
+    Search,
 }
 
 impl std::fmt::Display for MitWarmStart {
@@ -26,6 +30,7 @@ impl std::fmt::Display for MitWarmStart {
         f.write_str(match self {
             MitWarmStart::Ballistic => "ballistic",
             MitWarmStart::Lambert => "lambert",
+            MitWarmStart::Search => "search",
         })
     }
 }
@@ -125,6 +130,16 @@ fn set3(x: &mut [f64], c: usize, v: Vector3<f64>) {
     x[c..c + 3].copy_from_slice(v.as_slice());
 }
 
+/// Warm start from the best candidate of the ballistic chain search of `p`'s chain
+/// ([`ballistic::search_chain`] with the default settings, then [`seed_warm_start`]).
+pub fn search_warm_start(p: &MitProblem) -> Result<Vec<f64>> {
+    let best = ballistic::search_chain(&p.chain, &ballistic::SearchSettings::default())?;
+    let first = best
+        .first()
+        .ok_or_else(|| Error::Lambert("the chain search found no candidate".into()))?;
+    seed_warm_start(p, first)
+}
+
 /// Solve the MIT problem of `cfg` from `warm_start` and return the problem and the SCP result.
 pub fn solve_problem(
     cfg: &ProblemConfig,
@@ -135,6 +150,7 @@ pub fn solve_problem(
     let x0 = match warm_start {
         MitWarmStart::Ballistic => ballistic_warm_start(&p, &ballistic::compute()?)?,
         MitWarmStart::Lambert => lambert_warm_start(&p)?,
+        MitWarmStart::Search => search_warm_start(&p)?,
     };
     let res = scp::solve(&p, &x0, settings)?;
     Ok((p, res))

@@ -27,7 +27,9 @@
 use crate::chain::Chain;
 use crate::error::{Error, Result};
 use crate::mit::scp::{self, ScpSettings};
-use crate::mit::warm_start::{ballistic_warm_start, lambert_warm_start, seed_warm_start};
+use crate::mit::warm_start::{
+    ballistic_warm_start, lambert_warm_start, search_warm_start, seed_warm_start,
+};
 use crate::mit::{ballistic, MitProblem};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -151,23 +153,41 @@ pub fn ballistic_start(chain: &Chain) -> Result<Vec<f64>> {
     from_mit(chain, &p, &xm)
 }
 
-/// Solve the MIT of `chain` (warm-started from the ballistic reference of the simple model's
-/// Earth–Mars chains, else from the Lambert chain) and return its decision vector, total
-/// Δv \[VU\] and whether the SCP converged.
+/// Solve the MIT of `chain` and return its decision vector, total Δv \[VU\] and whether the
+/// SCP converged. Simple-model Earth–Mars chains start from the ballistic reference; other
+/// chains are solved from the best candidate of the ballistic chain search (when the chain
+/// can be searched) and from the generic Lambert chain, and the better answer is kept: a
+/// converged one before an unconverged one, then the lower Σ|Δv|. (On the solar 7-pair
+/// chain at v∞ ≤ 8/12 km/s the search start gives 1167 m/s, the Lambert start 24061 m/s.)
 pub fn solve_mit(chain: &Chain) -> Result<(MitProblem, Vec<f64>, f64, bool)> {
     let p = mit_of(chain)?;
-    let x0 = if has_simple_reference(chain) {
-        ballistic_warm_start(&p, &ballistic::compute()?)?
-    } else {
-        lambert_warm_start(&p)?
+    let settings = ScpSettings::default();
+    let solved = |x0: Vec<f64>| -> Result<(Vec<f64>, f64, bool)> {
+        let res = scp::solve(&p, &x0, &settings)?;
+        let ok = res.converged && res.violation < 1e-8;
+        Ok((res.x, res.objective, ok))
     };
-    let res = scp::solve(&p, &x0, &ScpSettings::default())?;
-    Ok((
-        p,
-        res.x,
-        res.objective,
-        res.converged && res.violation < 1e-8,
-    ))
+    let best = if has_simple_reference(chain) {
+        solved(ballistic_warm_start(&p, &ballistic::compute()?)?)?
+    } else {
+        let lambert = solved(lambert_warm_start(&p)?)?;
+        match search_warm_start(&p).and_then(solved) {
+            Ok(search) if better_mit(&search, &lambert) => search,
+            _ => lambert,
+        }
+    };
+    let (x, objective, converged) = best;
+    Ok((p, x, objective, converged))
+}
+
+/// Whether MIT answer `a` (vector, Σ|Δv|, converged) is better than `b`: converged before
+/// unconverged, then the lower Σ|Δv|.
+fn better_mit(a: &(Vec<f64>, f64, bool), b: &(Vec<f64>, f64, bool)) -> bool {
+    match (a.2, b.2) {
+        (true, false) => true,
+        (false, true) => false,
+        _ => a.1 < b.1,
+    }
 }
 
 /// Whether the constraints of `chain` evaluate to finite values at `x`: a start that fails
