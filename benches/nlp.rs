@@ -37,14 +37,16 @@ use sailcycler::chain::hessian::ChainHessian;
 use sailcycler::chain::Chain;
 use sailcycler::config::ProblemConfig;
 use sailcycler::mit::scp::{self, ScpSettings};
-use sailcycler::mit::warm_start::ballistic_warm_start;
-use sailcycler::mit::{ballistic, MitProblem};
 use sailcycler::nlp::guess::default_guess;
 use sailcycler::nlp::hessian::ColouredHessian;
 use sailcycler::nlp::problem::variable_scales;
 use sailcycler::nlp::solve::{multi_start_default, solve_from};
 use std::hint::black_box;
 use std::time::Duration;
+
+#[path = "../tests/common/mit_chains.rs"]
+mod mit_chains;
+use mit_chains::{first_order_settings, seven_pairs};
 
 /// The Earth–Mars chain `(E, M)^n E` of the simple model.
 fn earth_mars_chain(n_pairs: usize) -> Chain {
@@ -185,37 +187,15 @@ fn solve_benches(c: &mut Criterion) {
     g.finish();
 }
 
-/// The MIT of the near-ballistic example's chain (7 pairs, 10 impulses per leg) with v∞ caps
-/// `earth`/`mars` km/s and its ballistic warm start.
-fn mit_seven_pairs(earth: f64, mars: f64) -> (MitProblem, Vec<f64>) {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/examples/earth_mars_near_ballistic.toml"
-    );
-    let text = std::fs::read_to_string(path)
-        .unwrap()
-        .replace("upper_km_s = 8.0", &format!("upper_km_s = {earth:.1}"))
-        .replace("upper_km_s = 12.0", &format!("upper_km_s = {mars:.1}"));
-    let cfg = ProblemConfig::from_toml(&text).unwrap();
-    let p = MitProblem::new(cfg.to_chain().unwrap(), cfg.n_seg).unwrap();
-    let x0 = ballistic_warm_start(&p, &ballistic::compute().unwrap()).unwrap();
-    (p, x0)
-}
-
 fn mit_benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("mit_scp");
     g.sample_size(10)
         .sampling_mode(SamplingMode::Flat)
         .warm_up_time(Duration::from_millis(1))
         .measurement_time(Duration::from_secs(30));
-    let first_order = ScpSettings {
-        second_order_correction: false,
-        penalty_window: 0,
-        ..ScpSettings::default()
-    };
-    let (p, x0) = mit_seven_pairs(8.0, 12.0);
+    let (p, x0) = seven_pairs(8.0, 12.0);
     for (name, settings) in [
-        ("first_order", first_order),
+        ("first_order", first_order_settings()),
         ("corrected", ScpSettings::default()),
     ] {
         g.bench_with_input(BenchmarkId::new(name, "8_12"), &settings, |b, s| {

@@ -9,6 +9,10 @@ use sailcycler::mit::{
     ballistic, check_linearisation, repropagate, scp, smooth, warm_start, MitProblem,
 };
 
+#[path = "common/mit_chains.rs"]
+mod mit_chains;
+use mit_chains::{first_order_settings, seven_pairs};
+
 /// One Earth–Mars–Earth pair of the simple model within one synodic period; Mars v∞ capped
 /// at 9 km/s (the ballistic Aldrin pair has 9.7 km/s), so impulses are needed.
 const ONE_PAIR: &str = r#"
@@ -116,32 +120,6 @@ fn ballistic_aldrin_reference_is_sane() {
     // the closed form Δv = 2 v sin((δ − δ_max)/2) is what is reported
     let phi = r.earth_turns[0] - c11.max_turn_deg.to_radians();
     assert!((c11.dv_per_flyby_m_s - 2000.0 * ve * (0.5 * phi).sin()).abs() < 1e-6);
-}
-
-/// The 7-pair simple Earth–Mars chain of the near-ballistic example with v∞ caps
-/// `earth`/`mars` km/s (14 legs, 10 impulses each), started from the ballistic reference.
-fn seven_pairs(earth: f64, mars: f64) -> (MitProblem, Vec<f64>) {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/examples/earth_mars_near_ballistic.toml"
-    ))
-    .unwrap()
-    .replace("upper_km_s = 8.0", &format!("upper_km_s = {earth:.1}"))
-    .replace("upper_km_s = 12.0", &format!("upper_km_s = {mars:.1}"));
-    let cfg = ProblemConfig::from_toml(&text).unwrap();
-    let p = MitProblem::new(cfg.to_chain().unwrap(), cfg.n_seg).unwrap();
-    let x0 = warm_start::ballistic_warm_start(&p, &ballistic::compute().unwrap()).unwrap();
-    (p, x0)
-}
-
-/// The SCP without its second-order correction and violation-driven penalty update, as it
-/// was before the twelfth session.
-fn first_order_settings() -> scp::ScpSettings {
-    scp::ScpSettings {
-        second_order_correction: false,
-        penalty_window: 0,
-        ..scp::ScpSettings::default()
-    }
 }
 
 #[test]
