@@ -1,8 +1,9 @@
 # Shared by the run-session-*.sh scripts (they set `times` and source this file): builds the
 # release binary, copies it to a private folder (rebuilding the crate while a long study runs
 # must not touch it) and defines `run CONFIG DIR`, the study of configs/CONFIG into
-# results/DIR with its wall time appended to results/$times. Studies resume: re-run a script
-# after an interruption and finished cells are kept.
+# results/DIR with its wall time appended to results/$times, and `shards CONFIG DIR N`, the
+# same study in N shards sharing the folder, then unsharded to write grid.csv and figures.
+# Studies resume: re-run a script after an interruption and finished cells are kept.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 cargo build --release --quiet --bin sailcycler
@@ -11,4 +12,13 @@ cp target/release/sailcycler "$bin"
 run() { # config (relative to configs/) and results directory name
   /usr/bin/time -a -o "papers/sail-cyclers/results/$times" -f "$2: %e s wall" \
     "$bin" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" --quiet
+}
+shards() { # config, results directory name, number of shards
+  for s in $(seq "$3"); do
+    /usr/bin/time -a -o "papers/sail-cyclers/results/$times" -f "$2 shard $s/$3: %e s wall" \
+      "$bin" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" \
+      --shard "$s/$3" --quiet &
+  done
+  wait
+  run "$1" "$2"
 }

@@ -7,15 +7,6 @@
 # Resumable: re-run the script after an interruption and the finished cells are kept.
 times=times-session-11.txt
 source "$(dirname "$0")/lib.sh"
-shards() { # config, results directory name, number of shards
-  for s in $(seq "$3"); do
-    /usr/bin/time -a -o "papers/sail-cyclers/results/$times" -f "$2 shard $s/$3: %e s wall" \
-      "$bin" study "papers/sail-cyclers/configs/$1" --out "papers/sail-cyclers/results/$2" \
-      --shard "$s/$3" --quiet &
-  done
-  wait
-  run "$1" "$2"
-}
 shards session/s3-simple-earth-mars-grid-newton.toml s3-simple-earth-mars-grid-newton 2
 # then S2 (the simple p7 cell, solar and altaira; cells depend on each other in turn, so one
 # shard) and the default solar and altaira grids with the same solve (each ~6–7 h on 2 cores)
