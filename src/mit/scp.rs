@@ -435,8 +435,9 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
         "maximum number of iterations ({}) reached",
         settings.max_iter
     );
-    // (iteration, violation) at the last penalty update or halving of the violation
-    let mut progress = (0, p.max_violation(&x)?);
+    // (iteration, violation) at the last penalty update or halving of the violation (set
+    // at iteration 0)
+    let mut progress = (0, f64::INFINITY);
     for it in 0..settings.max_iter {
         let violation = p.max_violation(&x)?;
         let objective = p.objective(&x);
@@ -453,7 +454,7 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
             phi = merit(p, &x, mu)?;
             progress = (it, violation);
         }
-        let (step, model, status) = subproblem(p, &x, &lin, (&lin.eq, &lin.ineq), radius, mu)?;
+        let (mut step, model, status) = subproblem(p, &x, &lin, (&lin.eq, &lin.ineq), radius, mu)?;
         let ok_status = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
         let pred = phi - model;
         let mut rec = ScpIteration {
@@ -495,7 +496,6 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
             );
             break;
         }
-        let mut step = step;
         let mut trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
         let mut phi_trial = if ok_status {
             merit(p, &trial, mu).ok().filter(|pt| pt.is_finite())

@@ -27,9 +27,7 @@
 use crate::chain::Chain;
 use crate::error::{Error, Result};
 use crate::mit::scp::{self, ScpSettings};
-use crate::mit::warm_start::{
-    ballistic_warm_start, lambert_warm_start, search_warm_start, seed_warm_start,
-};
+use crate::mit::warm_start::{ballistic_warm_start, lambert_warm_start, search_warm_start};
 use crate::mit::{ballistic, MitProblem};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -129,8 +127,7 @@ pub fn ballistic_chain(chain: &Chain) -> Result<(MitProblem, Vec<f64>)> {
     let xm = if has_simple_reference(chain) {
         ballistic_warm_start(&p, &ballistic::compute()?)?
     } else {
-        let best = ballistic::search_chain(chain, &ballistic::SearchSettings::default())?;
-        seed_warm_start(&p, &best[0])?
+        search_warm_start(&p)?
     };
     Ok((p, xm))
 }
