@@ -168,8 +168,11 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
 /// Committed study cells solved with the Newton solve are fixed points: re-solved from the
 /// reported optimum, β does not fall by > 1e-4 relative. The sample: S1 Earth self-cyclers
 /// (sixth session, finite-difference Hessian), S1 Venus and S1 Eden (tenth session, exact
-/// Hessian), and two 7-pair cells of the default S3 simple grid (eleventh session): 4/6 km/s
-/// and the near-ballistic relaxed corner 8/12 km/s.
+/// Hessian), two 7-pair cells of the default S3 simple grid (eleventh session): 4/6 km/s
+/// and the near-ballistic relaxed corner 8/12 km/s, and the relaxed corners of the solar and
+/// altaira models: the default solar grid's 8/12 km/s (β = 0.014592, twelfth session), the
+/// coarse solar grid's 8/12 (0.014272, a different local minimum of the same cell) and the
+/// coarse altaira grid's 10/12 (0.034772).
 /// (The fifth session's quasi-Newton cells fail this test — e.g. the near-ballistic S3 cell
 /// a2_b2, 0.0054545 → 0.0054509 — which is why they were rerun.)
 #[test]
@@ -179,6 +182,9 @@ fn committed_newton_cells_are_fixed_points() {
         ("s1-venus-newton", &["n3_v3", "n5_v4"][..]),
         ("s1-eden-newton", &["n4_v1", "n6_v3"][..]),
         ("s3-simple-earth-mars-grid-newton", &["a4_b6", "a8_b12"][..]),
+        ("s3-solar-earth-mars-grid-newton", &["a8_b12"][..]),
+        ("s3-solar-earth-mars-coarse-newton", &["a2_b2"][..]),
+        ("s3-altaira-eden-yavin-coarse-newton", &["a2_b2"][..]),
     ] {
         for &key in keys {
             let (p, r) = committed_cell(study, key);
