@@ -151,19 +151,27 @@ pub fn solve_cell(
     if !seeds.contains(&SeedKind::Continuation) {
         warm.clear();
     }
-    if seeds.contains(&SeedKind::Ballistic) && warm_start::has_ballistic_reference(&chain) {
+    let ballistic = (seeds.contains(&SeedKind::Ballistic)
+        && warm_start::has_ballistic_reference(&chain))
+    .then(|| warm_start::ballistic_chain(&chain))
+    .transpose()?;
+    if let Some((p, xm)) = &ballistic {
         // a ballistic chain far outside the cell's v∞ bounds, clamped into them, is no
         // longer near any cycler: its trial would only climb to β_max
-        let (p, xm) = warm_start::ballistic_chain(&chain)?;
         let slack = chain.system.units().kms_to_nd(BALLISTIC_SEED_SLACK_KM_S);
-        if warm_start::speed_bound_excess(&chain, &p, &xm) <= slack {
-            warm.push(warm_start::from_mit(&chain, &p, &xm)?);
+        if warm_start::speed_bound_excess(&chain, p, xm) <= slack {
+            warm.push(warm_start::from_mit(&chain, p, xm)?);
         }
     }
     let mut mit_dv = None;
     if seeds.contains(&SeedKind::Mit) {
+        // the ballistic chain, when searched above, also starts the MIT (not searched again)
+        let mit = match ballistic {
+            Some(b) => warm_start::solve_mit_from(&chain, Ok(b)),
+            None => warm_start::solve_mit(&chain),
+        };
         // an MIT failure (e.g. no Lambert chain) leaves the other seeds
-        if let Ok((p, xm, dv, converged)) = warm_start::solve_mit(&chain) {
+        if let Ok((p, xm, dv, converged)) = mit {
             warm.push(warm_start::from_mit(&chain, &p, &xm)?);
             mit_dv = converged.then_some(dv);
         }
