@@ -128,8 +128,9 @@ enum Command {
     },
     /// Compare two studies' results folders cell by cell.
     ///
-    /// Matches the cells of A (the reference) and B by key (the two studies must be of the
-    /// same kind and give a shared key the same axes), prints a Markdown table of each
+    /// Matches the cells of A (the reference) and B by their axis values (the two studies
+    /// must be of the same kind; the grids may differ, e.g. a sub-grid rerun against the full
+    /// grid: the shared cells are listed under A's keys), prints a Markdown table of each
     /// cell's reported β (or, with separate sails, objective and each sail's β), whether it
     /// converged, and the relative change B/A − 1, with a summary line. With --out also
     /// writes compare.csv, compare.md and compare.{png,svg}: a heatmap of the change over a

@@ -1,6 +1,7 @@
 //! `sailcycler compare` and `study::compare`: two results folders matched cell by cell, the
-//! relative change, the summary counts, the CSV/Markdown outputs, and refusals (different
-//! kinds, different axes for one key, bad labels) that name what is wrong.
+//! relative change, the summary counts, the CSV/Markdown outputs, a sub-grid matched to the
+//! full grid by axis values, and refusals (different kinds, no shared cell, bad labels) that
+//! name what is wrong.
 
 use sailcycler::study::compare::compare;
 use sailcycler::study::storage::CellResult;
@@ -50,7 +51,7 @@ fn folder(dir: &Path, study: &str, betas: &[(&str, Option<f64>)]) {
 }
 
 #[test]
-fn cells_are_matched_by_key_and_the_change_is_b_over_a_minus_one() {
+fn cells_of_one_grid_are_matched_and_the_change_is_b_over_a_minus_one() {
     let t = tempfile::tempdir().unwrap();
     let (a, b) = (t.path().join("a"), t.path().join("b"));
     folder(
@@ -96,22 +97,53 @@ fn cells_are_matched_by_key_and_the_change_is_b_over_a_minus_one() {
     );
 }
 
+/// A rerun of a sub-grid (here the row v∞,Earth ≤ 4 km/s, whose keys are a0_b0, a0_b1)
+/// compares with the full grid's cells of the same bounds (a1_b0, a1_b1), under A's keys.
+#[test]
+fn a_sub_grid_is_matched_to_the_full_grid_by_axis_values() {
+    let t = tempfile::tempdir().unwrap();
+    let (a, b) = (t.path().join("a"), t.path().join("b"));
+    folder(
+        &a,
+        STUDY,
+        &[
+            ("a0_b0", Some(0.3)),
+            ("a1_b0", Some(0.2)),
+            ("a1_b1", Some(0.1)),
+        ],
+    );
+    let row = STUDY.replace(
+        "vinf_upper_a_km_s = [2.0, 4.0]",
+        "vinf_upper_a_km_s = [4.0]",
+    );
+    folder(&b, &row, &[("a0_b0", Some(0.19)), ("a0_b1", Some(0.1))]);
+    let cmp = compare(&a, &b, ["full", "row"]).unwrap();
+    let keys: Vec<&str> = cmp.rows.iter().map(|r| r.key.as_str()).collect();
+    assert_eq!(keys, ["a1_b0", "a1_b1"]);
+    assert_eq!(cmp.rows[0].axes, (4.0, 2.0));
+    assert_eq!(cmp.rows[0].value, [Some(0.2), Some(0.19)]);
+    assert!((cmp.rows[0].relative_change().unwrap() + 0.05).abs() < 1e-12);
+    assert_eq!(cmp.rows[1].relative_change(), Some(0.0));
+    let s = cmp.summary();
+    assert_eq!((s.cells, s.both, s.lower, s.higher), (2, 2, 1, 0));
+}
+
 #[test]
 fn different_grids_and_kinds_are_refused_by_name() {
     let t = tempfile::tempdir().unwrap();
     let (a, b, c) = (t.path().join("a"), t.path().join("b"), t.path().join("c"));
     folder(&a, STUDY, &[("a0_b0", Some(0.2))]);
-    // the same keys over other v∞ bounds: not the same grid
+    // the same keys over other v∞ bounds share no cell: nothing to compare
     folder(
         &b,
         &STUDY.replace(
             "vinf_upper_a_km_s = [2.0, 4.0]",
-            "vinf_upper_a_km_s = [1.0, 4.0]",
+            "vinf_upper_a_km_s = [1.0, 3.0]",
         ),
         &[("a0_b0", Some(0.2))],
     );
     let e = compare(&a, &b, ["a", "b"]).unwrap_err().to_string();
-    assert!(e.contains("cell a0_b0") && e.contains("axes"), "{e}");
+    assert!(e.contains("none in common"), "{e}");
     let extension =
         "[study]\nkind = \"extension\"\nname = \"x\"\nplanets = [\"Earth\", \"Mars\"]\n\
                      n_pairs_max = 2\ntrials = 1\n[problem]\nsystem = \"simple\"\nn_seg = 4\n";

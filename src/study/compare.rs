@@ -2,8 +2,9 @@
 //! (`sailcycler compare`): open vs closed chains, one sail vs separate sails, a rerun vs the
 //! run it replaces, one backend vs another.
 //!
-//! Cells are matched by key and must have the same axes in both folders (the same grid).
-//! For each cell the reported value `v` of either study (β, or the objective with separate
+//! Cells are matched by their axis values (as `previous_run` matches them), so the grids
+//! may differ: a sub-grid rerun compares with the cells of the full grid it shares, and the
+//! rows carry A's keys. For each cell the reported value `v` of either study (β, or the objective with separate
 //! sails) and the relative change `v_B / v_A − 1` are listed; with separate sails each
 //! sail's β is listed too.
 
@@ -79,7 +80,8 @@ pub struct Comparison {
     pub sides: [CompareSide; 2],
     /// Names of the grid axes (grid.csv's column names).
     pub axis_names: (&'static str, &'static str),
-    /// Every cell of A's study that B's study also defines, in A's order.
+    /// Every cell of A's study that B's study also defines (the same axis values), in A's
+    /// order.
     pub rows: Vec<CompareRow>,
 }
 
@@ -99,8 +101,8 @@ pub struct CompareSummary {
 }
 
 /// Compare the results folders `a` (the reference) and `b`, labelled `labels`. Their studies
-/// must be of the same kind and share at least one cell key; a shared key must have the same
-/// axes in both (otherwise the two grids differ and the comparison would mislead).
+/// must be of the same kind (the same axes) and share at least one cell's axis values; the
+/// rows are A's cells that B also defines, in A's order, under A's keys.
 pub fn compare(a: &Path, b: &Path, labels: [&str; 2]) -> Result<Comparison> {
     let sides = [
         CompareSide::open(a, labels[0])?,
@@ -117,17 +119,10 @@ pub fn compare(a: &Path, b: &Path, labels: [&str; 2]) -> Result<Comparison> {
     let cells_b = sides[1].config.cells()?;
     let mut rows = Vec::new();
     for ca in sides[0].config.cells()? {
-        let Some(cb) = cells_b.iter().find(|c| c.key == ca.key) else {
+        let Some(cb) = cells_b.iter().find(|c| c.axes == ca.axes) else {
             continue;
         };
-        if ca.axes != cb.axes {
-            return Err(Error::invalid(
-                format!("cell {}", ca.key),
-                format!("axes {:?} vs {:?}", ca.axes, cb.axes),
-                "the same axis values in both studies",
-            ));
-        }
-        let results = [read_cell(a, &ca.key), read_cell(b, &ca.key)];
+        let results = [read_cell(a, &ca.key), read_cell(b, &cb.key)];
         let sails = |r: &Option<CellResult>, spec: &super::CellSpec| match r
             .as_ref()
             .and_then(|r| r.x.as_ref())
@@ -148,7 +143,7 @@ pub fn compare(a: &Path, b: &Path, labels: [&str; 2]) -> Result<Comparison> {
         return Err(Error::invalid(
             "cells",
             "none in common",
-            "two studies that define cells of the same keys",
+            "two studies that share at least one cell's axis values",
         ));
     }
     Ok(Comparison {
