@@ -50,30 +50,33 @@ fn folder(dir: &Path, study: &str, betas: &[(&str, Option<f64>)]) {
     }
 }
 
+/// The comparison of two fresh folders of `a` = (study, cells) and `b`, labelled `labels`.
+fn compared(
+    a: (&str, &[(&str, Option<f64>)]),
+    b: (&str, &[(&str, Option<f64>)]),
+    labels: [&str; 2],
+) -> sailcycler::study::compare::Comparison {
+    let t = tempfile::tempdir().unwrap();
+    let dirs = [t.path().join("a"), t.path().join("b")];
+    folder(&dirs[0], a.0, a.1);
+    folder(&dirs[1], b.0, b.1);
+    compare(&dirs[0], &dirs[1], labels).unwrap()
+}
+
 #[test]
 fn cells_of_one_grid_are_matched_and_the_change_is_b_over_a_minus_one() {
-    let t = tempfile::tempdir().unwrap();
-    let (a, b) = (t.path().join("a"), t.path().join("b"));
-    folder(
-        &a,
-        STUDY,
-        &[
-            ("a0_b0", Some(0.2)),
-            ("a1_b0", Some(0.1)),
-            ("a0_b1", Some(0.1)),
-            ("a1_b1", None),
-        ],
-    );
-    folder(
-        &b,
-        STUDY,
-        &[
-            ("a0_b0", Some(0.21)),
-            ("a1_b0", Some(0.09)),
-            ("a1_b1", Some(0.05)),
-        ],
-    );
-    let cmp = compare(&a, &b, ["open", "closed"]).unwrap();
+    let a = [
+        ("a0_b0", Some(0.2)),
+        ("a1_b0", Some(0.1)),
+        ("a0_b1", Some(0.1)),
+        ("a1_b1", None),
+    ];
+    let b = [
+        ("a0_b0", Some(0.21)),
+        ("a1_b0", Some(0.09)),
+        ("a1_b1", Some(0.05)),
+    ];
+    let cmp = compared((STUDY, &a), (STUDY, &b), ["open", "closed"]);
     assert_eq!(cmp.rows.len(), 4);
     let row = |k: &str| cmp.rows.iter().find(|r| r.key == k).unwrap();
     assert!((row("a0_b0").relative_change().unwrap() - 0.05).abs() < 1e-12);
@@ -101,23 +104,17 @@ fn cells_of_one_grid_are_matched_and_the_change_is_b_over_a_minus_one() {
 /// compares with the full grid's cells of the same bounds (a1_b0, a1_b1), under A's keys.
 #[test]
 fn a_sub_grid_is_matched_to_the_full_grid_by_axis_values() {
-    let t = tempfile::tempdir().unwrap();
-    let (a, b) = (t.path().join("a"), t.path().join("b"));
-    folder(
-        &a,
-        STUDY,
-        &[
-            ("a0_b0", Some(0.3)),
-            ("a1_b0", Some(0.2)),
-            ("a1_b1", Some(0.1)),
-        ],
-    );
+    let a = [
+        ("a0_b0", Some(0.3)),
+        ("a1_b0", Some(0.2)),
+        ("a1_b1", Some(0.1)),
+    ];
     let row = STUDY.replace(
         "vinf_upper_a_km_s = [2.0, 4.0]",
         "vinf_upper_a_km_s = [4.0]",
     );
-    folder(&b, &row, &[("a0_b0", Some(0.19)), ("a0_b1", Some(0.1))]);
-    let cmp = compare(&a, &b, ["full", "row"]).unwrap();
+    let b = [("a0_b0", Some(0.19)), ("a0_b1", Some(0.1))];
+    let cmp = compared((STUDY, &a), (&row, &b), ["full", "row"]);
     let keys: Vec<&str> = cmp.rows.iter().map(|r| r.key.as_str()).collect();
     assert_eq!(keys, ["a1_b0", "a1_b1"]);
     assert_eq!(cmp.rows[0].axes, (4.0, 2.0));
