@@ -66,6 +66,41 @@ fn one_newton_round_is_not_convergence() {
     assert!(!t.converged);
 }
 
+/// A failed round at the largest proximal weight that neither moved the centre nor was
+/// anchored beyond it is not run again: the next round would start from the same centre,
+/// anchor, weight and multipliers, and IPOPT would repeat it exactly. The 2-leg stop-over
+/// from a default guess with 5 IPOPT iterations per round fails every round; the trial climbs
+/// to ρ_max, stops there with `solver_failure` after one failure (the old rule ran a second,
+/// identical round) and its history has no two identical consecutive rounds.
+#[test]
+fn a_failed_round_at_the_largest_weight_is_not_repeated() {
+    let mut cfg = example("earth_mars_stopover.toml");
+    cfg.solver.max_iter = 5;
+    cfg.solver.round_max_iter = 5;
+    let chain = cfg.to_chain().unwrap();
+    let t = solve_from(&chain, default_start(&cfg), 0, &cfg.solver, &cfg.integrator).unwrap();
+    assert_eq!(t.stop, StopReason::SolverFailure, "{:?}", t.history);
+    assert!(!t.converged);
+    assert!(t.history.iter().all(|r| !r.feasible), "{:?}", t.history);
+    let (rho0, _) = cfg.solver.proximal_weights();
+    let rho_max = rho0 * cfg.solver.proximal_weight_factor.powi(2);
+    let at_max: Vec<_> = t
+        .history
+        .iter()
+        .filter(|r| r.weight >= rho_max * (1.0 - 1e-12))
+        .collect();
+    assert_eq!(at_max.len(), 1, "{:?}", t.history);
+    for w in t.history.windows(2) {
+        assert!(
+            !(w[0].weight == w[1].weight
+                && w[0].beta == w[1].beta
+                && w[0].iterations == w[1].iterations),
+            "a repeated round: {:?}",
+            t.history
+        );
+    }
+}
+
 /// The problem of cell `key` of the committed study `study` (its config under
 /// `papers/sail-cyclers/configs/session/`) and the cell's result file.
 fn committed_cell(study: &str, key: &str) -> (ProblemConfig, sailcycler::study::CellResult) {

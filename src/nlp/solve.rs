@@ -262,6 +262,7 @@ pub fn solve_from(
     let mut floor_successes = 0;
     let (lo, hi) = chain.variable_bounds();
     for round in 0..solver.proximal_rounds.max(1) {
+        let extrapolated = anchor.is_some();
         let anchored = anchor.take().unwrap_or_else(|| centre.clone());
         let mut nlp = ChainNlp::with_centre(chain, centre.clone(), anchored.clone(), rho);
         let hessian_tol = solver.hessian_tol.max(integ.tol);
@@ -368,14 +369,18 @@ pub fn solve_from(
             // the quasi-Newton iteration could not settle at this weight: do not go below
             // the next larger one until FLOOR_RETRY rounds there have succeeded
             floor = floor.max((rho * gamma).min(rho_max));
-            if feasible && beta < centre_beta {
+            let moved = feasible && beta < centre_beta;
+            if moved {
                 centre_mult = solver.warm_multipliers.then(|| Multipliers::of(&s));
                 centre = s.x;
                 centre_beta = beta;
             }
             if rho >= rho_max * (1.0 - 1e-12) {
                 failures_at_max += 1;
-                if failures_at_max >= 2 {
+                // a failed round at the largest weight that neither moved the centre nor was
+                // anchored beyond it leaves the next round the same centre, anchor, weight,
+                // options and multipliers: IPOPT would repeat this round bit for bit
+                if failures_at_max >= 2 || !(moved || extrapolated) {
                     stop = StopReason::SolverFailure;
                     break;
                 }
