@@ -4,9 +4,9 @@
 //!
 //! Cells are matched by their axis values (as `previous_run` matches them), so the grids
 //! may differ: a sub-grid rerun compares with the cells of the full grid it shares, and the
-//! rows carry A's keys. For each cell the reported value `v` of either study (β, or the objective with separate
-//! sails) and the relative change `v_B / v_A − 1` are listed; with separate sails each
-//! sail's β is listed too.
+//! rows carry A's keys. For each cell the reported value `v` of either study (β, or the
+//! objective with separate sails) and the relative change `v_B / v_A − 1` are listed; with
+//! separate sails each sail's β is listed too.
 
 use super::outputs::axis_names;
 use super::storage::{read_cell, CellResult};
