@@ -260,4 +260,16 @@ fn solar_mit_starts_from_the_chain_search() {
     let (_, _, dv, converged) = sailcycler::nlp::warm_start::solve_mit(&chain).unwrap();
     assert!(converged);
     assert!((m_s(&p, dv) - s).abs() < 1e-6 * s, "{} vs {s}", m_s(&p, dv));
+    // with the ballistic chain already searched (a study cell that also seeds from it) the
+    // same answer; with a failed search the Lambert start's
+    use sailcycler::nlp::warm_start::{ballistic_chain, solve_mit_from};
+    let searched = ballistic_chain(&chain).unwrap();
+    assert_eq!(solve_mit_from(&chain, Ok(searched)).unwrap().2, dv);
+    let failed = Err(sailcycler::Error::Lambert("no candidate".into()));
+    let (_, _, dv_lambert, _) = solve_mit_from(&chain, failed).unwrap();
+    assert!(
+        (m_s(&p, dv_lambert) - l).abs() < 1e-6 * l,
+        "{} vs {l}",
+        m_s(&p, dv_lambert)
+    );
 }
