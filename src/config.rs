@@ -629,7 +629,11 @@ impl ProblemConfig {
             g.beta,
             0.0,
             self.beta_max,
-            "0 ≤ guess.beta ≤ beta_max",
+            &format!(
+                "0 ≤ guess.beta ≤ beta_max = {} (guess.beta defaults to 0.05: set it with a \
+                 smaller beta_max)",
+                self.beta_max
+            ),
         )?;
         range(
             "guess.cone",

@@ -58,6 +58,7 @@ fn with(base: &str, from: &str, to: &str) -> String {
 
 #[test]
 fn problem_files() {
+    // (appended text lands in the last table, `[vinf.Mars]`: top-level keys go in with `with`)
     let append = |extra: &str| format!("{PROBLEM}\n{extra}\n");
     let cases: Vec<(String, &str)> = vec![
         (with(PROBLEM, "n_seg = 10", "n_seg = 100000000000"), "n_seg"),
@@ -128,7 +129,7 @@ fn problem_files() {
             ),
             "validity of the solar-jpl ephemeris",
         ),
-        (append("beta_max = 0"), "beta_max"),
+        (with(PROBLEM, "cut = 0.5", "cut = 0.5\nbeta_max = 0"), "`beta_max` = 0: allowed 0 < beta_max"),
         (
             with(
                 PROBLEM,
@@ -147,10 +148,15 @@ fn problem_files() {
         ),
         (append("[solver]\nhessian = \"newton\""), "hessian"),
         (append("[solver]\nhessian_tol = 0"), "solver.hessian_tol"),
-        (append("beta_max = nan"), "beta_max"),
-        (append("min_leg_fraction = 0"), "min_leg_fraction"),
+        (with(PROBLEM, "cut = 0.5", "cut = 0.5\nbeta_max = nan"), "`beta_max` = NaN"),
+        (
+            with(PROBLEM, "cut = 0.5", "cut = 0.5\nmin_leg_fraction = 0"),
+            "`min_leg_fraction` = 0",
+        ),
         (append("[guess]\nbeta = nan"), "guess.beta"),
         (append("[guess]\nbeta = -1"), "guess.beta"),
+        // the default guess β (0.05) above a smaller cap: the message gives the cap
+        (with(PROBLEM, "cut = 0.5", "cut = 0.5\nbeta_max = 0.01"), "guess.beta ≤ beta_max = 0.01"),
         (append("[guess]\ncone = nan"), "guess.cone"),
         (append("[guess]\ncone = 3"), "guess.cone"),
         (append("[guess]\ntrials = 0"), "guess.trials"),
