@@ -5,14 +5,14 @@
 //! `tests/core.rs`: the softmax grid (durations, its Jacobian and chain rule), the
 //! ephemerides' time derivatives, the sail's outward push, and the RHS Jacobians.
 
-use nalgebra::{SVector, Vector3, Vector6};
+use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 use num_dual::{Dual64, HyperDual64};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
 use sailcycler::check::{check_rhs, Thresholds};
 use sailcycler::dynamics::{
-    acceleration_second, sail_acceleration, steered_rhs, steered_rhs_jacobians, SailControl,
-    Steering,
+    acceleration_second, sail_acceleration, steered_rhs, steered_rhs_jacobians, AccelerationSecond,
+    SailControl, Steering,
 };
 use sailcycler::leg::grid;
 use sailcycler::system::ephemeris::Elements;
@@ -214,5 +214,29 @@ proptest! {
         let scale = by_hd.norm() + 1e-3 * p.norm() * q.norm() * (1.0 + x.norm().powi(2)) / rho.powi(5);
         prop_assert!((new - by_hd).norm() <= 1e-12 * scale, "vs hyper-dual: {:?} vs {:?} at {:?}, {:?}", new, by_hd, x, u);
         prop_assert!((new - by_dual).norm() <= 1e-12 * scale, "vs dual: {:?} vs {:?} at {:?}, {:?}", new, by_dual, x, u);
+    }
+
+    /// The short form for a direction without a control part (a column of Φ in the
+    /// second-order pass) equals the general one bit for bit, with and without a control
+    /// part of the other direction.
+    #[test]
+    fn second_derivatives_without_control_equal_the_general_form(
+        x in state(), u in control(), p in direction(), q in direction()
+    ) {
+        let mut dirs = SMatrix::<f64, 9, 3>::from_columns(&[p, q, q]);
+        for m in 6..9 {
+            dirs[(m, 0)] = 0.0;
+            dirs[(m, 2)] = 0.0;
+        }
+        let s = Steering::new(&u);
+        let second = AccelerationSecond::new(&x, &s, &s.sail_rth_duu(), &dirs).unwrap();
+        for (a, b) in [(0, 1), (0, 2), (0, 0), (2, 1)] {
+            let general = second.pair(a, b);
+            let short = second.pair_without_control(a, b);
+            prop_assert!(
+                general.iter().zip(short.iter()).all(|(g, h)| g == h),
+                "pair ({a}, {b}): {:?} vs {:?}", general, short
+            );
+        }
     }
 }

@@ -179,6 +179,22 @@ impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
     /// `∂²v'/∂z_a∂z_b` (symmetric in `a`, `b`).
     #[inline]
     pub fn pair(&self, a: usize, b: usize) -> Vector3<D> {
+        self.pair_with::<true>(a, b)
+    }
+
+    /// [`Self::pair`] for a direction `a` without a control part (`u_a = 0`, e.g. a column of
+    /// the state transition matrix): then `k̃_ja = 0` and `k̃_jab = 0`, and the terms they
+    /// multiply are skipped — the same value, bit for bit, as [`Self::pair`] gives (they
+    /// only add exact zeros), for ≈ 11 % fewer operations. With `u_b = 0` as well, `k̃_jb`
+    /// is zero and its product vanishes too.
+    #[inline]
+    pub fn pair_without_control(&self, a: usize, b: usize) -> Vector3<D> {
+        debug_assert!(self.ua[a].iter().all(|c| c.re() == 0.0));
+        self.pair_with::<false>(a, b)
+    }
+
+    #[inline(always)]
+    fn pair_with<const CONTROL_A: bool>(&self, a: usize, b: usize) -> Vector3<D> {
         let (la, lb) = (self.lam[a], self.lam[b]);
         let (na, nb) = (self.nu[a], self.nu[b]);
         let lab = self.ra[a].dot(&self.ra[b]) * self.inv_r2 - la * lb * 2.0;
@@ -195,10 +211,16 @@ impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
             let ljb = nb * m + lb * n;
             let ljab = nab * m + lab * n;
             let s = self.s[j];
-            let (ka, kb) = (self.ka[a][j], self.ka[b][j]);
-            let kab = self.ua[a].dot(&self.kuu_a[b][j]);
             let k = self.p[j]; // k̃_j s_j
-            let pab = kab * s + (ka * ljb + kb * lja) * s + k * (lja * ljb + ljab);
+            let kb = self.ka[b][j];
+            let pab = if CONTROL_A {
+                let ka = self.ka[a][j];
+                let kab = self.ua[a].dot(&self.kuu_a[b][j]);
+                kab * s + (ka * ljb + kb * lja) * s + k * (lja * ljb + ljab)
+            } else {
+                // k̃_ja = k̃_jab = 0: the sums above without their zero terms
+                (kb * lja) * s + k * (lja * ljb + ljab)
+            };
             acc += self.w[j] * pab + wb[j] * self.pa[a][j] + wa[j] * self.pa[b][j];
         }
         acc += w2ab * self.p[1] + hab * self.p[2];

@@ -225,7 +225,13 @@ fn second_order_rhs(
     for a in 0..9 {
         for b in a..9 {
             let c = 10 + pair_index(a, b);
-            let acc = linear_column(&j, y, c, out) + second.pair(a, b);
+            // directions 0–5 (the columns of Φ for x(t_a)) have no control part
+            let d2 = if a < 6 {
+                second.pair_without_control(a, b)
+            } else {
+                second.pair(a, b)
+            };
+            let acc = linear_column(&j, y, c, out) + d2;
             out.fixed_view_mut::<3, 1>(3, c).copy_from(&acc);
         }
     }
