@@ -185,8 +185,8 @@ impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
     /// [`Self::pair`] for a direction `a` without a control part (`u_a = 0`, e.g. a column of
     /// the state transition matrix): then `k̃_ja = 0` and `k̃_jab = 0`, and the terms they
     /// multiply are skipped — the same value, bit for bit, as [`Self::pair`] gives (they
-    /// only add exact zeros), for ≈ 11 % fewer operations. With `u_b = 0` as well, `k̃_jb`
-    /// is zero and its product vanishes too.
+    /// only add exact zeros), for ≈ 11 % fewer operations. (With `u_b = 0` as well the one
+    /// remaining `k̃_jb` term is an exact zero.)
     #[inline]
     pub fn pair_without_control(&self, a: usize, b: usize) -> Vector3<D> {
         debug_assert!(self.ua[a].iter().all(|c| c.re() == 0.0));
