@@ -263,7 +263,7 @@ fn solar_mit_starts_from_the_chain_search() {
     // with the ballistic chain already searched (a study cell that also seeds from it) the
     // same answer; with a failed search the Lambert start's
     use sailcycler::nlp::warm_start::{ballistic_chain, solve_mit_from};
-    let searched = ballistic_chain(&chain).unwrap();
+    let (_, searched) = ballistic_chain(&chain).unwrap();
     assert_eq!(solve_mit_from(&chain, Ok(searched)).unwrap().2, dv);
     let failed = Err(sailcycler::Error::Lambert("no candidate".into()));
     let (_, _, dv_lambert, _) = solve_mit_from(&chain, failed).unwrap();

@@ -157,16 +157,16 @@ pub fn ballistic_start(chain: &Chain) -> Result<Vec<f64>> {
 /// converged one before an unconverged one, then the lower Σ|Δv|. (On the solar 7-pair
 /// chain at v∞ ≤ 8/12 km/s the search start gives 1167 m/s, the Lambert start 24061 m/s.)
 pub fn solve_mit(chain: &Chain) -> Result<(MitProblem, Vec<f64>, f64, bool)> {
-    solve_mit_from(chain, ballistic_chain(chain))
+    solve_mit_from(chain, ballistic_chain(chain).map(|(_, xm)| xm))
 }
 
-/// [`solve_mit`] with the chain's [`ballistic_chain`] already at hand (a study cell that also
-/// seeds from the ballistic chain searches once): its vector is the start of the simple
-/// model's solve, and the second start beside the Lambert chain otherwise (an error there
-/// leaves the Lambert start alone; in the simple model it is the error).
+/// [`solve_mit`] with the MIT vector of the chain's [`ballistic_chain`] already at hand (a
+/// study cell that also seeds from the ballistic chain searches once): it is the start of the
+/// simple model's solve, and the second start beside the Lambert chain otherwise (an error
+/// there leaves the Lambert start alone; in the simple model it is the error).
 pub fn solve_mit_from(
     chain: &Chain,
-    ballistic: Result<(MitProblem, Vec<f64>)>,
+    ballistic: Result<Vec<f64>>,
 ) -> Result<(MitProblem, Vec<f64>, f64, bool)> {
     let p = mit_of(chain)?;
     let settings = ScpSettings::default();
@@ -176,10 +176,10 @@ pub fn solve_mit_from(
         Ok((res.x, res.objective, ok))
     };
     let best = if has_simple_reference(chain) {
-        solved(ballistic?.1)?
+        solved(ballistic?)?
     } else {
         let lambert = solved(lambert_warm_start(&p)?)?;
-        match ballistic.and_then(|(_, x0)| solved(x0)) {
+        match ballistic.and_then(solved) {
             Ok(search) if better_mit(&search, &lambert) => search,
             _ => lambert,
         }

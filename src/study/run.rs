@@ -167,7 +167,7 @@ pub fn solve_cell(
     if seeds.contains(&SeedKind::Mit) {
         // the ballistic chain, when searched above, also starts the MIT (not searched again)
         let mit = match ballistic {
-            Some(b) => warm_start::solve_mit_from(&chain, Ok(b)),
+            Some((_, xm)) => warm_start::solve_mit_from(&chain, Ok(xm)),
             None => warm_start::solve_mit(&chain),
         };
         // an MIT failure (e.g. no Lambert chain) leaves the other seeds
