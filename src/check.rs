@@ -6,14 +6,14 @@
 //! difference **relative to the block's largest reference entry** (norm-wise relative
 //! error, robust to entries that are exactly zero).
 
-use crate::dynamics::{rhs, rhs_jacobians, SailControl};
+use crate::dynamics::{rhs, rhs_jacobians, AccelerationSecond, SailControl, Steering};
 use crate::error::Result;
 use crate::leg::hessian::{LegHessian, LegIndex};
 use crate::leg::{grid, mismatch, LegInput, LegJacobian, LegShape};
 use crate::propagate::Tolerances;
 use crate::scalar::Scalar;
-use nalgebra::{SVector, Vector6};
-use num_dual::Dual64;
+use nalgebra::{SMatrix, SVector, Vector3, Vector6};
+use num_dual::{Dual64, HyperDual64};
 
 /// Pass/fail thresholds of a block check: a block passes a reference when
 /// `max|analytic − ref| ≤ atol` **or** `≤ rtol · max|ref|` (an exactly-zero block, e.g. the
@@ -37,6 +37,15 @@ impl Thresholds {
         atol_ad: 1e-14,
         rtol_fd: 1e-6,
         atol_fd: 1e-9,
+    };
+    /// Thresholds for the contracted second derivatives of the RHS ([`check_rhs_second`]:
+    /// exact formulas, AD agrees to rounding of the larger terms; FD of the analytic first
+    /// derivatives with relative step 1e-6).
+    pub const RHS_SECOND: Thresholds = Thresholds {
+        rtol_ad: 1e-11,
+        atol_ad: 1e-13,
+        rtol_fd: 1e-6,
+        atol_fd: 1e-8,
     };
     /// Thresholds for propagated blocks (analytic variational vs AD through the integrator,
     /// both at tolerance 1e-13; FD with relative step 1e-5).
@@ -184,6 +193,67 @@ pub fn check_rhs(x: &Vector6<f64>, u: &SailControl<f64>) -> Result<Vec<BlockChec
         ("∂f/∂(cone,clock,β)", 6..9, j.dfdu().as_slice().to_vec()),
     ];
     Ok(check_blocks(&blocks, &ad, &fd, 6))
+}
+
+/// Check the contracted second derivatives `ℓ·∂²v'/∂z²`, `z = (r, v, cone, clock, β)`
+/// ([`AccelerationSecond::contract`] along the unit directions: the integrand of the leg
+/// Hessian's second-order pass) at `(x, u)` against hyper-dual second derivatives of `ℓ·v'`
+/// and against central differences of the analytic first derivatives `ℓᵀ∂v'/∂z`.
+pub fn check_rhs_second(
+    x: &Vector6<f64>,
+    u: &SailControl<f64>,
+    l: &Vector3<f64>,
+) -> Result<Vec<BlockCheck>> {
+    let s = Steering::new(u);
+    let dirs = SMatrix::<f64, 9, 9>::identity();
+    let second = AccelerationSecond::new(x, &s, &s.sail_rth_duu(), &dirs)?;
+    let contracted = second.contract(l);
+    // column-major 9 × 9: entry (a, b) at b·9 + a
+    let analytic: Vec<f64> = (0..81).map(|k| contracted.pair(k % 9, k / 9)).collect();
+    let p: Vec<f64> = x.iter().copied().chain([u.cone, u.clock, u.beta]).collect();
+    let mut ad = vec![0.0; 81];
+    for a in 0..9 {
+        for b in 0..=a {
+            let q: Vec<HyperDual64> = p
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| HyperDual64::new(v, f64::from(k == a), f64::from(k == b), 0.0))
+                .collect();
+            let f = rhs(
+                &SVector::<HyperDual64, 6>::from_column_slice(&q[..6]),
+                &SailControl {
+                    cone: q[6],
+                    clock: q[7],
+                    beta: q[8],
+                },
+            )?;
+            let v = (0..3).map(|i| f[3 + i].eps1eps2 * l[i]).sum::<f64>();
+            ad[b * 9 + a] = v;
+            ad[a * 9 + b] = v;
+        }
+    }
+    let gradient = |q: &[f64]| -> Result<Vec<f64>> {
+        let j = rhs_jacobians(
+            &Vector6::from_column_slice(&q[..6]),
+            &SailControl {
+                cone: q[6],
+                clock: q[7],
+                beta: q[8],
+            },
+        )?;
+        let (r, v, du) = (
+            j.dacc_dr.transpose() * l,
+            j.dacc_dv.transpose() * l,
+            j.dacc_du.transpose() * l,
+        );
+        Ok(r.iter().chain(v.iter()).chain(du.iter()).copied().collect())
+    };
+    let fd = jacobian_fd(&p, 1e-6, gradient)?;
+    let blocks = [
+        ("ℓ·∂²v'/∂z∂(r,v)", 0..6, analytic[..54].to_vec()),
+        ("ℓ·∂²v'/∂z∂(cone,clock,β)", 6..9, analytic[54..].to_vec()),
+    ];
+    Ok(check_blocks(&blocks, &ad, &fd, 9))
 }
 
 /// A leg on the softmax grid: the decision-level inputs of one leg.

@@ -2,7 +2,8 @@
 //! leg inputs against hyper-dual second derivatives of the generic mismatch and against
 //! central differences of the analytic Jacobian, on random legs with every cut (all
 //! forward, all backward, split), and its gradient against the analytic Jacobian; and the
-//! single-pass second-order segment propagation against the nine `Dual64` passes it replaced.
+//! adjoint-contracted second-order pass of one segment against nine `Dual64` passes of the
+//! variational equations (one seeded on each start-state component and control).
 
 use nalgebra::{SMatrix, SVector, Vector6};
 use num_dual::Dual64;
@@ -12,7 +13,7 @@ use sailcycler::check::{GridLeg, LEG_HESSIAN};
 use sailcycler::dynamics::SailControl;
 use sailcycler::leg::LegShape;
 use sailcycler::propagate::{
-    pair_index, propagate_second_order, propagate_variational, IntegrationStats, Tolerances,
+    pair_index, propagate_adjoint_second_order, propagate_variational, IntegrationStats, Tolerances,
 };
 
 #[test]
@@ -70,7 +71,7 @@ fn nine_dual_passes(
 }
 
 #[test]
-fn single_pass_second_order_equals_nine_dual_passes() {
+fn contracted_second_order_pass_equals_nine_dual_passes() {
     let tol = Tolerances::new(1e-12);
     let mut rng = ChaCha8Rng::seed_from_u64(10);
     let mut worst: f64 = 0.0;
@@ -90,53 +91,38 @@ fn single_pass_second_order_equals_nine_dual_passes() {
             Some(span.abs() * 0.3)
         };
         let (old, d, old_stats) = nine_dual_passes(&x, &u, t_a, t_a + span, &tol, hint);
-        let (new, stats) = propagate_second_order(&x, &u, t_a, t_a + span, &tol, hint).unwrap();
-        // the same discrete map: same steps, x Φ Ψ bit for bit
+        // μ·∂[Φ Ψ]/∂(x, u) with a random μ on the end state: the K block of the segment
+        let mu = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
+        let phi = old.fixed_view::<6, 6>(0, 1).into_owned();
+        let lambda_start = phi.transpose() * mu;
+        let (q, stats) =
+            propagate_adjoint_second_order(&x, &u, &lambda_start, t_a, t_a + span, &tol, hint)
+                .unwrap();
+        // the steps of the variational pass (they are chosen on [x | Φ | Ψ] alone)
         assert_eq!(stats.accepted, old_stats.accepted, "case {case}");
         assert_eq!(stats.rejected, old_stats.rejected, "case {case}");
         assert_eq!(stats.h_next, old_stats.h_next, "case {case}");
-        assert_eq!(new.fixed_columns::<10>(0), old, "case {case}: x Φ Ψ");
-        // T against the dual derivatives, relative to the block's largest entry
-        let scale = d
-            .iter()
-            .flatten()
-            .flatten()
-            .fold(0.0f64, |m, v| m.max(v.abs()));
-        let mut err: f64 = 0.0;
-        for (r, dr) in d.iter().enumerate() {
-            for (m, drm) in dr.iter().enumerate() {
-                for (dir, v) in drm.iter().enumerate() {
-                    err = err.max((new[(r, 10 + pair_index(m, dir))] - v).abs());
-                }
-            }
-        }
-        // and a contracted K block μ·∂[Φ Ψ]/∂(x, u) with a random μ
-        let mu = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
         let mut k_err: f64 = 0.0;
         let mut k_scale: f64 = 0.0;
-        let d_at = |r: usize, m: usize, dir: usize| d[r][m][dir];
         for m in 0..9 {
             for dir in 0..9 {
-                let k_old: f64 = (0..6).map(|r| mu[r] * d_at(r, m, dir)).sum();
-                let k_new = mu.dot(&new.column(10 + pair_index(m, dir)));
-                k_err = k_err.max((k_new - k_old).abs());
+                let k_old: f64 = (0..6).map(|r| mu[r] * d[r][m][dir]).sum();
+                k_err = k_err.max((q[pair_index(m, dir)] - k_old).abs());
                 k_scale = k_scale.max(k_old.abs());
             }
         }
-        let (rel, k_rel) = (err / scale, k_err / k_scale);
+        let k_rel = k_err / k_scale;
         eprintln!(
-            "case {case}: span {span:.3}, steps {}, T rel {rel:.1e}, K rel {k_rel:.1e}",
+            "case {case}: span {span:.3}, steps {}, K rel {k_rel:.1e}",
             stats.accepted
         );
+        // the adjoint is integrated, not the discrete adjoint: agreement to the integration
+        // error, far below the 1e-8 of the leg Hessian's thresholds
         assert!(
-            rel <= 1e-10,
-            "case {case}: T vs nine dual passes, rel {rel:e}"
-        );
-        assert!(
-            k_rel <= 1e-10,
+            k_rel <= 1e-9,
             "case {case}: K vs nine dual passes, rel {k_rel:e}"
         );
-        worst = worst.max(rel);
+        worst = worst.max(k_rel);
     }
     eprintln!("worst relative difference {worst:e}");
 }

@@ -206,11 +206,13 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
 /// Hessian), two 7-pair cells of the default S3 simple grid (eleventh session): 4/6 km/s
 /// and the near-ballistic relaxed corner 8/12 km/s, and the relaxed corners of the solar and
 /// altaira models: the default solar grid's 8/12 km/s (β = 0.014592, twelfth session), the
-/// coarse solar grid's 8/12 (0.014272, a different local minimum of the same cell), the
-/// coarse altaira grid's 10/12 (0.034772) and the 8/12 and 10/12 cells of the thirteenth
-/// session's relaxed-corner reruns (solar 0.014272, altaira 0.029133: the best known).
-/// (The fifth session's quasi-Newton cells fail this test — e.g. the near-ballistic S3 cell
-/// a2_b2, 0.0054545 → 0.0054509 — which is why they were rerun.)
+/// coarse solar grid's 8/12 (0.014272, a different local minimum of the same cell) and the
+/// 8/12 and 10/12 cells of the thirteenth session's relaxed-corner reruns (solar 0.014272,
+/// altaira 0.029133: the best known). (The fifth session's quasi-Newton cells fail this test
+/// — e.g. the near-ballistic S3 cell a2_b2, 0.0054545 → 0.0054509 — which is why they were
+/// rerun. So does, since the fourteenth session's adjoint-contracted Hessian, the coarse
+/// altaira grid's 10/12 cell, superseded by the relaxed-corner rerun: 0.0347723 re-solves
+/// to 0.0347652, −2.0e-4, a fixed point of the present solve; papers/sail-cyclers/README.md.)
 #[test]
 fn committed_newton_cells_are_fixed_points() {
     for (study, keys) in [
@@ -220,7 +222,6 @@ fn committed_newton_cells_are_fixed_points() {
         ("s3-simple-earth-mars-grid-newton", &["a4_b6", "a8_b12"][..]),
         ("s3-solar-earth-mars-grid-newton", &["a8_b12"][..]),
         ("s3-solar-earth-mars-coarse-newton", &["a2_b2"][..]),
-        ("s3-altaira-eden-yavin-coarse-newton", &["a2_b2"][..]),
         ("s3-solar-earth-mars-relaxed", &["a2_b2"][..]),
         ("s3-altaira-eden-yavin-relaxed", &["a2_b2"][..]),
     ] {

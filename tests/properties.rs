@@ -216,6 +216,34 @@ proptest! {
         prop_assert!((new - by_dual).norm() <= 1e-12 * scale, "vs dual: {:?} vs {:?} at {:?}, {:?}", new, by_dual, x, u);
     }
 
+    /// The contraction `ℓ·∂²v'/∂z_a∂z_b` of the adjoint-contracted second-order pass equals
+    /// `ℓ·` the vector form, in the general and in the short form (no control part in `a`).
+    #[test]
+    fn contracted_second_derivatives_equal_the_vector_form(
+        x in state(), u in control(), p in direction(), q in direction(), l in direction()
+    ) {
+        let mut dirs = SMatrix::<f64, 9, 3>::from_columns(&[p, q, q]);
+        for m in 6..9 {
+            dirs[(m, 2)] = 0.0;
+        }
+        let s = Steering::new(&u);
+        let second = AccelerationSecond::new(&x, &s, &s.sail_rth_duu(), &dirs).unwrap();
+        let ell = Vector3::new(l[0], l[1], l[2]);
+        let c = second.contract(&ell);
+        for (a, b) in [(0, 1), (1, 0), (0, 0), (1, 1), (2, 1), (2, 0), (2, 2)] {
+            let vector = ell.dot(&second.pair(a, b));
+            let contracted = if a == 2 { c.pair_without_control(a, b) } else { c.pair(a, b) };
+            // scale: the size of the terms, as in the vector-form test above
+            let terms = ell.norm() * (second.pair(a, b).norm()
+                + 1e-3 * dirs.column(a).norm() * dirs.column(b).norm()
+                    * (1.0 + x.norm().powi(2)) / x.fixed_rows::<3>(0).norm().powi(5));
+            prop_assert!(
+                (contracted - vector).abs() <= 1e-12 * terms,
+                "pair ({a}, {b}): {contracted:e} vs {vector:e} at {:?}, {:?}", x, u
+            );
+        }
+    }
+
     /// The short form for a direction without a control part (a column of Φ in the
     /// second-order pass) equals the general one bit for bit, with and without a control
     /// part of the other direction.

@@ -21,7 +21,7 @@ use crate::scalar::Scalar;
 use nalgebra::{Matrix3, SVector, Vector3, Vector6};
 
 mod second;
-pub use second::{acceleration_second, AccelerationSecond};
+pub use second::{acceleration_second, AccelerationSecond, ContractedSecond};
 
 /// Relative threshold below which `|r×v| / (|r||v|)` counts as a singular frame.
 pub const SINGULAR_FRAME_TOL: f64 = 1e-12;

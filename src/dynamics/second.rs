@@ -1,5 +1,6 @@
 //! Hand-derived second derivatives of the sail acceleration, for the second-order
-//! variational equations of a segment ([`crate::propagate::propagate_second_order`]).
+//! sensitivities of a segment ([`crate::propagate::propagate_adjoint_second_order`], which
+//! uses their contraction with an adjoint, [`ContractedSecond`]).
 //!
 //! With `ρ = |r|`, `h = r×v`, `η = |h|` and the coefficients `k̃ = (k_r − 1, k_t, k_h)`
 //! ([`Steering::sail_rth`], gravity folded into the radial one) the acceleration is a sum of
@@ -224,6 +225,98 @@ impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
             acc += self.w[j] * pab + wb[j] * self.pa[a][j] + wa[j] * self.pa[b][j];
         }
         acc += w2ab * self.p[1] + hab * self.p[2];
+        acc
+    }
+}
+
+/// `ℓ·∂²v'/∂z_a∂z_b` for one weight `ℓ` (the velocity part of an adjoint) and all pairs of
+/// the directions of an [`AccelerationSecond`]: its [`AccelerationSecond::pair`] contracted
+/// with `ℓ` in about a third of the operations. With `q = r×ℓ` the triple products move every
+/// cross product of a pair into per-direction vectors,
+/// ```text
+/// ℓ·h_ab = r_a·(v_b×ℓ) + r_b·(v_a×ℓ),   ℓ·(h_ab×r) = r_a·(v_b×q) + r_b·(v_a×q),
+/// ℓ·(h_a×r_b) = r_b·(ℓ×h_a),             h·h_ab = r_a·(v_b×h) + r_b·(v_a×h),
+/// ℓ·∂²v'/∂z_a∂z_b = Σ_j [P_jab (ℓ·w_j) + P_ja (ℓ·w_jb) + P_jb (ℓ·w_ja)] + r_a·N_b + r_b·N_a,
+/// N_a = P_2 (v_a×q + ℓ×h_a) + P_3 (v_a×ℓ)
+/// ```
+/// (the last two terms are `P_2 ℓ·w_2ab + P_3 ℓ·w_3ab`), so a pair costs six 3-vector dot
+/// products and the scalar sums.
+#[derive(Debug, Clone, Copy)]
+pub struct ContractedSecond<'a, D: Scalar, const N: usize> {
+    second: &'a AccelerationSecond<D, N>,
+    /// `ℓ·w_j`.
+    lw: [D; 3],
+    /// `ℓ·w_ja` per direction.
+    lwa: [[D; 3]; N],
+    /// `v_a×h` and `N_a` per direction.
+    vh: [Vector3<D>; N],
+    n: [Vector3<D>; N],
+}
+
+impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
+    /// The contraction of every pair with the weight `l` ([`ContractedSecond`]).
+    pub fn contract(&self, l: &Vector3<D>) -> ContractedSecond<'_, D, N> {
+        let q = self.r.cross(l);
+        let z3 = Vector3::from_element(D::from(0.0));
+        let z = D::from(0.0);
+        let mut out = ContractedSecond {
+            second: self,
+            lw: [l.dot(&self.w[0]), l.dot(&self.w[1]), l.dot(&self.w[2])],
+            lwa: [[z; 3]; N],
+            vh: [z3; N],
+            n: [z3; N],
+        };
+        for a in 0..N {
+            let va = self.va[a];
+            out.lwa[a] = [l.dot(&self.ra[a]), l.dot(&self.w2a[a]), l.dot(&self.ha[a])];
+            out.vh[a] = va.cross(&self.h);
+            out.n[a] = (va.cross(&q) + l.cross(&self.ha[a])) * self.p[1] + va.cross(l) * self.p[2];
+        }
+        out
+    }
+}
+
+impl<D: Scalar, const N: usize> ContractedSecond<'_, D, N> {
+    /// `ℓ·∂²v'/∂z_a∂z_b` (symmetric in `a`, `b`).
+    #[inline]
+    pub fn pair(&self, a: usize, b: usize) -> D {
+        self.pair_with::<true>(a, b)
+    }
+
+    /// [`Self::pair`] for a direction `a` without a control part (`u_a = 0`), skipping the
+    /// terms that vanish (as [`AccelerationSecond::pair_without_control`]).
+    #[inline]
+    pub fn pair_without_control(&self, a: usize, b: usize) -> D {
+        debug_assert!(self.second.ua[a].iter().all(|c| c.re() == 0.0));
+        self.pair_with::<false>(a, b)
+    }
+
+    #[inline(always)]
+    fn pair_with<const CONTROL_A: bool>(&self, a: usize, b: usize) -> D {
+        let s2 = self.second;
+        let (ra, rb) = (&s2.ra[a], &s2.ra[b]);
+        let (la, lb) = (s2.lam[a], s2.lam[b]);
+        let (na, nb) = (s2.nu[a], s2.nu[b]);
+        let lab = ra.dot(rb) * s2.inv_r2 - la * lb * 2.0;
+        let h_hab = ra.dot(&self.vh[b]) + rb.dot(&self.vh[a]);
+        let nab = (s2.ha[a].dot(&s2.ha[b]) + h_hab) * s2.inv_h2 - na * nb * 2.0;
+        let mut acc = ra.dot(&self.n[b]) + rb.dot(&self.n[a]);
+        for (j, &(m, n)) in POWERS.iter().enumerate() {
+            let lja = na * m + la * n;
+            let ljb = nb * m + lb * n;
+            let ljab = nab * m + lab * n;
+            let s = s2.s[j];
+            let k = s2.p[j];
+            let kb = s2.ka[b][j];
+            let pab = if CONTROL_A {
+                let ka = s2.ka[a][j];
+                let kab = s2.ua[a].dot(&s2.kuu_a[b][j]);
+                kab * s + (ka * ljb + kb * lja) * s + k * (lja * ljb + ljab)
+            } else {
+                (kb * lja) * s + k * (lja * ljb + ljab)
+            };
+            acc += pab * self.lw[j] + s2.pa[a][j] * self.lwa[b][j] + s2.pa[b][j] * self.lwa[a][j];
+        }
         acc
     }
 }

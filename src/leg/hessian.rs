@@ -15,16 +15,15 @@
 //! terms). With `mc = x_bck − x_fwd` the forward half has `μ_{n_f} = −λ` and the backward
 //! half `+λ`. The blocks of `K_i`:
 //!
-//! * `(x, u) × (x, u)`, `u = (a, c, β)`: `μ · T`, `T_ab = ∂²x_end/∂y_a∂y_b` — one `f64`
-//!   propagation per segment of `x`, `[Φ Ψ]` and the 45 symmetric columns of `T` with the
-//!   second-order variational equations `T_ab' = f_x T_ab + f_zz[Y_a, Y_b]`
-//!   ([`propagate_second_order`]; `Y_a` column `a` of `[Φ Ψ]` extended by the unit control
-//!   direction, `f_zz` the hand-derived second derivatives of the acceleration,
-//!   [`crate::dynamics::AccelerationSecond`]). The steps are controlled on `[x | Φ | Ψ]` only,
-//!   so the step sequence is that of the `f64` Jacobian pass and `T` is the exact second
-//!   derivative of the discrete map: it equals the nine `Dual64` propagations of the
-//!   variational equations it replaced (one seeded on each start-state component and
-//!   control) to ~1e-14 relative (`tests/leg_hessian.rs`);
+//! * `(x, u) × (x, u)`, `u = (a, c, β)`: `μ · T`, `T_ab = ∂²x_end/∂y_a∂y_b`, without `T`:
+//!   a variational pass per segment gives `Φ`, `Ψ` (and so the adjoints `μ`), then
+//!   [`propagate_adjoint_second_order`] integrates the adjoint `λ(t)`, `λ(t_start) = Φᵀ μ`,
+//!   with the quadratures `μ·T_ab = ∫ λ·f_zz[Y_a, Y_b] dt` (`Y_a` column `a` of `[Φ Ψ]`
+//!   extended by the unit control direction, `f_zz` the hand-derived second derivatives of
+//!   the acceleration contracted with `λ_v`, [`crate::dynamics::ContractedSecond`]). Both
+//!   passes take the step sequence of the `f64` Jacobian pass; `μ · T` agrees with the
+//!   forward-mode derivative of the discrete map to the integration error
+//!   (`tests/leg_hessian.rs`);
 //! * `τ × (x, u)`: `μ · (∂f/∂x(x_end) [Φ Ψ] + [0 ∂f/∂u(x_end)])`, since `∂G/∂τ = f(G)`;
 //! * `τ × τ`: `μ · ∂f/∂x(x_end) f(x_end)`.
 //!
@@ -33,7 +32,10 @@
 use super::{LegInput, LegShape};
 use crate::dynamics::{rhs_jacobians, SailControl};
 use crate::error::Result;
-use crate::propagate::{pair_index, propagate_second_order, Tolerances, SECOND_ORDER_PAIRS};
+use crate::propagate::{
+    pair_index, propagate_adjoint_second_order, propagate_variational, Tolerances,
+    SECOND_ORDER_PAIRS,
+};
 use nalgebra::{DMatrix, Matrix6, Matrix6x3, SMatrix, SVector, Vector6};
 
 /// Positions of the leg inputs in `w` for `n` segments:
@@ -92,16 +94,18 @@ pub struct LegHessian {
     pub gradient: Vec<f64>,
     /// `∇²_w (λᵀ mc)`, dense and symmetric.
     pub hessian: DMatrix<f64>,
-    /// Right-hand-side evaluations (of the second-order variational system, one pass per
-    /// segment) of the last evaluation.
+    /// Right-hand-side evaluations (the variational and the contracted second-order pass of
+    /// every segment) of the last evaluation.
     pub evaluations: usize,
-    // per segment: Φ, Ψ, the state reached and the second derivatives
-    // T_{mj} = ∂²x_end/∂y_m∂y_j (column pair_index(m, j); contracted with μ once the
-    // adjoints are known)
+    // per segment: the start state and first step of its propagation, Φ, Ψ, the state
+    // reached and the contracted second derivatives μ_{i+1}·T_{mj}, T_{mj} = ∂²x_end/∂y_m∂y_j
+    // (entry pair_index(m, j))
+    start: Vec<Vector6<f64>>,
+    first_step: Vec<f64>,
     phi: Vec<Matrix6<f64>>,
     psi: Vec<Matrix6x3<f64>>,
     reached: Vec<Vector6<f64>>,
-    second: Vec<SMatrix<f64, 6, SECOND_ORDER_PAIRS>>,
+    second: Vec<SVector<f64, SECOND_ORDER_PAIRS>>,
     mu_end: Vec<Vector6<f64>>,
     sens: DMatrix<f64>,
     active: Vec<usize>,
@@ -117,6 +121,8 @@ impl Default for LegHessian {
             gradient: Vec::new(),
             hessian: DMatrix::zeros(0, 0),
             evaluations: 0,
+            start: Vec::new(),
+            first_step: Vec::new(),
             phi: Vec::new(),
             psi: Vec::new(),
             reached: Vec::new(),
@@ -147,10 +153,12 @@ impl LegHessian {
         let nf = shape.n_fwd();
         let ix = LegIndex::new(n);
         let p = ix.len();
+        self.start.resize(n, Vector6::zeros());
+        self.first_step.resize(n, 0.0);
         self.phi.resize(n, Matrix6::zeros());
         self.psi.resize(n, Matrix6x3::zeros());
         self.reached.resize(n, Vector6::zeros());
-        self.second.resize(n, SMatrix::zeros());
+        self.second.resize(n, SVector::zeros());
         self.gradient.clear();
         self.gradient.resize(p, 0.0);
         if self.hessian.nrows() != p {
@@ -160,7 +168,7 @@ impl LegHessian {
         self.hessian.fill(0.0);
         self.evaluations = 0;
 
-        // the propagations: forward half from x0, backward half from x1
+        // the variational propagations: forward half from x0, backward half from x1
         let mut x = inp.x0;
         let mut hint = None;
         for i in 0..nf {
@@ -192,6 +200,22 @@ impl LegHessian {
             *m = mu;
             mu = phi.transpose() * mu;
         }
+        // the contracted second-order pass of every segment, from its start with its first step
+        for (i, mu) in mu_end.iter().enumerate() {
+            let (t_a, t_b) = inp.span(i, i < nf);
+            let lambda_start = self.phi[i].transpose() * mu;
+            let (q, stats) = propagate_adjoint_second_order(
+                &self.start[i],
+                &inp.control(i),
+                &lambda_start,
+                t_a,
+                t_b,
+                tol,
+                Some(self.first_step[i]),
+            )?;
+            self.evaluations += stats.evaluations;
+            self.second[i] = q;
+        }
         self.half(inp, &ix, 0..nf, true, &mu_end, lambda)?;
         self.half(inp, &ix, (nf..n).rev(), false, &mu_end, lambda)?;
         self.mu_end = mu_end;
@@ -214,8 +238,8 @@ impl LegHessian {
         }
     }
 
-    /// One second-order propagation of segment `i` from `x` (forward or backward); stores
-    /// `Φ`, `Ψ`, the reached state and `T = ∂²x_end/∂(x, u)²`, returns the proposed next step.
+    /// One variational propagation of segment `i` from `x` (forward or backward); stores the
+    /// start, the first step, `Φ`, `Ψ` and the reached state, returns the proposed next step.
     fn propagate(
         &mut self,
         inp: &LegInput<f64>,
@@ -226,13 +250,15 @@ impl LegHessian {
         hint: Option<f64>,
     ) -> Result<f64> {
         let (t_a, t_b) = inp.span(i, forward);
-        let hint = hint.or(Some((t_b - t_a).abs()));
-        let (y, stats) = propagate_second_order(x, &inp.control(i), t_a, t_b, tol, hint)?;
+        let first_step = hint.unwrap_or((t_b - t_a).abs());
+        let (y, stats) =
+            propagate_variational(x, &inp.control(i), t_a, t_b, tol, Some(first_step))?;
         self.evaluations += stats.evaluations;
+        self.start[i] = *x;
+        self.first_step[i] = first_step;
         self.reached[i] = y.column(0).into_owned();
         self.phi[i] = y.fixed_view::<6, 6>(0, 1).into_owned();
         self.psi[i] = y.fixed_view::<6, 3>(0, 7).into_owned();
-        self.second[i] = y.fixed_columns::<SECOND_ORDER_PAIRS>(10).into_owned();
         Ok(stats.h_next)
     }
 
@@ -277,7 +303,7 @@ impl LegHessian {
             let (dfdx, dfdu) = (j.dfdx(), j.dfdu());
             // K (10 × 10): y = (x 0–5, a 6, c 7, β 8, τ 9)
             let mut k = SMatrix::<f64, 10, 10>::zeros();
-            let mu_t = mu.transpose() * self.second[i];
+            let mu_t = &self.second[i];
             for m in 0..9 {
                 for jj in 0..9 {
                     k[(jj, m)] = mu_t[pair_index(m, jj)];

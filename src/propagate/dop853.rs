@@ -107,11 +107,11 @@ pub trait OdeState<D: Scalar>: Copy {
 
 /// A state whose step sizes are controlled on its leading `L` components only: the rest is
 /// carried along with the steps chosen for the leading part. For augmented systems whose
-/// leading part is itself an ODE (e.g. `[x | Φ | Ψ]` followed by second-order sensitivities,
-/// [`crate::propagate::propagate_second_order`]): the step sequence, and so the leading
-/// part, is exactly that of integrating the leading part alone, and the trailing part is
-/// the exact derivative of that discrete map when it is the (higher-order) variational
-/// system of the leading part.
+/// leading part is itself an ODE (e.g. `[x | Φ | Ψ]` followed by an adjoint and quadratures,
+/// [`crate::propagate::propagate_adjoint_second_order`]): the step sequence, and so the
+/// leading part, is exactly that of integrating the leading part alone (a trailing part that
+/// is the higher-order variational system of the leading part is then the exact derivative of
+/// that discrete map).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Leading<S, const L: usize>(pub S);
 

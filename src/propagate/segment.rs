@@ -10,8 +10,9 @@
 //! the top half of `(∂f/∂x) M` is the bottom half of `M`, the bottom half is
 //! `G M_top + H M_bottom`.
 //!
-//! [`propagate_second_order`] adds the second-order sensitivities `∂²x/∂w_a∂w_b`,
-//! `w = (x(t_a), a, c, β)`, in the same `f64` pass, with the steps of `[x | Φ | Ψ]` alone.
+//! [`propagate_adjoint_second_order`] adds an adjoint and the contractions `μ·∂²x(t_b)/∂w_a∂w_b`,
+//! `w = (x(t_a), a, c, β)`, of the second-order sensitivities with a weight `μ` on the end
+//! state, in one `f64` pass with the steps of `[x | Φ | Ψ]` alone.
 
 use super::dop853::{integrate, IntegrationStats, Leading, Tolerances};
 use crate::dynamics::{
@@ -163,58 +164,77 @@ pub const fn pair_index(a: usize, b: usize) -> usize {
     i * 9 - i * i.saturating_sub(1) / 2 + (j - i)
 }
 
-/// The state of the second-order variational equations: `[x | Φ | Ψ | T]` (6 × 55), `T` the
-/// [`SECOND_ORDER_PAIRS`] columns `∂²x/∂w_a∂w_b` ([`pair_index`] order). Steps are controlled
-/// on the leading 60 components `[x | Φ | Ψ]` only, so the step sequence is the one of
-/// [`propagate_variational`] and `T` is the exact second derivative of the discrete map.
-pub type SecondOrderState = Leading<SMatrix<f64, 6, 55>, 60>;
+/// The state of the adjoint-contracted second-order pass: `[x | Φ | Ψ | λ | q]` (6 × 19),
+/// `λ` the adjoint (column 10) and the [`SECOND_ORDER_PAIRS`] quadratures `q_ab` packed
+/// column-major into columns 11–18 (pair `k` at row `k mod 6`, column `11 + k / 6`; the
+/// last three slots stay zero). Steps are controlled on `[x | Φ | Ψ]` only, as in
+/// the variational pass (so the step sequence is its own).
+pub type AdjointSecondOrderState = Leading<SMatrix<f64, 6, 19>, 60>;
 
-/// Propagate `x`, `[Φ Ψ]` and the second-order sensitivities `T_ab = ∂²x(t_b)/∂w_a∂w_b`,
-/// `w = (x(t_a), a, c, β)`, over one segment in one `f64` pass:
+/// Column of `λ` in [`AdjointSecondOrderState`].
+const ADJOINT_COLUMN: usize = 10;
+/// First column of the quadratures in [`AdjointSecondOrderState`].
+const QUADRATURE_COLUMN: usize = 11;
+
+/// `μ·T_ab` for one weight `μ` on the end state, without the second-order sensitivities
+/// themselves: with the adjoint `λ(t)ᵀ = μᵀ Φ(t_b, t)` (variation of constants,
+/// `T_ab(t_a) = 0`),
 /// ```text
-/// T_ab' = (∂f/∂x) T_ab + ∂²f/∂z²[Y_a, Y_b],   T_ab(t_a) = 0,
-/// Y_a = (column a of [Φ Ψ], e_{a−6} if a ≥ 6 else 0)  (a direction of z = (x, u))
+/// μ·T_ab(t_b) = ∫_{t_a}^{t_b} λ·∂²f/∂z²[Y_a, Y_b] dt,   λ' = −(∂f/∂x)ᵀ λ,  λ(t_a) = Φ(t_b, t_a)ᵀ μ
 /// ```
-/// with the hand-derived second derivatives of the acceleration
-/// ([`crate::dynamics::AccelerationSecond`]). Since the step sizes are chosen on
-/// `[x | Φ | Ψ]` alone ([`SecondOrderState`]) and a Runge–Kutta step of the variational
-/// system is the derivative of the Runge–Kutta step, `x`, `Φ`, `Ψ` and the step sequence are
-/// bit for bit those of [`propagate_variational`] and `T` equals the forward-mode derivative
-/// of its discrete map (`Dual64` seeded on `x(t_a)` and `u`) to round-off.
-pub fn propagate_second_order(
+/// (only the velocity rows of `f` are non-linear, so the integrand is
+/// `λ_v·∂²v'/∂z_a∂z_b`, [`crate::dynamics::ContractedSecond`]). `lambda_start` is
+/// `Φᵀ μ` with `Φ` of a variational pass over the same segment; the steps, chosen on
+/// `[x | Φ | Ψ]` from the same hint, are that pass's, so `x`, `Φ`, `Ψ` are its values bit for
+/// bit, and `μ·T` agrees with the forward-mode derivative of the discrete map to the
+/// integration error (not to round-off: `λ` is integrated forward, not the discrete adjoint).
+/// Returns the 45 contractions in [`pair_index`] order.
+pub fn propagate_adjoint_second_order(
     x: &Vector6<f64>,
     u: &SailControl<f64>,
+    lambda_start: &Vector6<f64>,
     t_a: f64,
     t_b: f64,
     tol: &Tolerances,
     h_hint: Option<f64>,
-) -> Result<(SMatrix<f64, 6, 55>, IntegrationStats)> {
+) -> Result<(SVector<f64, SECOND_ORDER_PAIRS>, IntegrationStats)> {
     let s = Steering::new(u);
     let kuu = s.sail_rth_duu();
+    let mut y0: SMatrix<f64, 6, 19> = variational_start(x);
+    y0.set_column(ADJOINT_COLUMN, lambda_start);
     let (y, stats) = integrate(
-        |y: &SecondOrderState, out: &mut SecondOrderState| {
-            second_order_rhs(&y.0, &s, &kuu, &mut out.0)
+        |y: &AdjointSecondOrderState, out: &mut AdjointSecondOrderState| {
+            adjoint_second_order_rhs(&y.0, &s, &kuu, &mut out.0)
         },
-        Leading(variational_start(x)),
+        Leading(y0),
         t_a,
         t_b,
         tol,
         h_hint,
     )?;
-    Ok((y.0, stats))
+    let q =
+        SVector::<f64, SECOND_ORDER_PAIRS>::from_fn(|k, _| y.0[(k % 6, QUADRATURE_COLUMN + k / 6)]);
+    Ok((q, stats))
 }
 
-/// The right-hand side of [`propagate_second_order`], written into `out`.
-fn second_order_rhs(
-    y: &SMatrix<f64, 6, 55>,
+/// The right-hand side of [`propagate_adjoint_second_order`], written into `out`.
+fn adjoint_second_order_rhs(
+    y: &SMatrix<f64, 6, 19>,
     s: &Steering<f64>,
     kuu: &[Matrix3<f64>; 3],
-    out: &mut SMatrix<f64, 6, 55>,
+    out: &mut SMatrix<f64, 6, 19>,
 ) -> Result<()> {
     let x: Vector6<f64> = y.fixed_columns::<1>(0).into_owned();
     let j = steered_rhs_jacobians(&x, s)?;
     first_order_columns(&j, y, out);
-    // the directions Y_a in z = (x, u)
+    // λ' = −(∂f/∂x)ᵀ λ with ∂f/∂x = [[0, I], [G, H]]: λ_r' = −Gᵀ λ_v, λ_v' = −λ_r − Hᵀ λ_v
+    let lam = y.fixed_columns::<1>(ADJOINT_COLUMN);
+    let lr = Vector3::new(lam[0], lam[1], lam[2]);
+    let lv = Vector3::new(lam[3], lam[4], lam[5]);
+    let dr = -(j.dacc_dr.transpose() * lv);
+    let dv = -lr - j.dacc_dv.transpose() * lv;
+    out.fixed_view_mut::<3, 1>(0, ADJOINT_COLUMN).copy_from(&dr);
+    out.fixed_view_mut::<3, 1>(3, ADJOINT_COLUMN).copy_from(&dv);
     let mut dirs = SMatrix::<f64, 9, 9>::zeros();
     dirs.fixed_view_mut::<6, 9>(0, 0)
         .copy_from(&y.fixed_columns::<9>(1));
@@ -222,18 +242,20 @@ fn second_order_rhs(
         dirs[(6 + m, 6 + m)] = 1.0;
     }
     let second = AccelerationSecond::new(&x, s, kuu, &dirs)?;
+    let c = second.contract(&lv);
     for a in 0..9 {
         for b in a..9 {
-            let c = 10 + pair_index(a, b);
+            let k = pair_index(a, b);
             // directions 0–5 (the columns of Φ for x(t_a)) have no control part
-            let d2 = if a < 6 {
-                second.pair_without_control(a, b)
+            out[(k % 6, QUADRATURE_COLUMN + k / 6)] = if a < 6 {
+                c.pair_without_control(a, b)
             } else {
-                second.pair(a, b)
+                c.pair(a, b)
             };
-            let acc = linear_column(&j, y, c, out) + d2;
-            out.fixed_view_mut::<3, 1>(3, c).copy_from(&acc);
         }
+    }
+    for k in SECOND_ORDER_PAIRS..48 {
+        out[(k % 6, QUADRATURE_COLUMN + k / 6)] = 0.0;
     }
     Ok(())
 }

@@ -7,7 +7,9 @@ use nalgebra::{SVector, Vector3, Vector6};
 use num_dual::Dual64;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sailcycler::check::{check_rhs, jacobian_ad, jacobian_fd, BlockCheck, GridLeg, Thresholds};
+use sailcycler::check::{
+    check_rhs, check_rhs_second, jacobian_ad, jacobian_fd, BlockCheck, GridLeg, Thresholds,
+};
 use sailcycler::dynamics::SailControl;
 use sailcycler::leg::grid;
 use sailcycler::propagate::Tolerances;
@@ -53,19 +55,20 @@ pub fn random_control(rng: &mut ChaCha8Rng) -> SailControl<f64> {
     }
 }
 
-/// RHS Jacobians `∂f/∂x`, `∂f/∂(cone, clock, β)` at `cases` random states and controls.
+/// RHS Jacobians `∂f/∂x`, `∂f/∂(cone, clock, β)` and the contracted second derivatives
+/// `ℓ·∂²v'/∂z²` (ℓ random) at `cases` random states and controls.
 pub fn rhs(table: &mut Table, cases: usize, seed: u64) -> Result<()> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for k in 0..cases {
         let x = random_state(&mut rng);
         let u = random_control(&mut rng);
+        let case = format!("state {k}: x = {:?}, u = {u:?}", x.as_slice());
         for b in check_rhs(&x, &u)? {
-            table.add(
-                "rhs",
-                &format!("state {k}: x = {:?}, u = {u:?}", x.as_slice()),
-                &b,
-                Thresholds::RHS,
-            );
+            table.add("rhs", &case, &b, Thresholds::RHS);
+        }
+        let l = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+        for b in check_rhs_second(&x, &u, &l)? {
+            table.add("rhs second", &case, &b, Thresholds::RHS_SECOND);
         }
     }
     Ok(())
