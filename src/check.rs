@@ -157,6 +157,30 @@ fn columns(jac: &[f64], m: usize, range: std::ops::Range<usize>) -> &[f64] {
     &jac[range.start * m..range.end * m]
 }
 
+/// The dense symmetric Hessian (row-major, `n × n`) of a scalar `g` at `p` by hyper-dual
+/// numbers: `∂²g/∂p_a∂p_b` is the `ε₁ε₂` part of `g` with `p_a` seeded in `ε₁` and `p_b` in
+/// `ε₂`, for `a ≥ b` (mirrored).
+pub fn hessian_hyperdual(
+    p: &[f64],
+    g: impl Fn(&[HyperDual64]) -> Result<HyperDual64>,
+) -> Result<Vec<f64>> {
+    let n = p.len();
+    let mut out = vec![0.0; n * n];
+    for a in 0..n {
+        for b in 0..=a {
+            let q: Vec<HyperDual64> = p
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| HyperDual64::new(v, f64::from(k == a), f64::from(k == b), 0.0))
+                .collect();
+            let v = g(&q)?.eps1eps2;
+            out[a * n + b] = v;
+            out[b * n + a] = v;
+        }
+    }
+    Ok(out)
+}
+
 fn check_blocks(blocks: &[NamedBlock], ad: &[f64], fd: &[f64], m: usize) -> Vec<BlockCheck> {
     blocks
         .iter()
@@ -211,27 +235,18 @@ pub fn check_rhs_second(
     // column-major 9 × 9: entry (a, b) at b·9 + a
     let analytic: Vec<f64> = (0..81).map(|k| contracted.pair(k % 9, k / 9)).collect();
     let p: Vec<f64> = x.iter().copied().chain([u.cone, u.clock, u.beta]).collect();
-    let mut ad = vec![0.0; 81];
-    for a in 0..9 {
-        for b in 0..=a {
-            let q: Vec<HyperDual64> = p
-                .iter()
-                .enumerate()
-                .map(|(k, &v)| HyperDual64::new(v, f64::from(k == a), f64::from(k == b), 0.0))
-                .collect();
-            let f = rhs(
-                &SVector::<HyperDual64, 6>::from_column_slice(&q[..6]),
-                &SailControl {
-                    cone: q[6],
-                    clock: q[7],
-                    beta: q[8],
-                },
-            )?;
-            let v = (0..3).map(|i| f[3 + i].eps1eps2 * l[i]).sum::<f64>();
-            ad[b * 9 + a] = v;
-            ad[a * 9 + b] = v;
-        }
-    }
+    // symmetric, so row-major is column-major
+    let ad = hessian_hyperdual(&p, |q| {
+        let f = rhs(
+            &SVector::<HyperDual64, 6>::from_column_slice(&q[..6]),
+            &SailControl {
+                cone: q[6],
+                clock: q[7],
+                beta: q[8],
+            },
+        )?;
+        Ok(f[3] * l[0] + f[4] * l[1] + f[5] * l[2])
+    })?;
     let gradient = |q: &[f64]| -> Result<Vec<f64>> {
         let j = rhs_jacobians(
             &Vector6::from_column_slice(&q[..6]),
@@ -488,7 +503,6 @@ impl GridLeg {
     /// per group of rows (states, node times, controls, β) over all columns; also the
     /// gradient `λᵀ ∂mc/∂w` against the analytic Jacobian.
     pub fn check_hessian(&self, tol: &Tolerances, h: f64, seed: u64) -> Result<Vec<BlockCheck>> {
-        use num_dual::HyperDual64;
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let lambda = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
@@ -499,19 +513,7 @@ impl GridLeg {
         let times = self.times();
         let mut lh = LegHessian::default();
         lh.evaluate(&self.shape, &self.input(&times), &lambda, tol)?;
-        let mut ad = vec![0.0; p * p];
-        for a in 0..p {
-            for b in 0..=a {
-                let wh: Vec<HyperDual64> = w
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &v)| HyperDual64::new(v, f64::from(k == a), f64::from(k == b), 0.0))
-                    .collect();
-                let v = self.weighted_mismatch(&wh, &lambda, tol)?.eps1eps2;
-                ad[a * p + b] = v;
-                ad[b * p + a] = v;
-            }
-        }
+        let ad = hessian_hyperdual(&w, |wh| self.weighted_mismatch(wh, &lambda, tol))?;
         let mut fd = vec![0.0; p * p];
         let mut q = w.clone();
         for b in 0..p {
@@ -760,7 +762,6 @@ pub fn check_chain_hessian(
 ) -> Result<Vec<BlockCheck>> {
     use crate::chain::hessian::ChainHessian;
     use crate::nlp::hessian::ColouredHessian;
-    use num_dual::HyperDual64;
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let rows = chain.rows();
@@ -817,20 +818,12 @@ pub fn check_chain_hessian(
             hessian.values(x, &lambda, &mut Vec::new())?,
         );
         let exact = dense(&hessian_structure, exact_hessian.values(x, &lambda)?);
-        let mut ad = vec![0.0; n * n];
-        for i in 0..n {
-            for j in 0..=i {
-                let xh: Vec<HyperDual64> = x
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &v)| HyperDual64::new(v, f64::from(k == i), f64::from(k == j), 0.0))
-                    .collect();
-                let g = chain.constraints(&xh, &chain.tol)?;
-                let v: f64 = g.iter().zip(&lambda).map(|(g, l)| l * g.eps1eps2).sum();
-                ad[i * n + j] = v;
-                ad[j * n + i] = v;
-            }
-        }
+        let ad = hessian_hyperdual(x, |xh| {
+            let g = chain.constraints(xh, &chain.tol)?;
+            Ok(g.iter()
+                .zip(&lambda)
+                .fold(HyperDual64::from(0.0), |acc, (g, &l)| acc + *g * l))
+        })?;
         let gradient = |q: &[f64]| -> Result<Vec<f64>> {
             let mut vals = vec![0.0; structure.len()];
             chain.jacobian_values(q, &mut vals, &mut Vec::new())?;
