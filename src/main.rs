@@ -62,6 +62,13 @@ enum Command {
         /// Print nothing but errors.
         #[arg(short, long)]
         quiet: bool,
+        /// Run the trials as threads of this process instead of child processes. Ipopt
+        /// 3.11 and its MUMPS are not re-entrant: in one process the trials' solves are
+        /// serialised, and a trial's outcome can still depend on which trials run beside it
+        /// (measured on examples/earth_mars_stopover.toml); child processes, the default,
+        /// make every trial reproducible on its own.
+        #[arg(long)]
+        in_process: bool,
     },
     /// Run (or resume) a cycler study (self-cycler grid, extension, v∞ continuation,
     /// departure sweep).
@@ -262,7 +269,17 @@ fn main() -> ExitCode {
             print_level,
             warm_start,
             quiet,
-        } => cli::solve::solve(problem, out, trials, seed, print_level, warm_start, quiet),
+            in_process,
+        } => cli::solve::solve(cli::solve::SolveArgs {
+            problem,
+            out,
+            trials,
+            seed,
+            print_level,
+            warm_start,
+            quiet,
+            in_process,
+        }),
         Command::Mit {
             problem,
             out,

@@ -6,18 +6,39 @@ use sailcycler::report::{output, plots, solution::SolutionReport};
 use sailcycler::Error;
 use std::path::{Path, PathBuf};
 
+/// The arguments of `sailcycler solve` (documented on the command in `main.rs`).
+pub struct SolveArgs {
+    pub problem: PathBuf,
+    pub out: Option<PathBuf>,
+    pub trials: Option<usize>,
+    pub seed: Option<u64>,
+    pub print_level: Option<i32>,
+    pub warm_start: Option<WarmStart>,
+    pub quiet: bool,
+    pub in_process: bool,
+}
+
 /// Solve `problem` (the CLI's overrides applied), write `solution.json` and the figures to
 /// `out` (default `results/<stem>`) and print β.
-pub fn solve(
-    problem: PathBuf,
-    out: Option<PathBuf>,
-    trials: Option<usize>,
-    seed: Option<u64>,
-    print_level: Option<i32>,
-    warm_start: Option<WarmStart>,
-    quiet: bool,
-) -> sailcycler::Result<()> {
+pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
+    let SolveArgs {
+        problem,
+        out,
+        trials,
+        seed,
+        print_level,
+        warm_start,
+        quiet,
+        in_process,
+    } = args;
     let mut cfg = super::read_problem(&problem)?;
+    if !in_process {
+        let exe = std::env::current_exe().map_err(|source| Error::Io {
+            path: "current executable".into(),
+            source,
+        })?;
+        sailcycler::nlp::multistart::use_processes(exe);
+    }
 
     if let Some(t) = trials {
         cfg.guess.trials = t;
@@ -39,12 +60,17 @@ pub fn solve(
     output::ensure_writable_dir(&out)?;
     if !quiet {
         eprintln!(
-            "solving {} ({} legs × {} segments, {} trials on {} threads)…",
+            "solving {} ({} legs × {} segments, {} trials, {} at a time{})…",
             problem.display(),
             chain.n_legs(),
             chain.shape.n_seg,
             cfg.guess.trials,
-            rayon::current_num_threads()
+            rayon::current_num_threads(),
+            if in_process {
+                " in this process"
+            } else {
+                " in child processes"
+            }
         );
     }
     let warm = warm_start::start(&chain, &warm_start)?;
