@@ -267,3 +267,18 @@ fn a_feasible_start_is_never_lost() {
         assert_eq!(again.x, first.x);
     }
 }
+
+/// The witness of a reported optimum that was none: the first session's fresh-start
+/// S3 simple cell a2_b2 (v∞ ≤ 8/12 km/s, β = 0.0417, stopped by the old 30-round cap while β
+/// still fell). Solved from it, the converging solve must pass its stop test below that β,
+/// and the optimum it returns must be a fixed point (re-solved, β does not fall by > 1e-4).
+#[test]
+fn the_old_round_capped_fresh_cell_solves_to_a_fixed_point() {
+    let (p, r) = committed_cell("s3-simple-earth-mars-fresh", "a2_b2");
+    let old = r.beta.unwrap();
+    let (beta, again) = fixed_point(&p, r.x.unwrap());
+    eprintln!(
+        "s3-simple-earth-mars-fresh a2_b2: committed {old}, converged {beta}, re-solved {again}"
+    );
+    assert!(beta < old, "{beta} vs the committed {old}");
+}
