@@ -2,7 +2,6 @@
 
 use clap::{Parser, Subcommand};
 use sailcycler::mit::warm_start::MitWarmStart;
-use sailcycler::nlp::warm_start::WarmStart;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -35,41 +34,7 @@ enum Command {
     /// `solution.json` plus trajectory figures (`trajectory_xy.{png,svg}`,
     /// `trajectory_r.{png,svg}`) to the output directory. Exits non-zero when no trial
     /// yields a validated feasible solution.
-    Solve {
-        /// The problem file (TOML).
-        problem: PathBuf,
-        /// Output directory [default: results/<problem file stem>].
-        #[arg(short, long)]
-        out: Option<PathBuf>,
-        /// Number of multi-start trials (overrides `guess.trials`).
-        #[arg(long)]
-        trials: Option<usize>,
-        /// Seed of the multi-start (overrides `guess.seed`; trial i draws from a generator seeded
-        /// by the seed and i, the rule of the studies, docs/seeds.md).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// IPOPT print level 0–12 (overrides `solver.print_level`; output goes to stdout).
-        #[arg(long)]
-        print_level: Option<i32>,
-        /// Starting point: `default` (seeded default guesses), `ballistic` (a ballistic
-        /// Aldrin-type chain of Lambert arcs, any alternating A, B, …, A chain), `mit` (the multi-impulse optimum of
-        /// the same chain, impulses turned into steering) or the path of an earlier
-        /// `solution.json` / study cell file. With a warm start, trial 0 starts from it and
-        /// the other trials from seeded perturbations of it.
-        /// [default: `guess.warm_start` of the problem file, itself `default`]
-        #[arg(long, value_name = "default|ballistic|mit|FILE")]
-        warm_start: Option<WarmStart>,
-        /// Print nothing but errors.
-        #[arg(short, long)]
-        quiet: bool,
-        /// Run the trials as threads of this process instead of child processes. Ipopt
-        /// 3.11 and its MUMPS are not re-entrant: in one process the trials' solves are
-        /// serialised, and a trial's outcome can still depend on which trials run beside it
-        /// (measured on examples/earth_mars_stopover.toml); child processes, the default,
-        /// make every trial reproducible on its own.
-        #[arg(long)]
-        in_process: bool,
-    },
+    Solve(cli::solve::SolveArgs),
     /// Run (or resume) a cycler study (self-cycler grid, extension, v∞ continuation,
     /// departure sweep).
     ///
@@ -261,25 +226,7 @@ fn main() -> ExitCode {
             no_figures,
             partial,
         } => cli::study::merge(config, out, shards, no_figures, partial),
-        Command::Solve {
-            problem,
-            out,
-            trials,
-            seed,
-            print_level,
-            warm_start,
-            quiet,
-            in_process,
-        } => cli::solve::solve(cli::solve::SolveArgs {
-            problem,
-            out,
-            trials,
-            seed,
-            print_level,
-            warm_start,
-            quiet,
-            in_process,
-        }),
+        Command::Solve(args) => cli::solve::solve(args),
         Command::Mit {
             problem,
             out,

@@ -14,6 +14,17 @@ use sailcycler::study::StudyConfig;
 use sailcycler::Error;
 use std::path::Path;
 
+/// Run multi-start trials as `sailcycler trial` child processes of this executable
+/// (`nlp::multistart::use_processes`), not as threads of this process.
+fn trials_in_child_processes() -> sailcycler::Result<()> {
+    let exe = std::env::current_exe().map_err(|source| Error::Io {
+        path: "current executable".into(),
+        source,
+    })?;
+    sailcycler::nlp::multistart::use_processes(exe);
+    Ok(())
+}
+
 /// The problem file at `path`.
 fn read_problem(path: &Path) -> sailcycler::Result<ProblemConfig> {
     ProblemConfig::from_toml(&read_text(path)?)

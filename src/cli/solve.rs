@@ -6,15 +6,41 @@ use sailcycler::report::{output, plots, solution::SolutionReport};
 use sailcycler::Error;
 use std::path::{Path, PathBuf};
 
-/// The arguments of `sailcycler solve` (documented on the command in `main.rs`).
+/// The arguments of `sailcycler solve`.
+#[derive(clap::Args)]
 pub struct SolveArgs {
+    /// The problem file (TOML).
     pub problem: PathBuf,
+    /// Output directory [default: results/<problem file stem>].
+    #[arg(short, long)]
     pub out: Option<PathBuf>,
+    /// Number of multi-start trials (overrides `guess.trials`).
+    #[arg(long)]
     pub trials: Option<usize>,
+    /// Seed of the multi-start (overrides `guess.seed`; trial i draws from a generator seeded
+    /// by the seed and i, the rule of the studies, docs/seeds.md).
+    #[arg(long)]
     pub seed: Option<u64>,
+    /// IPOPT print level 0–12 (overrides `solver.print_level`; output goes to stdout).
+    #[arg(long)]
     pub print_level: Option<i32>,
+    /// Starting point: `default` (seeded default guesses), `ballistic` (a ballistic
+    /// Aldrin-type chain of Lambert arcs, any alternating A, B, …, A chain), `mit` (the multi-impulse optimum of
+    /// the same chain, impulses turned into steering) or the path of an earlier
+    /// `solution.json` / study cell file. With a warm start, trial 0 starts from it and
+    /// the other trials from seeded perturbations of it.
+    /// [default: `guess.warm_start` of the problem file, itself `default`]
+    #[arg(long, value_name = "default|ballistic|mit|FILE")]
     pub warm_start: Option<WarmStart>,
+    /// Print nothing but errors.
+    #[arg(short, long)]
     pub quiet: bool,
+    /// Run the trials as threads of this process instead of child processes. Ipopt
+    /// 3.11 and its MUMPS are not re-entrant: in one process the trials' solves are
+    /// serialised, and a trial's outcome can still depend on which trials run beside it
+    /// (measured on examples/earth_mars_stopover.toml); child processes, the default,
+    /// make every trial reproducible on its own.
+    #[arg(long)]
     pub in_process: bool,
 }
 
@@ -33,11 +59,7 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
     } = args;
     let mut cfg = super::read_problem(&problem)?;
     if !in_process {
-        let exe = std::env::current_exe().map_err(|source| Error::Io {
-            path: "current executable".into(),
-            source,
-        })?;
-        sailcycler::nlp::multistart::use_processes(exe);
+        super::trials_in_child_processes()?;
     }
 
     if let Some(t) = trials {

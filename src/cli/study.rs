@@ -16,11 +16,7 @@ pub fn study(
     fresh: bool,
 ) -> sailcycler::Result<()> {
     if !in_process {
-        let exe = std::env::current_exe().map_err(|source| Error::Io {
-            path: "current executable".into(),
-            source,
-        })?;
-        sailcycler::nlp::multistart::use_processes(exe);
+        super::trials_in_child_processes()?;
     }
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     use std::io::IsTerminal;

@@ -205,27 +205,40 @@ impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
         let wb = [self.ra[b], self.w2a[b], self.ha[b]];
         let w2ab =
             hab.cross(&self.r) + self.ha[a].cross(&self.ra[b]) + self.ha[b].cross(&self.ra[a]);
+        let pab = self.p_ab::<CONTROL_A>(a, b, lab, nab);
         let mut acc = self.w[1] * D::from(0.0);
         for j in 0..3 {
-            let (m, n) = POWERS[j];
+            acc += self.w[j] * pab[j] + wb[j] * self.pa[a][j] + wa[j] * self.pa[b][j];
+        }
+        acc += w2ab * self.p[1] + hab * self.p[2];
+        acc
+    }
+}
+
+impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
+    /// `P_jab` (j = 1, 2, 3) of the pair `(a, b)`, given its `λ_ab` and `ν_ab`; with
+    /// `CONTROL_A = false` (`u_a = 0`, so `k̃_ja = k̃_jab = 0`) the sums without their zero terms.
+    #[inline(always)]
+    fn p_ab<const CONTROL_A: bool>(&self, a: usize, b: usize, lab: D, nab: D) -> [D; 3] {
+        let (la, lb) = (self.lam[a], self.lam[b]);
+        let (na, nb) = (self.nu[a], self.nu[b]);
+        let mut out = [D::from(0.0); 3];
+        for (j, &(m, n)) in POWERS.iter().enumerate() {
             let lja = na * m + la * n;
             let ljb = nb * m + lb * n;
             let ljab = nab * m + lab * n;
             let s = self.s[j];
             let k = self.p[j]; // k̃_j s_j
             let kb = self.ka[b][j];
-            let pab = if CONTROL_A {
+            out[j] = if CONTROL_A {
                 let ka = self.ka[a][j];
                 let kab = self.ua[a].dot(&self.kuu_a[b][j]);
                 kab * s + (ka * ljb + kb * lja) * s + k * (lja * ljb + ljab)
             } else {
-                // k̃_ja = k̃_jab = 0: the sums above without their zero terms
                 (kb * lja) * s + k * (lja * ljb + ljab)
             };
-            acc += self.w[j] * pab + wb[j] * self.pa[a][j] + wa[j] * self.pa[b][j];
         }
-        acc += w2ab * self.p[1] + hab * self.p[2];
-        acc
+        out
     }
 }
 
@@ -300,22 +313,10 @@ impl<D: Scalar, const N: usize> ContractedSecond<'_, D, N> {
         let lab = ra.dot(rb) * s2.inv_r2 - la * lb * 2.0;
         let h_hab = ra.dot(&self.vh[b]) + rb.dot(&self.vh[a]);
         let nab = (s2.ha[a].dot(&s2.ha[b]) + h_hab) * s2.inv_h2 - na * nb * 2.0;
+        let pab = s2.p_ab::<CONTROL_A>(a, b, lab, nab);
         let mut acc = ra.dot(&self.n[b]) + rb.dot(&self.n[a]);
-        for (j, &(m, n)) in POWERS.iter().enumerate() {
-            let lja = na * m + la * n;
-            let ljb = nb * m + lb * n;
-            let ljab = nab * m + lab * n;
-            let s = s2.s[j];
-            let k = s2.p[j];
-            let kb = s2.ka[b][j];
-            let pab = if CONTROL_A {
-                let ka = s2.ka[a][j];
-                let kab = s2.ua[a].dot(&s2.kuu_a[b][j]);
-                kab * s + (ka * ljb + kb * lja) * s + k * (lja * ljb + ljab)
-            } else {
-                (kb * lja) * s + k * (lja * ljb + ljab)
-            };
-            acc += pab * self.lw[j] + s2.pa[a][j] * self.lwa[b][j] + s2.pa[b][j] * self.lwa[a][j];
+        for (j, &p) in pab.iter().enumerate() {
+            acc += p * self.lw[j] + s2.pa[a][j] * self.lwa[b][j] + s2.pa[b][j] * self.lwa[a][j];
         }
         acc
     }
