@@ -195,20 +195,30 @@ fn check_blocks(blocks: &[NamedBlock], ad: &[f64], fd: &[f64], m: usize) -> Vec<
         .collect()
 }
 
+/// The RHS inputs as one vector `(x, cone, clock, β)` (9 entries), for AD and differences.
+fn rhs_inputs(x: &Vector6<f64>, u: &SailControl<f64>) -> Vec<f64> {
+    x.iter().copied().chain([u.cone, u.clock, u.beta]).collect()
+}
+
+/// The inverse of [`rhs_inputs`], in any scalar.
+fn split_rhs_inputs<D: Scalar>(p: &[D]) -> (SVector<D, 6>, SailControl<D>) {
+    (
+        SVector::<D, 6>::from_column_slice(&p[..6]),
+        SailControl {
+            cone: p[6],
+            clock: p[7],
+            beta: p[8],
+        },
+    )
+}
+
 /// Check `∂f/∂x` and `∂f/∂(a, c, β)` of the sail RHS at `(x, u)`.
 pub fn check_rhs(x: &Vector6<f64>, u: &SailControl<f64>) -> Result<Vec<BlockCheck>> {
     let j = rhs_jacobians(x, u)?;
-    let p: Vec<f64> = x.iter().copied().chain([u.cone, u.clock, u.beta]).collect();
+    let p = rhs_inputs(x, u);
     fn g<D: Scalar>(p: &[D]) -> Result<SVector<D, 6>> {
-        let x = SVector::<D, 6>::from_column_slice(&p[..6]);
-        rhs(
-            &x,
-            &SailControl {
-                cone: p[6],
-                clock: p[7],
-                beta: p[8],
-            },
-        )
+        let (x, u) = split_rhs_inputs(p);
+        rhs(&x, &u)
     }
     let ad = jacobian_ad(&p, g::<Dual64>)?;
     let fd = jacobian_fd(&p, 1e-6, g::<f64>)?;
@@ -234,28 +244,16 @@ pub fn check_rhs_second(
     let contracted = second.contract(l);
     // column-major 9 × 9: entry (a, b) at b·9 + a
     let analytic: Vec<f64> = (0..81).map(|k| contracted.pair(k % 9, k / 9)).collect();
-    let p: Vec<f64> = x.iter().copied().chain([u.cone, u.clock, u.beta]).collect();
+    let p = rhs_inputs(x, u);
     // symmetric, so row-major is column-major
     let ad = hessian_hyperdual(&p, |q| {
-        let f = rhs(
-            &SVector::<HyperDual64, 6>::from_column_slice(&q[..6]),
-            &SailControl {
-                cone: q[6],
-                clock: q[7],
-                beta: q[8],
-            },
-        )?;
+        let (x, u) = split_rhs_inputs(q);
+        let f = rhs(&x, &u)?;
         Ok(f[3] * l[0] + f[4] * l[1] + f[5] * l[2])
     })?;
     let gradient = |q: &[f64]| -> Result<Vec<f64>> {
-        let j = rhs_jacobians(
-            &Vector6::from_column_slice(&q[..6]),
-            &SailControl {
-                cone: q[6],
-                clock: q[7],
-                beta: q[8],
-            },
-        )?;
+        let (x, u) = split_rhs_inputs(q);
+        let j = rhs_jacobians(&x, &u)?;
         let (r, v, du) = (
             j.dacc_dr.transpose() * l,
             j.dacc_dv.transpose() * l,

@@ -209,9 +209,9 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
 /// coarse solar grid's 8/12 (0.014272, a different local minimum of the same cell) and the
 /// 8/12 and 10/12 cells of the thirteenth session's relaxed-corner reruns (solar 0.014272,
 /// altaira 0.029133), and the 10/12 cell of the default altaira Newton grid finished in the
-/// fourteenth session (0.021825: the best known altaira value). (The fifth session's quasi-Newton cells fail this test
-/// — e.g. the near-ballistic S3 cell a2_b2, 0.0054545 → 0.0054509 — which is why they were
-/// rerun. So does, since the fourteenth session's adjoint-contracted Hessian, the coarse
+/// fourteenth session (0.021825: the best known altaira value). (The fifth session's
+/// quasi-Newton cells fail this test — e.g. the near-ballistic S3 cell a2_b2, 0.0054545 →
+/// 0.0054509 — which is why they were rerun. So does, since the fourteenth session's adjoint-contracted Hessian, the coarse
 /// altaira grid's 10/12 cell, superseded by the relaxed-corner rerun: 0.0347723 re-solves
 /// to 0.0347652, −2.0e-4, a fixed point of the present solve; papers/sail-cyclers/README.md.)
 #[test]

@@ -14,6 +14,5 @@ mod tableau;
 pub use dop853::{integrate, IntegrationStats, Leading, OdeState, Tolerances};
 pub use segment::{
     pair_index, propagate_adjoint_second_order, propagate_segment, propagate_segment_hinted,
-    propagate_segment_stm, propagate_variational, sample_segment, AdjointSecondOrderState,
-    SegmentStm, SECOND_ORDER_PAIRS,
+    propagate_segment_stm, propagate_variational, sample_segment, SegmentStm, SECOND_ORDER_PAIRS,
 };

@@ -169,7 +169,7 @@ pub const fn pair_index(a: usize, b: usize) -> usize {
 /// column-major into columns 11–18 (pair `k` at row `k mod 6`, column `11 + k / 6`; the
 /// last three slots stay zero). Steps are controlled on `[x | Φ | Ψ]` only, as in
 /// the variational pass (so the step sequence is its own).
-pub type AdjointSecondOrderState = Leading<SMatrix<f64, 6, 19>, 60>;
+type AdjointSecondOrderState = Leading<SMatrix<f64, 6, 19>, 60>;
 
 /// Column of `λ` in [`AdjointSecondOrderState`].
 const ADJOINT_COLUMN: usize = 10;
