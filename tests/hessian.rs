@@ -127,3 +127,52 @@ fn exact_and_difference_hessian_minima_are_fixed_points_of_each_other() {
         );
     }
 }
+
+/// The NLP's exact Hessian at the point of its last constraint evaluation is the Hessian at
+/// that evaluation's variational pass (`ChainHessian::values_at_passes`), bit for bit; at a
+/// point it has not evaluated, the stand-alone one — and the two differ (by the Hessian
+/// tolerance's integration error only), so the test sees which path ran.
+#[test]
+fn the_nlp_hessian_reuses_the_constraint_pass_at_the_evaluated_point() {
+    use sailcycler::chain::hessian::ChainHessian;
+    use sailcycler::nlp::ipopt::NlpProblem;
+    use sailcycler::nlp::problem::ChainNlp;
+    for (text, seed) in PROBLEMS {
+        let chain = ProblemConfig::from_toml(text).unwrap().to_chain().unwrap();
+        let x = random_chain_point(&chain, seed);
+        let m = chain.rows().len();
+        let lambda: Vec<f64> = (0..m)
+            .map(|r| ((r * 7 + 3) % 11) as f64 / 11.0 - 0.5)
+            .collect();
+        let mut nlp = ChainNlp::new(&chain, x.clone(), 1e-9).with_exact_hessian(1e-8);
+        let len = nlp.hessian_structure().unwrap().len();
+        let (mut fresh, mut reused) = (vec![0.0; len], vec![0.0; len]);
+        assert!(nlp.hessian_values(&x, 0.0, &lambda, &mut fresh));
+        let mut g = vec![0.0; m];
+        assert!(nlp.constraints(&x, &mut g));
+        assert!(nlp.hessian_values(&x, 0.0, &lambda, &mut reused));
+        let mut h = ChainHessian::new(&chain, 1e-8);
+        let mut work = Vec::new();
+        chain
+            .jacobian_values(
+                &x,
+                &mut vec![0.0; chain.jacobian_structure().len()],
+                &mut work,
+            )
+            .unwrap();
+        let want = h.values(&x, &lambda).unwrap();
+        let mut at_pass = vec![0.0; len];
+        h.values_at_passes(&x, &lambda, Some(&work), &mut at_pass)
+            .unwrap();
+        assert_eq!(fresh, want);
+        assert_eq!(reused, at_pass);
+        let scale = want.iter().fold(0.0, |a: f64, v| a.max(v.abs()));
+        let diff = want
+            .iter()
+            .zip(&at_pass)
+            .fold(0.0, |a: f64, (p, q)| a.max((p - q).abs()))
+            / scale;
+        eprintln!("{}: |ΔH|/|H| = {diff:.1e}", chain.planets.len());
+        assert!(diff > 0.0 && diff < 1e-5, "{diff:e}");
+    }
+}

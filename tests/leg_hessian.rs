@@ -3,7 +3,8 @@
 //! central differences of the analytic Jacobian, on random legs with every cut (all
 //! forward, all backward, split), and its gradient against the analytic Jacobian; and the
 //! adjoint-contracted second-order pass of one segment against nine `Dual64` passes of the
-//! variational equations (one seeded on each start-state component and control).
+//! variational equations (one seeded on each start-state component and control); and the
+//! Hessian at a Jacobian pass (the NLP's path) against the stand-alone one.
 
 use nalgebra::{SMatrix, SVector, Vector6};
 use num_dual::Dual64;
@@ -11,7 +12,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sailcycler::check::{GridLeg, LEG_HESSIAN};
 use sailcycler::dynamics::SailControl;
-use sailcycler::leg::LegShape;
+use sailcycler::leg::hessian::LegHessian;
+use sailcycler::leg::{LegJacobian, LegShape};
 use sailcycler::propagate::{
     pair_index, propagate_adjoint_second_order, propagate_variational, IntegrationStats, Tolerances,
 };
@@ -125,4 +127,49 @@ fn contracted_second_order_pass_equals_nine_dual_passes() {
         worst = worst.max(k_rel);
     }
     eprintln!("worst relative difference {worst:e}");
+}
+
+/// `LegHessian::evaluate_at_pass`, the NLP's path, with `Φ`, `Ψ` and the node states taken from
+/// the constraint Jacobian's pass: from a pass at the Hessian's own tolerance it is
+/// `LegHessian::evaluate` bit for bit (the same propagations), from the constraints' tighter
+/// pass it agrees with it to the Hessian tolerance's integration error and integrates only the
+/// second pass (fewer right-hand-side evaluations).
+#[test]
+fn hessian_at_a_jacobian_pass_equals_the_stand_alone_pass() {
+    let (hessian_tol, constraint_tol) = (Tolerances::new(1e-8), Tolerances::new(1e-12));
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for (seed, n_seg) in [(1, 4), (3, 5), (5, 2)] {
+        let leg = GridLeg::random(seed, n_seg).unwrap();
+        for cut in [0.0, 0.5, 1.0] {
+            let shape = LegShape::new(n_seg, cut).unwrap();
+            let times = leg.times();
+            let inp = leg.input(&times);
+            let lambda = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            let mut alone = LegHessian::default();
+            alone.evaluate(&shape, &inp, &lambda, &hessian_tol).unwrap();
+            let scale = alone.hessian.amax();
+            for pass_tol in [hessian_tol, constraint_tol] {
+                let mut pass = LegJacobian::default();
+                pass.evaluate(&shape, &inp, &pass_tol).unwrap();
+                let mut reused = LegHessian::default();
+                reused
+                    .evaluate_at_pass(&shape, &inp, &lambda, &hessian_tol, &pass)
+                    .unwrap();
+                assert!(
+                    reused.evaluations < alone.evaluations,
+                    "seed {seed} cut {cut}"
+                );
+                if pass_tol == hessian_tol {
+                    assert_eq!(reused.hessian, alone.hessian, "seed {seed} cut {cut}");
+                    assert_eq!(reused.gradient, alone.gradient, "seed {seed} cut {cut}");
+                    assert_eq!(reused.mc, alone.mc, "seed {seed} cut {cut}");
+                } else {
+                    let dh = (&reused.hessian - &alone.hessian).amax() / scale;
+                    eprintln!("seed {seed} n {n_seg} cut {cut}: |ΔH|/|H| = {dh:.1e}");
+                    assert!(dh > 0.0 && dh < 1e-5, "seed {seed} cut {cut}: {dh:e}");
+                    assert!((reused.mc - pass.mc).norm() == 0.0);
+                }
+            }
+        }
+    }
 }
