@@ -159,6 +159,19 @@ fn hessian_at_a_jacobian_pass_equals_the_stand_alone_pass() {
                     reused.evaluations < alone.evaluations,
                     "seed {seed} cut {cut}"
                 );
+                // a pass of another leg shape is refused, not indexed out of bounds
+                let other = GridLeg::random(seed, n_seg + 1).unwrap();
+                let other_times = other.times();
+                let mut wrong = LegJacobian::default();
+                let other_shape = LegShape::new(n_seg + 1, cut).unwrap();
+                wrong
+                    .evaluate(&other_shape, &other.input(&other_times), &pass_tol)
+                    .unwrap();
+                let e = reused
+                    .evaluate_at_pass(&shape, &inp, &lambda, &hessian_tol, &wrong)
+                    .unwrap_err()
+                    .to_string();
+                assert!(e.contains("Jacobian pass"), "{e}");
                 if pass_tol == hessian_tol {
                     assert_eq!(reused.hessian, alone.hessian, "seed {seed} cut {cut}");
                     assert_eq!(reused.gradient, alone.gradient, "seed {seed} cut {cut}");

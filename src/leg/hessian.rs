@@ -33,7 +33,7 @@
 
 use super::{LegInput, LegShape, SegmentSensitivity};
 use crate::dynamics::{rhs_jacobians, SailControl};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::propagate::{
     pair_index, propagate_adjoint_second_order, propagate_variational, Tolerances,
     SECOND_ORDER_PAIRS,
@@ -180,6 +180,13 @@ impl LegHessian {
     ) -> Result<()> {
         inp.check(shape)?;
         let n = shape.n_seg;
+        if pass.d_controls.len() != n {
+            return Err(Error::invalid(
+                "Jacobian pass",
+                format!("{} segments", pass.d_controls.len()),
+                format!("a pass of this leg ({n} segments)"),
+            ));
+        }
         self.segments.clear();
         self.segments.extend((0..n).map(|i| pass.segment(shape, i)));
         self.evaluations = 0;
@@ -226,29 +233,8 @@ impl LegHessian {
             mu = seg.phi.transpose() * mu;
         }
         // the contracted second-order pass of every segment, in propagation order
-        for (half, forward) in [
-            ((0..nf).collect::<Vec<_>>(), true),
-            ((nf..n).rev().collect(), false),
-        ] {
-            let mut hint = None;
-            for i in half {
-                let (t_a, t_b) = inp.span(i, forward);
-                let seg = &self.segments[i];
-                let lambda_start = seg.phi.transpose() * mu_end[i];
-                let (q, stats) = propagate_adjoint_second_order(
-                    &seg.start,
-                    &inp.control(i),
-                    &lambda_start,
-                    t_a,
-                    t_b,
-                    tol,
-                    Some(hint.unwrap_or((t_b - t_a).abs())),
-                )?;
-                hint = Some(stats.h_next);
-                self.evaluations += stats.evaluations;
-                self.second[i] = q;
-            }
-        }
+        self.second_order_half(inp, 0..nf, true, &mu_end, tol)?;
+        self.second_order_half(inp, (nf..n).rev(), false, &mu_end, tol)?;
         self.half(inp, &ix, 0..nf, true, &mu_end, lambda)?;
         self.half(inp, &ix, (nf..n).rev(), false, &mu_end, lambda)?;
         self.mu_end = mu_end;
@@ -259,6 +245,38 @@ impl LegHessian {
                 self.hessian[(a, b)] = v;
                 self.hessian[(b, a)] = v;
             }
+        }
+        Ok(())
+    }
+
+    /// The contracted second-order pass of one half-leg's segments (in propagation order):
+    /// the first from its start with the whole segment as first step, each next one with the
+    /// integrator's proposal from the one before.
+    fn second_order_half(
+        &mut self,
+        inp: &LegInput<f64>,
+        segments: impl Iterator<Item = usize>,
+        forward: bool,
+        mu_end: &[Vector6<f64>],
+        tol: &Tolerances,
+    ) -> Result<()> {
+        let mut hint = None;
+        for i in segments {
+            let (t_a, t_b) = inp.span(i, forward);
+            let seg = &self.segments[i];
+            let lambda_start = seg.phi.transpose() * mu_end[i];
+            let (q, stats) = propagate_adjoint_second_order(
+                &seg.start,
+                &inp.control(i),
+                &lambda_start,
+                t_a,
+                t_b,
+                tol,
+                Some(hint.unwrap_or((t_b - t_a).abs())),
+            )?;
+            hint = Some(stats.h_next);
+            self.evaluations += stats.evaluations;
+            self.second[i] = q;
         }
         Ok(())
     }
