@@ -129,9 +129,9 @@ fn contracted_second_order_pass_equals_nine_dual_passes() {
     eprintln!("worst relative difference {worst:e}");
 }
 
-/// `LegHessian::evaluate_at_pass`, the NLP's path, with `Φ`, `Ψ` and the node states taken from
+/// `LegHessian::evaluate` with a Jacobian pass, the NLP's path, with `Φ`, `Ψ` and the node states taken from
 /// the constraint Jacobian's pass: from a pass at the Hessian's own tolerance it is
-/// `LegHessian::evaluate` bit for bit (the same propagations), from the constraints' tighter
+/// `LegHessian::evaluate` without one bit for bit (the same propagations), from the constraints' tighter
 /// pass it agrees with it to the Hessian tolerance's integration error and integrates only the
 /// second pass (fewer right-hand-side evaluations).
 #[test]
@@ -146,14 +146,16 @@ fn hessian_at_a_jacobian_pass_equals_the_stand_alone_pass() {
             let inp = leg.input(&times);
             let lambda = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
             let mut alone = LegHessian::default();
-            alone.evaluate(&shape, &inp, &lambda, &hessian_tol).unwrap();
+            alone
+                .evaluate(&shape, &inp, &lambda, &hessian_tol, None)
+                .unwrap();
             let scale = alone.hessian.amax();
             for pass_tol in [hessian_tol, constraint_tol] {
                 let mut pass = LegJacobian::default();
                 pass.evaluate(&shape, &inp, &pass_tol).unwrap();
                 let mut reused = LegHessian::default();
                 reused
-                    .evaluate_at_pass(&shape, &inp, &lambda, &hessian_tol, &pass)
+                    .evaluate(&shape, &inp, &lambda, &hessian_tol, Some(&pass))
                     .unwrap();
                 assert!(
                     reused.evaluations < alone.evaluations,
@@ -168,7 +170,7 @@ fn hessian_at_a_jacobian_pass_equals_the_stand_alone_pass() {
                     .evaluate(&other_shape, &other.input(&other_times), &pass_tol)
                     .unwrap();
                 let e = reused
-                    .evaluate_at_pass(&shape, &inp, &lambda, &hessian_tol, &wrong)
+                    .evaluate(&shape, &inp, &lambda, &hessian_tol, Some(&wrong))
                     .unwrap_err()
                     .to_string();
                 assert!(e.contains("Jacobian pass"), "{e}");

@@ -195,7 +195,7 @@ impl ChainHessian {
     /// [`Self::values_into`], with the legs' variational pass taken from `passes` when given:
     /// one [`LegJacobian`] per leg, evaluated at this `x` (as
     /// [`Chain::jacobian_values`] leaves them), at any tolerance
-    /// ([`LegHessian::evaluate_at_pass`]).
+    /// ([`LegHessian::evaluate`] with a pass).
     pub fn values_at_passes(
         &mut self,
         x: &[f64],
@@ -299,12 +299,8 @@ impl ChainHessian {
         let l = chain.layout();
         let lv = chain.leg_vars(x, k);
         let inp = lv.input(x[l.sail(chain.leg_class(k))]);
-        match pass {
-            Some(p) => self
-                .leg
-                .evaluate_at_pass(&chain.shape, &inp, lam, &chain.tol, p)?,
-            None => self.leg.evaluate(&chain.shape, &inp, lam, &chain.tol)?,
-        }
+        self.leg
+            .evaluate(&chain.shape, &inp, lam, &chain.tol, pass)?;
         let (t_a, duration) = (lv.t_start, lv.duration);
         // planet state derivatives (x', x'') at both ends
         let ends = [(k, t_a), (k + 1, t_a + duration)].map(|(q, t)| {

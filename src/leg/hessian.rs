@@ -25,7 +25,7 @@
 //!   `μ · T` agrees with the forward-mode derivative of the discrete map to the integration
 //!   error (`tests/leg_hessian.rs`). In the NLP the variational pass is the one the
 //!   constraint Jacobian has just made at the same point (at the constraints' tighter
-//!   tolerance, [`LegHessian::evaluate_at_pass`]), so only the second pass is integrated;
+//!   tolerance, [`LegHessian::evaluate`] with a pass), so only the second pass is integrated;
 //! * `τ × (x, u)`: `μ · (∂f/∂x(x_end) [Φ Ψ] + [0 ∂f/∂u(x_end)])`, since `∂G/∂τ = f(G)`;
 //! * `τ × τ`: `μ · ∂f/∂x(x_end) f(x_end)`.
 //!
@@ -132,65 +132,55 @@ impl Default for LegHessian {
 
 impl LegHessian {
     /// Evaluate `mc`, `λᵀ ∂mc/∂w` and `∇²_w(λᵀ mc)` at `inp`, the segments propagated with
-    /// tolerance `tol`: a variational pass (the step-size hints follow
+    /// tolerance `tol`: a variational pass, then the contracted second-order pass.
+    ///
+    /// Without `pass` the variational pass is propagated here (its step-size hints follow
     /// [`super::LegJacobian::evaluate`], so at the same tolerance its real parts are the ones
-    /// of the analytic Jacobian pass), then the contracted second-order pass.
+    /// of the analytic Jacobian pass). With `pass`, a [`super::LegJacobian`] of this leg
+    /// already evaluated at `inp` (at any tolerance), its `Φ_i`, `Ψ_i` and states stand in
+    /// for it and only the second pass is integrated: the NLP evaluates the Jacobian at every
+    /// point where it asks for the Hessian (docs/nlp.md#the-exact-hessian).
     pub fn evaluate(
         &mut self,
         shape: &LegShape,
         inp: &LegInput<f64>,
         lambda: &Vector6<f64>,
         tol: &Tolerances,
+        pass: Option<&super::LegJacobian>,
     ) -> Result<()> {
         inp.check(shape)?;
         let n = shape.n_seg;
         let nf = shape.n_fwd();
-        self.segments.resize(n, SegmentSensitivity::default());
         self.evaluations = 0;
-        // the variational propagations: forward half from x0, backward half from x1
-        let mut x = inp.x0;
-        let mut hint = None;
-        for i in 0..nf {
-            hint = Some(self.propagate(inp, i, true, &x, tol, hint)?);
-            x = self.segments[i].reached;
+        if let Some(pass) = pass {
+            if pass.d_controls.len() != n {
+                return Err(Error::invalid(
+                    "Jacobian pass",
+                    format!("{} segments", pass.d_controls.len()),
+                    format!("a pass of this leg ({n} segments)"),
+                ));
+            }
+            self.segments.clear();
+            self.segments.extend((0..n).map(|i| pass.segment(shape, i)));
+            self.mc = pass.mc;
+        } else {
+            self.segments.resize(n, SegmentSensitivity::default());
+            // the variational propagations: forward half from x0, backward half from x1
+            let mut x = inp.x0;
+            let mut hint = None;
+            for i in 0..nf {
+                hint = Some(self.propagate(inp, i, true, &x, tol, hint)?);
+                x = self.segments[i].reached;
+            }
+            let x_fwd = x;
+            let mut x = inp.x1;
+            let mut hint = None;
+            for i in (nf..n).rev() {
+                hint = Some(self.propagate(inp, i, false, &x, tol, hint)?);
+                x = self.segments[i].reached;
+            }
+            self.mc = x - x_fwd;
         }
-        let x_fwd = x;
-        let mut x = inp.x1;
-        let mut hint = None;
-        for i in (nf..n).rev() {
-            hint = Some(self.propagate(inp, i, false, &x, tol, hint)?);
-            x = self.segments[i].reached;
-        }
-        self.mc = x - x_fwd;
-        self.second_order(shape, inp, lambda, tol)
-    }
-
-    /// [`LegHessian::evaluate`] at the point of a Jacobian pass `pass` already made of this
-    /// leg (`pass` evaluated at `inp`, at any tolerance): its `Φ_i`, `Ψ_i` and states stand in
-    /// for the variational pass, and only the contracted second-order pass (tolerance `tol`)
-    /// is integrated. The NLP evaluates the Jacobian at every point where it asks for the
-    /// Hessian, so this saves a propagation per segment (docs/nlp.md#the-exact-hessian).
-    pub fn evaluate_at_pass(
-        &mut self,
-        shape: &LegShape,
-        inp: &LegInput<f64>,
-        lambda: &Vector6<f64>,
-        tol: &Tolerances,
-        pass: &super::LegJacobian,
-    ) -> Result<()> {
-        inp.check(shape)?;
-        let n = shape.n_seg;
-        if pass.d_controls.len() != n {
-            return Err(Error::invalid(
-                "Jacobian pass",
-                format!("{} segments", pass.d_controls.len()),
-                format!("a pass of this leg ({n} segments)"),
-            ));
-        }
-        self.segments.clear();
-        self.segments.extend((0..n).map(|i| pass.segment(shape, i)));
-        self.evaluations = 0;
-        self.mc = pass.mc;
         self.second_order(shape, inp, lambda, tol)
     }
 
