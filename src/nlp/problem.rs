@@ -39,6 +39,9 @@ pub struct ChainNlp<'a> {
     centre: Vec<f64>,
     scale: Vec<f64>,
     start: Vec<f64>,
+    /// The legs' variational passes of the last evaluation, i.e. at `cache.x` (the exact
+    /// Hessian reuses them there; the coloured one uses this as scratch, so its mode never
+    /// reads them).
     work: Vec<LegJacobian>,
     structure_len: usize,
     cache: Option<Evaluation>,
