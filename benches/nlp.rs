@@ -113,18 +113,6 @@ fn hessian_benches(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("exact", n_pairs), &x, |b, x| {
             b.iter(|| exact.values_into(black_box(x), &lambda, &mut out).unwrap())
         });
-        // as in the NLP: at the point of a constraint evaluation, whose legs' variational
-        // pass (at the constraints' tolerance) the Hessian takes over
-        let mut passes = Vec::new();
-        let mut jac = vec![0.0; chain.jacobian_structure().len()];
-        chain.jacobian_values(&x, &mut jac, &mut passes).unwrap();
-        g.bench_with_input(BenchmarkId::new("exact_at_pass", n_pairs), &x, |b, x| {
-            b.iter(|| {
-                exact
-                    .values_at_passes(black_box(x), &lambda, Some(&passes), &mut out)
-                    .unwrap()
-            })
-        });
     }
     g.finish();
 }

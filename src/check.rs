@@ -510,7 +510,7 @@ impl GridLeg {
         let w = self.leg_inputs();
         let times = self.times();
         let mut lh = LegHessian::default();
-        lh.evaluate(&self.shape, &self.input(&times), &lambda, tol, None)?;
+        lh.evaluate(&self.shape, &self.input(&times), &lambda, tol)?;
         let ad = hessian_hyperdual(&w, |wh| self.weighted_mismatch(wh, &lambda, tol))?;
         let mut fd = vec![0.0; p * p];
         let mut q = w.clone();

@@ -3,8 +3,7 @@
 //! central differences of the analytic Jacobian, on random legs with every cut (all
 //! forward, all backward, split), and its gradient against the analytic Jacobian; and the
 //! adjoint-contracted second-order pass of one segment against nine `Dual64` passes of the
-//! variational equations (one seeded on each start-state component and control); and the
-//! Hessian at a Jacobian pass (the NLP's path) against the stand-alone one.
+//! variational equations (one seeded on each start-state component and control).
 
 use nalgebra::{SMatrix, SVector, Vector6};
 use num_dual::Dual64;
@@ -12,8 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sailcycler::check::{GridLeg, LEG_HESSIAN};
 use sailcycler::dynamics::SailControl;
-use sailcycler::leg::hessian::LegHessian;
-use sailcycler::leg::{LegJacobian, LegShape};
+use sailcycler::leg::LegShape;
 use sailcycler::propagate::{
     pair_index, propagate_adjoint_second_order, propagate_variational, IntegrationStats, Tolerances,
 };
@@ -127,64 +125,4 @@ fn contracted_second_order_pass_equals_nine_dual_passes() {
         worst = worst.max(k_rel);
     }
     eprintln!("worst relative difference {worst:e}");
-}
-
-/// `LegHessian::evaluate` with a Jacobian pass, the NLP's path, with `Φ`, `Ψ` and the node states taken from
-/// the constraint Jacobian's pass: from a pass at the Hessian's own tolerance it is
-/// `LegHessian::evaluate` without one bit for bit (the same propagations), from the constraints' tighter
-/// pass it agrees with it to the Hessian tolerance's integration error and integrates only the
-/// second pass (fewer right-hand-side evaluations).
-#[test]
-fn hessian_at_a_jacobian_pass_equals_the_stand_alone_pass() {
-    let (hessian_tol, constraint_tol) = (Tolerances::new(1e-8), Tolerances::new(1e-12));
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    for (seed, n_seg) in [(1, 4), (3, 5), (5, 2)] {
-        let leg = GridLeg::random(seed, n_seg).unwrap();
-        for cut in [0.0, 0.5, 1.0] {
-            let shape = LegShape::new(n_seg, cut).unwrap();
-            let times = leg.times();
-            let inp = leg.input(&times);
-            let lambda = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
-            let mut alone = LegHessian::default();
-            alone
-                .evaluate(&shape, &inp, &lambda, &hessian_tol, None)
-                .unwrap();
-            let scale = alone.hessian.amax();
-            for pass_tol in [hessian_tol, constraint_tol] {
-                let mut pass = LegJacobian::default();
-                pass.evaluate(&shape, &inp, &pass_tol).unwrap();
-                let mut reused = LegHessian::default();
-                reused
-                    .evaluate(&shape, &inp, &lambda, &hessian_tol, Some(&pass))
-                    .unwrap();
-                assert!(
-                    reused.evaluations < alone.evaluations,
-                    "seed {seed} cut {cut}"
-                );
-                // a pass of another leg shape is refused, not indexed out of bounds
-                let other = GridLeg::random(seed, n_seg + 1).unwrap();
-                let other_times = other.times();
-                let mut wrong = LegJacobian::default();
-                let other_shape = LegShape::new(n_seg + 1, cut).unwrap();
-                wrong
-                    .evaluate(&other_shape, &other.input(&other_times), &pass_tol)
-                    .unwrap();
-                let e = reused
-                    .evaluate(&shape, &inp, &lambda, &hessian_tol, Some(&wrong))
-                    .unwrap_err()
-                    .to_string();
-                assert!(e.contains("Jacobian pass"), "{e}");
-                if pass_tol == hessian_tol {
-                    assert_eq!(reused.hessian, alone.hessian, "seed {seed} cut {cut}");
-                    assert_eq!(reused.gradient, alone.gradient, "seed {seed} cut {cut}");
-                    assert_eq!(reused.mc, alone.mc, "seed {seed} cut {cut}");
-                } else {
-                    let dh = (&reused.hessian - &alone.hessian).amax() / scale;
-                    eprintln!("seed {seed} n {n_seg} cut {cut}: |ΔH|/|H| = {dh:.1e}");
-                    assert!(dh > 0.0 && dh < 1e-5, "seed {seed} cut {cut}: {dh:e}");
-                    assert!((reused.mc - pass.mc).norm() == 0.0);
-                }
-            }
-        }
-    }
 }

@@ -30,9 +30,9 @@ use std::collections::{BTreeSet, HashMap};
 
 use super::flyby::{self, FlybyVars};
 use super::{closing_flyby_vars, Chain};
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::leg::grid;
 use crate::leg::hessian::{LegHessian, LegIndex};
-use crate::leg::{grid, LegJacobian};
 use crate::propagate::Tolerances;
 use nalgebra::{DMatrix, SVector, Vector3, Vector6};
 use num_dual::{Dual2SVec64, Dual64};
@@ -189,30 +189,7 @@ impl ChainHessian {
     /// Write the entries of `Σ_r λ_r ∇²g_r(x)` into `out`, in the order of
     /// [`Self::structure`].
     pub fn values_into(&mut self, x: &[f64], lambda: &[f64], out: &mut [f64]) -> Result<()> {
-        self.values_at_passes(x, lambda, None, out)
-    }
-
-    /// [`Self::values_into`], with the legs' variational pass taken from `passes` when given:
-    /// one [`LegJacobian`] per leg, evaluated at this `x` (as
-    /// [`Chain::jacobian_values`] leaves them), at any tolerance
-    /// ([`LegHessian::evaluate`] with a pass).
-    pub fn values_at_passes(
-        &mut self,
-        x: &[f64],
-        lambda: &[f64],
-        passes: Option<&[LegJacobian]>,
-        out: &mut [f64],
-    ) -> Result<()> {
         out.fill(0.0);
-        if let Some(p) = passes {
-            if p.len() != self.chain.n_legs() {
-                return Err(Error::invalid(
-                    "Jacobian passes",
-                    p.len(),
-                    format!("one per leg ({})", self.chain.n_legs()),
-                ));
-            }
-        }
         let rows = self.chain.rows();
         for k in 0..self.chain.n_legs() {
             let r = rows.mismatch(k);
@@ -220,7 +197,7 @@ impl ChainHessian {
             if lam.iter().all(|&v| v == 0.0) {
                 continue;
             }
-            self.leg_rows(x, k, &lam, passes.map(|p| &p[k]))?;
+            self.leg_rows(x, k, &lam)?;
             for &(e, a, b) in &self.legs[k] {
                 out[e] += self.hz[(a, b)];
             }
@@ -286,21 +263,14 @@ impl ChainHessian {
     }
 
     /// `∇²_z(λ_kᵀ mc_k)` of leg k over its reduced variables, into `self.hz`.
-    fn leg_rows(
-        &mut self,
-        x: &[f64],
-        k: usize,
-        lam: &Vector6<f64>,
-        pass: Option<&LegJacobian>,
-    ) -> Result<()> {
+    fn leg_rows(&mut self, x: &[f64], k: usize, lam: &Vector6<f64>) -> Result<()> {
         let chain = &self.chain;
         let n = chain.shape.n_seg;
         let ix = LegIndex::new(n);
         let l = chain.layout();
         let lv = chain.leg_vars(x, k);
         let inp = lv.input(x[l.sail(chain.leg_class(k))]);
-        self.leg
-            .evaluate(&chain.shape, &inp, lam, &chain.tol, pass)?;
+        self.leg.evaluate(&chain.shape, &inp, lam, &chain.tol)?;
         let (t_a, duration) = (lv.t_start, lv.duration);
         // planet state derivatives (x', x'') at both ends
         let ends = [(k, t_a), (k + 1, t_a + duration)].map(|(q, t)| {

@@ -21,24 +21,22 @@
 //!   with the quadratures `μ·T_ab = ∫ λ·f_zz[Y_a, Y_b] dt` (`Y_a` column `a` of `[Φ Ψ]`
 //!   extended by the unit control direction, `f_zz` the hand-derived second derivatives of
 //!   the acceleration contracted with `λ_v`, [`crate::dynamics::ContractedSecond`]). Both
-//!   passes take the step sequence of the `f64` Jacobian pass at the Hessian's tolerance;
-//!   `μ · T` agrees with the forward-mode derivative of the discrete map to the integration
-//!   error (`tests/leg_hessian.rs`). In the NLP the variational pass is the one the
-//!   constraint Jacobian has just made at the same point (at the constraints' tighter
-//!   tolerance, [`LegHessian::evaluate`] with a pass), so only the second pass is integrated;
+//!   passes take the step sequence of the `f64` Jacobian pass; `μ · T` agrees with the
+//!   forward-mode derivative of the discrete map to the integration error
+//!   (`tests/leg_hessian.rs`);
 //! * `τ × (x, u)`: `μ · (∂f/∂x(x_end) [Φ Ψ] + [0 ∂f/∂u(x_end)])`, since `∂G/∂τ = f(G)`;
 //! * `τ × τ`: `μ · ∂f/∂x(x_end) f(x_end)`.
 //!
 //! The gradient `λᵀ ∂mc/∂w = λᵀ (S_bck − S_fwd)` comes out of the same pass.
 
-use super::{LegInput, LegShape, SegmentSensitivity};
+use super::{LegInput, LegShape};
 use crate::dynamics::{rhs_jacobians, SailControl};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::propagate::{
     pair_index, propagate_adjoint_second_order, propagate_variational, Tolerances,
     SECOND_ORDER_PAIRS,
 };
-use nalgebra::{DMatrix, SMatrix, SVector, Vector6};
+use nalgebra::{DMatrix, Matrix6, Matrix6x3, SMatrix, SVector, Vector6};
 
 /// Positions of the leg inputs in `w` for `n` segments:
 /// `x0` 0–5, `x1` 6–11, `t_i` 12 + i, `a_i` 13 + n + 2i, `c_i` 14 + n + 2i, `β` 13 + 3n.
@@ -99,9 +97,14 @@ pub struct LegHessian {
     /// Right-hand-side evaluations (the variational and the contracted second-order pass of
     /// every segment) of the last evaluation.
     pub evaluations: usize,
-    // per segment: its variational pass (start, Φ, Ψ, state reached) and the contracted
-    // second derivatives μ_{i+1}·T_{mj}, T_{mj} = ∂²x_end/∂y_m∂y_j (entry pair_index(m, j))
-    segments: Vec<SegmentSensitivity>,
+    // per segment: the start state and first step of its propagation, Φ, Ψ, the state
+    // reached and the contracted second derivatives μ_{i+1}·T_{mj}, T_{mj} = ∂²x_end/∂y_m∂y_j
+    // (entry pair_index(m, j))
+    start: Vec<Vector6<f64>>,
+    first_step: Vec<f64>,
+    phi: Vec<Matrix6<f64>>,
+    psi: Vec<Matrix6x3<f64>>,
+    reached: Vec<Vector6<f64>>,
     second: Vec<SVector<f64, SECOND_ORDER_PAIRS>>,
     mu_end: Vec<Vector6<f64>>,
     sens: DMatrix<f64>,
@@ -118,7 +121,11 @@ impl Default for LegHessian {
             gradient: Vec::new(),
             hessian: DMatrix::zeros(0, 0),
             evaluations: 0,
-            segments: Vec::new(),
+            start: Vec::new(),
+            first_step: Vec::new(),
+            phi: Vec::new(),
+            psi: Vec::new(),
+            reached: Vec::new(),
             second: Vec::new(),
             mu_end: Vec::new(),
             sens: DMatrix::zeros(6, 0),
@@ -132,72 +139,25 @@ impl Default for LegHessian {
 
 impl LegHessian {
     /// Evaluate `mc`, `λᵀ ∂mc/∂w` and `∇²_w(λᵀ mc)` at `inp`, the segments propagated with
-    /// tolerance `tol`: a variational pass, then the contracted second-order pass.
-    ///
-    /// Without `pass` the variational pass is propagated here (its step-size hints follow
-    /// [`super::LegJacobian::evaluate`], so at the same tolerance its real parts are the ones
-    /// of the analytic Jacobian pass). With `pass`, a [`super::LegJacobian`] of this leg
-    /// already evaluated at `inp` (at any tolerance), its `Φ_i`, `Ψ_i` and states stand in
-    /// for it and only the second pass is integrated: the NLP evaluates the Jacobian at every
-    /// point where it asks for the Hessian (docs/nlp.md#the-exact-hessian).
+    /// tolerance `tol` (the step-size hints follow [`super::LegJacobian::evaluate`], so the
+    /// real parts are the ones of the analytic Jacobian pass).
     pub fn evaluate(
         &mut self,
         shape: &LegShape,
         inp: &LegInput<f64>,
         lambda: &Vector6<f64>,
         tol: &Tolerances,
-        pass: Option<&super::LegJacobian>,
     ) -> Result<()> {
         inp.check(shape)?;
         let n = shape.n_seg;
         let nf = shape.n_fwd();
-        self.evaluations = 0;
-        if let Some(pass) = pass {
-            if pass.d_controls.len() != n {
-                return Err(Error::invalid(
-                    "Jacobian pass",
-                    format!("{} segments", pass.d_controls.len()),
-                    format!("a pass of this leg ({n} segments)"),
-                ));
-            }
-            self.segments.clear();
-            self.segments.extend((0..n).map(|i| pass.segment(shape, i)));
-            self.mc = pass.mc;
-        } else {
-            self.segments.resize(n, SegmentSensitivity::default());
-            // the variational propagations: forward half from x0, backward half from x1
-            let mut x = inp.x0;
-            let mut hint = None;
-            for i in 0..nf {
-                hint = Some(self.propagate(inp, i, true, &x, tol, hint)?);
-                x = self.segments[i].reached;
-            }
-            let x_fwd = x;
-            let mut x = inp.x1;
-            let mut hint = None;
-            for i in (nf..n).rev() {
-                hint = Some(self.propagate(inp, i, false, &x, tol, hint)?);
-                x = self.segments[i].reached;
-            }
-            self.mc = x - x_fwd;
-        }
-        self.second_order(shape, inp, lambda, tol)
-    }
-
-    /// From the variational pass in `self.segments`: the adjoints, the contracted
-    /// second-order pass of every segment (in propagation order, each half's first step the
-    /// whole segment, then the integrator's proposal) and the sums of both half-legs.
-    fn second_order(
-        &mut self,
-        shape: &LegShape,
-        inp: &LegInput<f64>,
-        lambda: &Vector6<f64>,
-        tol: &Tolerances,
-    ) -> Result<()> {
-        let n = shape.n_seg;
-        let nf = shape.n_fwd();
         let ix = LegIndex::new(n);
         let p = ix.len();
+        self.start.resize(n, Vector6::zeros());
+        self.first_step.resize(n, 0.0);
+        self.phi.resize(n, Matrix6::zeros());
+        self.psi.resize(n, Matrix6x3::zeros());
+        self.reached.resize(n, Vector6::zeros());
         self.second.resize(n, SVector::zeros());
         self.gradient.clear();
         self.gradient.resize(p, 0.0);
@@ -206,6 +166,24 @@ impl LegHessian {
             self.sens = DMatrix::zeros(6, p);
         }
         self.hessian.fill(0.0);
+        self.evaluations = 0;
+
+        // the variational propagations: forward half from x0, backward half from x1
+        let mut x = inp.x0;
+        let mut hint = None;
+        for i in 0..nf {
+            hint = Some(self.propagate(inp, i, true, &x, tol, hint)?);
+            x = self.reached[i];
+        }
+        let x_fwd = x;
+        let mut x = inp.x1;
+        let mut hint = None;
+        for i in (nf..n).rev() {
+            hint = Some(self.propagate(inp, i, false, &x, tol, hint)?);
+            x = self.reached[i];
+        }
+        let x_bck = x;
+        self.mc = x_bck - x_fwd;
 
         // forward half: adjoints μ_{i+1} from the match point back, then the sum over
         // segments with the sensitivities S_i built from x0 forward
@@ -213,18 +191,31 @@ impl LegHessian {
         mu_end.clear();
         mu_end.resize(n, Vector6::zeros());
         let mut mu = -lambda;
-        for (m, seg) in mu_end[..nf].iter_mut().zip(&self.segments[..nf]).rev() {
+        for (m, phi) in mu_end[..nf].iter_mut().zip(&self.phi[..nf]).rev() {
             *m = mu;
-            mu = seg.phi.transpose() * mu;
+            mu = phi.transpose() * mu;
         }
         let mut mu = *lambda;
-        for (m, seg) in mu_end[nf..].iter_mut().zip(&self.segments[nf..]) {
+        for (m, phi) in mu_end[nf..].iter_mut().zip(&self.phi[nf..]) {
             *m = mu;
-            mu = seg.phi.transpose() * mu;
+            mu = phi.transpose() * mu;
         }
-        // the contracted second-order pass of every segment, in propagation order
-        self.second_order_half(inp, 0..nf, true, &mu_end, tol)?;
-        self.second_order_half(inp, (nf..n).rev(), false, &mu_end, tol)?;
+        // the contracted second-order pass of every segment, from its start with its first step
+        for (i, mu) in mu_end.iter().enumerate() {
+            let (t_a, t_b) = inp.span(i, i < nf);
+            let lambda_start = self.phi[i].transpose() * mu;
+            let (q, stats) = propagate_adjoint_second_order(
+                &self.start[i],
+                &inp.control(i),
+                &lambda_start,
+                t_a,
+                t_b,
+                tol,
+                Some(self.first_step[i]),
+            )?;
+            self.evaluations += stats.evaluations;
+            self.second[i] = q;
+        }
         self.half(inp, &ix, 0..nf, true, &mu_end, lambda)?;
         self.half(inp, &ix, (nf..n).rev(), false, &mu_end, lambda)?;
         self.mu_end = mu_end;
@@ -239,38 +230,6 @@ impl LegHessian {
         Ok(())
     }
 
-    /// The contracted second-order pass of one half-leg's segments (in propagation order):
-    /// the first from its start with the whole segment as first step, each next one with the
-    /// integrator's proposal from the one before.
-    fn second_order_half(
-        &mut self,
-        inp: &LegInput<f64>,
-        segments: impl Iterator<Item = usize>,
-        forward: bool,
-        mu_end: &[Vector6<f64>],
-        tol: &Tolerances,
-    ) -> Result<()> {
-        let mut hint = None;
-        for i in segments {
-            let (t_a, t_b) = inp.span(i, forward);
-            let seg = &self.segments[i];
-            let lambda_start = seg.phi.transpose() * mu_end[i];
-            let (q, stats) = propagate_adjoint_second_order(
-                &seg.start,
-                &inp.control(i),
-                &lambda_start,
-                t_a,
-                t_b,
-                tol,
-                Some(hint.unwrap_or((t_b - t_a).abs())),
-            )?;
-            hint = Some(stats.h_next);
-            self.evaluations += stats.evaluations;
-            self.second[i] = q;
-        }
-        Ok(())
-    }
-
     /// Mark column `col` of `w` as touched by the current half-leg.
     fn activate(&mut self, col: usize) {
         if !self.is_active[col] {
@@ -280,7 +239,7 @@ impl LegHessian {
     }
 
     /// One variational propagation of segment `i` from `x` (forward or backward); stores the
-    /// start, `Φ`, `Ψ` and the reached state, returns the proposed next step.
+    /// start, the first step, `Φ`, `Ψ` and the reached state, returns the proposed next step.
     fn propagate(
         &mut self,
         inp: &LegInput<f64>,
@@ -295,12 +254,11 @@ impl LegHessian {
         let (y, stats) =
             propagate_variational(x, &inp.control(i), t_a, t_b, tol, Some(first_step))?;
         self.evaluations += stats.evaluations;
-        self.segments[i] = SegmentSensitivity {
-            start: *x,
-            phi: y.fixed_view::<6, 6>(0, 1).into_owned(),
-            psi: y.fixed_view::<6, 3>(0, 7).into_owned(),
-            reached: y.column(0).into_owned(),
-        };
+        self.start[i] = *x;
+        self.first_step[i] = first_step;
+        self.reached[i] = y.column(0).into_owned();
+        self.phi[i] = y.fixed_view::<6, 6>(0, 1).into_owned();
+        self.psi[i] = y.fixed_view::<6, 3>(0, 7).into_owned();
         Ok(stats.h_next)
     }
 
@@ -339,8 +297,7 @@ impl LegHessian {
                 self.activate(col);
             }
             let mu = mu_end[i];
-            let seg = self.segments[i];
-            let x_end = seg.reached;
+            let x_end = self.reached[i];
             let u: SailControl<f64> = inp.control(i);
             let j = rhs_jacobians(&x_end, &u)?;
             let (dfdx, dfdu) = (j.dfdx(), j.dfdu());
@@ -353,8 +310,8 @@ impl LegHessian {
                 }
             }
             let mut cols = SMatrix::<f64, 6, 9>::zeros();
-            cols.fixed_view_mut::<6, 6>(0, 0).copy_from(&seg.phi);
-            cols.fixed_view_mut::<6, 3>(0, 6).copy_from(&seg.psi);
+            cols.fixed_view_mut::<6, 6>(0, 0).copy_from(&self.phi[i]);
+            cols.fixed_view_mut::<6, 3>(0, 6).copy_from(&self.psi[i]);
             let mut dtau = dfdx * cols;
             for m in 0..3 {
                 let mut c = dtau.column_mut(6 + m);
@@ -385,13 +342,14 @@ impl LegHessian {
                 }
             }
             // S_end = Φ S + Ψ [e_a; e_c; e_β] + f(x_end) (e_t_end − e_t_start)
+            let phi = self.phi[i];
             for &col in &self.active {
-                let next = seg.phi * self.sens.column(col);
+                let next = phi * self.sens.column(col);
                 self.sens.set_column(col, &next);
             }
             for (m, col) in [ix.cone(i), ix.clock(i), ix.beta()].into_iter().enumerate() {
                 for r in 0..6 {
-                    self.sens[(r, col)] += seg.psi[(r, m)];
+                    self.sens[(r, col)] += self.psi[i][(r, m)];
                 }
             }
             for r in 0..6 {

@@ -29,7 +29,7 @@ use crate::propagate::{
     propagate_segment_hinted, propagate_segment_stm, sample_segment, Tolerances,
 };
 use crate::scalar::Scalar;
-use nalgebra::{Matrix6, Matrix6x2, Matrix6x3, SVector, Vector6};
+use nalgebra::{Matrix6, Matrix6x2, SVector, Vector6};
 
 /// Structure of a leg: number of segments and the cut parameter α_cut.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,58 +169,11 @@ pub struct LegJacobian {
     pub evaluations: usize,
     // workspace: per-segment STMs/sensitivities and node states
     phi: Vec<Matrix6<f64>>,
-    psi: Vec<Matrix6x3<f64>>,
+    psi: Vec<nalgebra::Matrix6x3<f64>>,
     nodes: Vec<Vector6<f64>>,
 }
 
-/// One segment of a variational pass, in the direction it was propagated: its start state,
-/// `Φ_i = ∂x_end/∂x_start`, `Ψ_i = ∂x_end/∂(a_i, c_i, β)` and the state it reached.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SegmentSensitivity {
-    /// State at the segment's start (node `i` forward, node `i + 1` backward).
-    pub start: Vector6<f64>,
-    /// `Φ_i`.
-    pub phi: Matrix6<f64>,
-    /// `Ψ_i`.
-    pub psi: Matrix6x3<f64>,
-    /// State reached at the segment's end.
-    pub reached: Vector6<f64>,
-}
-
-impl Default for SegmentSensitivity {
-    fn default() -> Self {
-        Self {
-            start: Vector6::zeros(),
-            phi: Matrix6::zeros(),
-            psi: Matrix6x3::zeros(),
-            reached: Vector6::zeros(),
-        }
-    }
-}
-
 impl LegJacobian {
-    /// Segment `i` of the last [`LegJacobian::evaluate`] of a leg of `shape`, as it was
-    /// propagated (forward for `i < n_fwd`, backward otherwise).
-    pub fn segment(&self, shape: &LegShape, i: usize) -> SegmentSensitivity {
-        let nf = shape.n_fwd();
-        let (start, reached) = if i < nf {
-            let reached = if i + 1 == nf {
-                self.x_fwd
-            } else {
-                self.nodes[i + 1]
-            };
-            (self.nodes[i], reached)
-        } else {
-            (self.nodes[i + 1], self.nodes[i])
-        };
-        SegmentSensitivity {
-            start,
-            phi: self.phi[i],
-            psi: self.psi[i],
-            reached,
-        }
-    }
-
     /// Propagate segment `i` with its STM and sensitivities, forward from node `i` to node
     /// `i + 1` or backward from node `i + 1` to node `i`, store `Φ_i`, `Ψ_i` and the reached
     /// node state, and return the integrator's proposed next step. Without a `hint` (the
@@ -258,7 +211,7 @@ impl LegJacobian {
         self.d_times.clear();
         self.d_times.resize(n + 1, Vector6::zeros());
         self.phi.resize(n, Matrix6::zeros());
-        self.psi.resize(n, Matrix6x3::zeros());
+        self.psi.resize(n, nalgebra::Matrix6x3::zeros());
         self.nodes.resize(n + 1, Vector6::zeros());
         self.d_beta = Vector6::zeros();
         self.evaluations = 0;

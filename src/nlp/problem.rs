@@ -19,9 +19,7 @@
 //! the discretised constraints IPOPT sees; values and Jacobian are cached per `x` (IPOPT
 //! asks for the Jacobian at the point whose constraints it has just evaluated). The Hessian
 //! is the Hessian of the Lagrangian (with the proximal term's diagonal added), exact
-//! ([`ChainHessian`], [`with_exact_hessian`](ChainNlp::with_exact_hessian); at the cached
-//! point it takes the legs' `Φ`, `Ψ` from the cached variational pass instead of propagating
-//! them again, [`ChainHessian::values_at_passes`]) or by coloured
+//! ([`ChainHessian`], [`with_exact_hessian`](ChainNlp::with_exact_hessian)) or by coloured
 //! finite differences ([`ColouredHessian`],
 //! [`with_difference_hessian`](ChainNlp::with_difference_hessian)), otherwise IPOPT's
 //! limited-memory quasi-Newton approximation.
@@ -39,9 +37,6 @@ pub struct ChainNlp<'a> {
     centre: Vec<f64>,
     scale: Vec<f64>,
     start: Vec<f64>,
-    /// The legs' variational passes of the last evaluation, i.e. at `cache.x` (the exact
-    /// Hessian reuses them there; the coloured one uses this as scratch, so its mode never
-    /// reads them).
     work: Vec<LegJacobian>,
     structure_len: usize,
     cache: Option<Evaluation>,
@@ -293,16 +288,7 @@ impl NlpProblem for ChainNlp<'_> {
         self.hessian_evaluations += 1;
         let evaluated = match h {
             LagrangianHessian::Coloured(h) => h.values_into(x, lambda, &mut self.work, vals),
-            LagrangianHessian::Exact(h) => {
-                // IPOPT asks for the Hessian where it has just evaluated the constraints and
-                // their Jacobian: the legs' variational pass of that evaluation is reused
-                let passes = self
-                    .cache
-                    .as_ref()
-                    .filter(|e| e.x == x)
-                    .map(|_| self.work.as_slice());
-                h.values_at_passes(x, lambda, passes, vals)
-            }
+            LagrangianHessian::Exact(h) => h.values_into(x, lambda, vals),
         };
         if evaluated.is_err() {
             self.failed_evaluations += 1;
