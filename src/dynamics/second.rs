@@ -213,9 +213,7 @@ impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
         acc += w2ab * self.p[1] + hab * self.p[2];
         acc
     }
-}
 
-impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
     /// `P_jab` (j = 1, 2, 3) of the pair `(a, b)`, given its `λ_ab` and `ν_ab`; with
     /// `CONTROL_A = false` (`u_a = 0`, so `k̃_ja = k̃_jab = 0`) the sums without their zero terms.
     #[inline(always)]
