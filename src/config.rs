@@ -347,6 +347,15 @@ pub struct SolverConfig {
     pub proximal_weight_min: Option<f64>,
     /// Factor γ > 1 by which ρ shrinks after a successful round (and grows after a failed one).
     pub proximal_weight_factor: f64,
+    /// Least curvature κ_c of the proximal term along every clock angle \[1/rad²\]: the
+    /// clock's weight is `max(ρ/s_c², κ_c)` (`nlp::problem::proximal_weights`). A clock
+    /// angle has no effect on a segment whose cone angle sits at a bound (edge-on: no
+    /// thrust; sun-pointing: no transverse part), and IPOPT's bound push makes it act with a
+    /// sensitivity of ~1e-4, so with ρ ≈ 1e-9 a Newton step moves it by ~1e4 rad and the
+    /// round wanders; 1e-4 caps such a step near 0.1 rad (docs/nlp.md, measured in
+    /// benches/NLP.md). At a fixed point of the proximal iteration the term vanishes, and its
+    /// residual enters the reported KKT residual. 0 switches it off (the weight is ρ/s_c²).
+    pub clock_weight_floor: f64,
     /// Maximum number of proximal-point rounds; stopping on this cap is reported as
     /// *not converged* (`stop = "round_cap"`).
     pub proximal_rounds: u32,
@@ -452,6 +461,7 @@ impl Default for SolverConfig {
             proximal_beta_tol: 1e-5,
             round_max_iter: 500,
             proximal_extrapolation: 0.9,
+            clock_weight_floor: 1e-4,
             hessian: HessianMode::Exact,
             hessian_tol: 1e-8,
             backend: Backend::Ipopt,
@@ -720,6 +730,13 @@ impl ProblemConfig {
             1e-15,
             1.0,
             "0 < tol ≤ 1",
+        )?;
+        range(
+            "solver.clock_weight_floor",
+            v.clock_weight_floor,
+            0.0,
+            1.0,
+            "0 ≤ κ_c ≤ 1 (1/rad²)",
         )?;
         range(
             "solver.proximal_extrapolation",

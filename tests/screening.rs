@@ -1,12 +1,14 @@
 //! Screening of a multi-start (`screen = { iterations, keep }`): every trial runs a short
-//! first round, only the `keep` lowest screened β are solved in full — from their original
-//! starts, so each kept trial's outcome is exactly the one it has without screening — and
-//! the others are reported as screened out (never converged).
+//! first round, only the first `keep` in the screening order (validated-feasible screens by
+//! β, then the others by violation) are solved in full — from their original starts, so each
+//! kept trial's outcome is exactly the one it has without screening — and the others are
+//! reported as screened out (never converged).
 
 use sailcycler::config::ProblemConfig;
 use sailcycler::nlp::guess::PerturbationSizes;
-use sailcycler::nlp::multistart::{trial_starts, Screening};
-use sailcycler::nlp::solve::{multi_start_default, solve_from, StopReason};
+use sailcycler::nlp::multistart::{screening_rank, trial_starts, Screening};
+use sailcycler::nlp::solve::{multi_start_default, solve_from, StopReason, TrialOutcome};
+use sailcycler::nlp::validate::Validation;
 
 fn self_cycler(trials: usize) -> ProblemConfig {
     let path = concat!(
@@ -52,30 +54,76 @@ fn kept_trials_are_the_unscreened_trials_and_the_rest_is_marked() {
         assert_eq!(t.iterations, f.iterations, "trial {}", t.trial);
         assert_eq!(t.stop, f.stop, "trial {}", t.trial);
     }
-    // the kept trials are the two lowest screened β: screen every start independently
+    // the kept trials are the first two of the screening order: screen every start
+    // independently
     let starts = trial_starts(&chain, &cfg, "", &[], 4, 0, &PerturbationSizes::default());
     let mut solver = cfg.solver.clone();
     solver.max_iter = 20;
     solver.round_max_iter = 20;
     solver.proximal_rounds = 1;
-    let beta: Vec<f64> = starts
+    let screens: Vec<TrialOutcome> = starts
         .into_iter()
         .enumerate()
-        .map(|(i, x)| {
-            solve_from(&chain, x, i, &solver, &cfg.integrator)
-                .unwrap()
-                .beta
-        })
+        .map(|(i, x)| solve_from(&chain, x, i, &solver, &cfg.integrator).unwrap())
         .collect();
     for t in &out {
         assert_eq!(
             t.beta.to_bits(),
-            beta[t.trial].to_bits(),
+            screens[t.trial].beta.to_bits(),
             "trial {}",
             t.trial
         );
-        for k in &kept {
-            assert!(beta[k.trial] <= beta[t.trial], "{beta:?}");
-        }
     }
+    let mut kept_trials: Vec<usize> = kept.iter().map(|t| t.trial).collect();
+    let mut first_two = screening_rank(&screens)[..2].to_vec();
+    kept_trials.sort();
+    first_two.sort();
+    assert_eq!(kept_trials, first_two);
+}
+
+/// A screening outcome with the given β and validation (`None`: the re-propagation failed).
+fn screened(trial: usize, beta: f64, violation: Option<f64>) -> TrialOutcome {
+    TrialOutcome {
+        trial,
+        status: "Maximum_Iterations_Exceeded".into(),
+        converged: false,
+        stop: StopReason::RoundCap,
+        beta,
+        class_betas: None,
+        iterations: 100,
+        rounds: 1,
+        final_weight: 1e-9,
+        kkt_residual: None,
+        wall_time_s: 0.0,
+        failed_evaluations: 0,
+        history: Vec::new(),
+        validation: violation.map(|v| Validation {
+            integrator_tol: 1e-13,
+            max_violation: v,
+            feasibility_tol: 1e-8,
+            feasible: v <= 1e-8,
+            position_error_km: Vec::new(),
+            velocity_error_m_s: Vec::new(),
+        }),
+        x: Vec::new(),
+    }
+}
+
+#[test]
+fn screening_keeps_feasible_screens_first_then_the_least_violated() {
+    let outcomes = vec![
+        screened(0, 0.30, Some(1e-10)), // feasible, high β
+        screened(1, 0.13, Some(0.32)),  // infeasible, lowest β
+        screened(2, 0.15, Some(5e-3)),  // infeasible, small violation
+        screened(3, 0.20, Some(1e-9)),  // feasible, lower β
+        screened(4, 0.01, None),        // validation failed
+        screened(5, 0.20, Some(0.0)),   // feasible, same β as 3: index breaks the tie
+        screened(6, 0.14, Some(5e-3)),  // same violation as 2: index breaks the tie
+    ];
+    assert_eq!(screening_rank(&outcomes), vec![3, 5, 0, 2, 6, 1, 4]);
+    // by β alone (the earlier rule) the infeasible trials 1, 6, 2 would have come before
+    // every feasible one: the rule must not be that
+    let mut by_beta: Vec<usize> = (0..outcomes.len()).collect();
+    by_beta.sort_by(|&a, &b| outcomes[a].beta.total_cmp(&outcomes[b].beta));
+    assert_ne!(screening_rank(&outcomes), by_beta);
 }

@@ -208,14 +208,15 @@ pub struct TrialPlan {
 
 /// Screening of a cell's trials (`screen = { iterations, keep }` in `[guess]` or `[study]`):
 /// every trial first runs one minimum-β round cut at `iterations` IPOPT iterations, from its
-/// own start; only the `keep` trials whose screened β is lowest (ties: lower trial index) are
-/// then solved in full, **from their original starts**, so a kept trial's outcome is exactly
-/// the one it has without screening. The others keep their screening outcome (stop reason
-/// [`StopReason::Screened`]). Measured on the relaxed 7-pair Earth–Mars cells with 8 fresh
-/// trials and 100 iterations (benches/NLP.md): in the simple model the two lowest screened β
-/// were the two lowest final β (keep 2: same best β for ~1/6 of the trial time); in the solar
-/// model the best trial ranked 4th after screening (keep 2: best β 21 % higher; keep 4: same
-/// best β for ~3/4 of the time). Off by default.
+/// own start; only the first `keep` trials in [`screening_rank`] order (validated-feasible
+/// screens by β, then the others by violation) are then solved in full, **from their
+/// original starts**, so a kept trial's outcome is exactly the one it has without
+/// screening. The others keep their screening outcome (stop reason
+/// [`StopReason::Screened`]). Measured (with the earlier order by β alone) on the relaxed
+/// 7-pair Earth–Mars cells with 8 fresh trials and 100 iterations (benches/NLP.md): in the
+/// simple model the two lowest screened β were the two lowest final β (keep 2: same best β
+/// for ~1/6 of the trial time); in the solar model the best trial ranked 4th after screening
+/// (keep 2: best β 21 % higher; keep 4: same best β for ~3/4 of the time). Off by default.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Screening {
@@ -252,6 +253,30 @@ impl Screening {
         p.solver.proximal_rounds = 1;
         p
     }
+}
+
+/// The order in which screened trials are kept (Deb's feasibility rules for constrained
+/// minimisation): every validated-feasible screening outcome before every other, the
+/// feasible ones by β, the others by their largest constraint violation (an outcome whose
+/// validation failed last), ties by trial index. The β of an infeasible point is no upper
+/// bound on anything — a screen cut at 100 iterations often ends with β below the minimum
+/// and a violation of order 0.1 — so ranking by β alone kept exactly those: in 4 of the 21
+/// stop-over cells of the 32-trial simple grid (a0_b7, a0_b9–a0_b11) all eight kept trials
+/// ended infeasible after 1 242–2 500 iterations each (440–730 s of trial time per cell)
+/// while the cell's β came from a feasible screened-out trial.
+pub fn screening_rank(outcomes: &[TrialOutcome]) -> Vec<usize> {
+    let key = |t: &TrialOutcome| match &t.validation {
+        Some(v) if v.feasible => (0, t.beta),
+        Some(v) => (1, v.max_violation),
+        None => (2, 0.0),
+    };
+    let mut rank: Vec<usize> = (0..outcomes.len()).collect();
+    rank.sort_by(|&a, &b| {
+        let (ca, va) = key(&outcomes[a]);
+        let (cb, vb) = key(&outcomes[b]);
+        ca.cmp(&cb).then(va.total_cmp(&vb)).then(a.cmp(&b))
+    });
+    rank
 }
 
 /// The trials of one cell ([`run_cell`]).
@@ -318,13 +343,7 @@ pub fn run_cell(
             .into_par_iter()
             .map(|t| run(&problem, t))
             .collect::<Result<Vec<_>>>()?;
-        let mut rank: Vec<usize> = (0..total).collect();
-        rank.sort_by(|&a, &b| {
-            outcomes[a]
-                .beta
-                .total_cmp(&outcomes[b].beta)
-                .then(a.cmp(&b))
-        });
+        let rank = screening_rank(&outcomes);
         let mut kept = vec![false; total];
         for &i in &rank[..s.keep] {
             kept[i] = true;

@@ -33,9 +33,10 @@ use crate::leg::LegJacobian;
 /// IPOPT adapter of a [`Chain`] with a starting point.
 pub struct ChainNlp<'a> {
     chain: &'a Chain,
-    rho: f64,
     centre: Vec<f64>,
     scale: Vec<f64>,
+    /// Curvature of the proximal term per variable, [`proximal_weights`].
+    weight: Vec<f64>,
     start: Vec<f64>,
     work: Vec<LegJacobian>,
     structure_len: usize,
@@ -77,20 +78,23 @@ struct Evaluation {
 }
 
 impl<'a> ChainNlp<'a> {
-    /// A problem starting at `start`, with proximal weight `rho` around `start`.
-    pub fn new(chain: &'a Chain, start: Vec<f64>, rho: f64) -> Self {
-        Self::with_centre(chain, start.clone(), start, rho)
-    }
-
-    /// A problem starting at `start`, with proximal weight `rho` around `centre`.
-    pub fn with_centre(chain: &'a Chain, start: Vec<f64>, centre: Vec<f64>, rho: f64) -> Self {
+    /// A problem starting at `start`, with proximal weight `rho` around `centre` and the
+    /// clock angles' weight at least `clock_floor` ([`proximal_weights`]).
+    pub fn with_centre(
+        chain: &'a Chain,
+        start: Vec<f64>,
+        centre: Vec<f64>,
+        rho: f64,
+        clock_floor: f64,
+    ) -> Self {
         let structure_len = chain.jacobian_structure().len();
         let scale = variable_scales(chain);
+        let weight = proximal_weights(chain, &scale, rho, clock_floor);
         Self {
             chain,
-            rho,
             centre,
             scale,
+            weight,
             start,
             work: Vec::new(),
             structure_len,
@@ -133,18 +137,18 @@ impl<'a> ChainNlp<'a> {
         self.hessian_evaluations
     }
 
-    /// `R(x)`; adds `ρ ∇R` into `grad` when given.
+    /// The proximal term `P(x) = ½ Σ_i w_i (x_i − x̄_i)²`; adds `∇P` into `grad` when given.
     fn proximal(&self, x: &[f64], grad: Option<&mut [f64]>) -> f64 {
-        let mut r = 0.0;
+        let mut p = 0.0;
         let mut grad = grad;
         for i in 0..x.len() {
-            let d = (x[i] - self.centre[i]) / self.scale[i];
-            r += 0.5 * d * d;
+            let d = x[i] - self.centre[i];
+            p += 0.5 * self.weight[i] * d * d;
             if let Some(g) = grad.as_deref_mut() {
-                g[i] += self.rho * d / self.scale[i];
+                g[i] += self.weight[i] * d;
             }
         }
-        r
+        p
     }
 
     /// Evaluate (or reuse) constraints and Jacobian at `x`.
@@ -240,7 +244,7 @@ impl NlpProblem for ChainNlp<'_> {
         }
     }
     fn objective(&mut self, x: &[f64]) -> Option<f64> {
-        Some(self.chain.objective(x) + self.rho * self.proximal(x, None))
+        Some(self.chain.objective(x) + self.proximal(x, None))
     }
     fn objective_grad(&mut self, x: &[f64], grad: &mut [f64]) -> bool {
         grad.fill(0.0);
@@ -274,7 +278,7 @@ impl NlpProblem for ChainNlp<'_> {
     fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
         self.hessian.as_ref().map(|h| h.structure().to_vec())
     }
-    /// `σ ρ S⁻² (diagonal of the proximal term; the objective is linear) + Σ_r λ_r ∇²g_r`.
+    /// `σ W (diagonal of the proximal term; the objective is linear) + Σ_r λ_r ∇²g_r`.
     fn hessian_values(
         &mut self,
         x: &[f64],
@@ -294,10 +298,10 @@ impl NlpProblem for ChainNlp<'_> {
             self.failed_evaluations += 1;
             return false;
         }
-        // the proximal term's diagonal σ ρ / s_i² (the objective itself is linear)
+        // the proximal term's diagonal σ w_i (the objective itself is linear)
         for (v, &(i, j)) in vals.iter_mut().zip(h.structure()) {
             if i == j {
-                *v += obj_factor * self.rho / (self.scale[i] * self.scale[i]);
+                *v += obj_factor * self.weight[i];
             }
         }
         true
@@ -318,6 +322,31 @@ impl LagrangianHessian {
             Self::Exact(h) => h.structure(),
         }
     }
+}
+
+/// Curvature of the proximal term per variable, `w_i = ρ / s_i²` with the scales `s` of
+/// [`variable_scales`], except along the clock angles `c_{k,i}`, where it is at least
+/// `clock_floor` (κ_c, `solver.clock_weight_floor`): `w = max(ρ/s_c², κ_c)`.
+///
+/// Why the clock: the acceleration's dependence on the clock angle is
+/// `∂a/∂c ∝ β cos²a sin a / r²`, which vanishes when the cone angle `a` sits at either
+/// bound (edge-on `a = π/2`: no thrust; `a = 0`: purely radial thrust). IPOPT pushes such a
+/// cone angle ~1e-2 into the interior, where the clock acts with a sensitivity of order
+/// 1e-4 … 1e-2 against a curvature of only ρ/s_c² ≈ 1e-9 in the Newton mode, so a Newton step
+/// moves it by thousands of radians and the round wanders (the 21 stop-over cells of the
+/// 32-trial simple grid, benches/NLP.md). The floor gives the clock a curvature of its own;
+/// at a fixed point of the proximal iteration (`x = x̄`) the term and its gradient vanish,
+/// so the fixed point is still a KKT point of the pure minimum-β problem.
+pub fn proximal_weights(chain: &Chain, scale: &[f64], rho: f64, clock_floor: f64) -> Vec<f64> {
+    let mut w: Vec<f64> = scale.iter().map(|s| rho / (s * s)).collect();
+    let l = chain.layout();
+    for k in 0..chain.n_legs() {
+        for i in 0..chain.shape.n_seg {
+            let c = l.clock(k, i);
+            w[c] = w[c].max(clock_floor);
+        }
+    }
+    w
 }
 
 /// Typical magnitude of each variable: every β (and the epigraph variable) 0.01, angles and

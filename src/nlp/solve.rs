@@ -3,7 +3,7 @@
 
 use super::guess::PerturbationSizes;
 use super::ipopt::{self, IpoptOptions, OptionValue};
-use super::problem::{ChainNlp, Multipliers};
+use super::problem::{proximal_weights, ChainNlp, Multipliers};
 use super::validate::{validate, Validation};
 use crate::chain::Chain;
 use crate::config::{HessianMode, IntegratorConfig, ProblemConfig, SolverConfig};
@@ -90,7 +90,8 @@ pub struct TrialOutcome {
     /// Proximal weight ρ of the last round.
     pub final_weight: f64,
     /// Stationarity residual the proximal term leaves in the KKT conditions of the pure
-    /// minimum-β problem at the returned point, `ρ max_i |x_i − x̄_i| / s_i²` (the gradient
+    /// minimum-β problem at the returned point, `max_i w_i |x_i − x̄_i|` with the weights of
+    /// [`super::problem::proximal_weights`] (the gradient
     /// of β is 1): zero at an exact minimum. `None` when the returned point is the start
     /// itself (validated feasible, and no round found a lower β), which no round solved.
     #[serde(default)]
@@ -264,7 +265,13 @@ pub fn solve_from(
     for round in 0..solver.proximal_rounds.max(1) {
         let extrapolated = anchor.is_some();
         let anchored = anchor.take().unwrap_or_else(|| centre.clone());
-        let mut nlp = ChainNlp::with_centre(chain, centre.clone(), anchored.clone(), rho);
+        let mut nlp = ChainNlp::with_centre(
+            chain,
+            centre.clone(),
+            anchored.clone(),
+            rho,
+            solver.clock_weight_floor,
+        );
         let hessian_tol = solver.hessian_tol.max(integ.tol);
         nlp = match solver.hessian {
             HessianMode::FiniteDifference => nlp.with_difference_hessian(hessian_tol),
@@ -292,8 +299,13 @@ pub fn solve_from(
         let residual =
             s.x.iter()
                 .zip(&anchored)
-                .zip(&scales)
-                .map(|((x, c), sc)| rho * (x - c).abs() / (sc * sc))
+                .zip(&proximal_weights(
+                    chain,
+                    &scales,
+                    rho,
+                    solver.clock_weight_floor,
+                ))
+                .map(|((x, c), w)| w * (x - c).abs())
                 .fold(0.0, f64::max);
         let validation = check(&s.x);
         let feasible = validation.as_ref().is_some_and(|v| v.feasible);
