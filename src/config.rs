@@ -347,14 +347,14 @@ pub struct SolverConfig {
     pub proximal_weight_min: Option<f64>,
     /// Factor γ > 1 by which ρ shrinks after a successful round (and grows after a failed one).
     pub proximal_weight_factor: f64,
-    /// Least curvature κ_c of the proximal term along every clock angle \[1/rad²\]: the
-    /// clock's weight is `max(ρ/s_c², κ_c)` (`nlp::problem::proximal_weights`). A clock
-    /// angle has no effect on a segment whose cone angle sits at a bound (edge-on: no
-    /// thrust; sun-pointing: no transverse part), and IPOPT's bound push makes it act with a
-    /// sensitivity of ~1e-4, so with ρ ≈ 1e-9 a Newton step moves it by ~1e4 rad and the
-    /// round wanders; 1e-4 caps such a step near 0.1 rad (docs/nlp.md, measured in
-    /// benches/NLP.md). At a fixed point of the proximal iteration the term vanishes, and its
-    /// residual enters the reported KKT residual. 0 switches it off (the weight is ρ/s_c²).
+    /// Least curvature κ_c of the proximal term along every clock angle \[1/rad²\] while
+    /// the iteration has not yet settled: the clock's weight is `max(ρ, κ_c s_c²)`
+    /// (`nlp::problem::proximal_weights`); once the stop test holds the floor is lifted and
+    /// the rounds go on without it, so only an unfloored round passes the stop test
+    /// (`nlp::solve::solve_from`). 0, the default, never sets it. For chains whose Newton
+    /// rounds wander along the clock angles — a clock acts through `β cos²a sin a / r²`, weak
+    /// near either cone bound, and with ρ ≈ 1e-9 a Newton step can move it by thousands of
+    /// radians — 1e-4 reaches a settled point in a few rounds (docs/nlp.md, benches/NLP.md).
     pub clock_weight_floor: f64,
     /// Maximum number of proximal-point rounds; stopping on this cap is reported as
     /// *not converged* (`stop = "round_cap"`).
@@ -461,7 +461,7 @@ impl Default for SolverConfig {
             proximal_beta_tol: 1e-5,
             round_max_iter: 500,
             proximal_extrapolation: 0.9,
-            clock_weight_floor: 1e-4,
+            clock_weight_floor: 0.0,
             hessian: HessianMode::Exact,
             hessian_tol: 1e-8,
             backend: Backend::Ipopt,

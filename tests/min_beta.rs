@@ -282,3 +282,70 @@ fn the_old_round_capped_fresh_cell_solves_to_a_fixed_point() {
     );
     assert!(beta < old, "{beta} vs the committed {old}");
 }
+
+/// The clock weight floor (`solver.clock_weight_floor`): every clock angle's proximal weight
+/// is `max(ρ, κ_c s_c²)`, every other variable's stays ρ, and 0 leaves every weight at ρ.
+#[test]
+fn clock_weight_floor_acts_on_the_clock_angles_only() {
+    use sailcycler::nlp::problem::{proximal_weights, variable_scales};
+    let cfg = example("earth_self_cycler.toml");
+    let chain = cfg.to_chain().unwrap();
+    let s = variable_scales(&chain);
+    let l = chain.layout();
+    let clocks: Vec<usize> = (0..chain.n_legs())
+        .flat_map(|k| (0..chain.shape.n_seg).map(move |i| (k, i)))
+        .map(|(k, i)| l.clock(k, i))
+        .collect();
+    assert_eq!(clocks.len(), 30);
+    for (rho, floor) in [(1e-9, 1e-4), (1e-2, 1e-4), (1e-9, 0.0)] {
+        let w = proximal_weights(&chain, &s, rho, floor);
+        for (i, &wi) in w.iter().enumerate() {
+            let expected = if clocks.contains(&i) {
+                rho.max(floor * s[i] * s[i])
+            } else {
+                rho
+            };
+            assert_eq!(wi, expected, "slot {i}, ρ = {rho}, κ = {floor}");
+        }
+    }
+    // the floor binds where it should: in the Newton mode, not in the quasi-Newton one
+    let w = proximal_weights(&chain, &s, 1e-9, 1e-4);
+    assert!(clocks.iter().all(|&c| w[c] == 1e-4));
+    let w = proximal_weights(&chain, &s, 1e-2, 1e-4);
+    assert!(clocks.iter().all(|&c| w[c] == 1e-2));
+}
+
+/// The stop-over cell a6_b0 of the 32-trial simple grid (v∞ ≤ 6 km/s at Earth, ≤ 0 at Mars),
+/// solved from its neighbour a5_b0's solution: without the floor its Newton rounds wander
+/// along the clock angles and the trial ends on a solver failure (benches/NLP.md: 2 013
+/// iterations for this start); with the floor 1e-4 the floored rounds settle, the floor is
+/// lifted, and a round of the real problem's proximal problem confirms the point — the stop
+/// test is passed without the floor — at the grid's β (0.2026107, 32 trials) within 1e-5.
+#[test]
+fn clock_weight_floor_settles_a_stop_over_cell() {
+    let (mut p, cell) = committed_cell("s3-simple-earth-mars-grid-32", "a6_b0");
+    let (_, neighbour) = committed_cell("s3-simple-earth-mars-grid-32", "a5_b0");
+    p.solver.clock_weight_floor = 1e-4;
+    let chain = p.to_chain().unwrap();
+    let t = solve_from(&chain, neighbour.x.unwrap(), 0, &p.solver, &p.integrator).unwrap();
+    let beta = cell.beta.unwrap();
+    assert!(t.converged, "{:?} {:?}", t.stop, t.history);
+    assert!(t.is_feasible());
+    let floors: Vec<f64> = t.history.iter().map(|r| r.clock_floor).collect();
+    assert_eq!(floors[0], 1e-4, "{floors:?}");
+    assert_eq!(
+        *floors.last().unwrap(),
+        0.0,
+        "the stop test's round is unfloored"
+    );
+    assert!(
+        floors.windows(2).all(|w| w[1] <= w[0]),
+        "lifted once, never restored: {floors:?}"
+    );
+    assert!(
+        (t.beta - beta).abs() <= 1e-5 * beta,
+        "β = {} against the grid's {beta}",
+        t.beta
+    );
+    assert!(t.kkt_residual.unwrap() < 1e-5, "{:?}", t.kkt_residual);
+}

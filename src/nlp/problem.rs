@@ -35,8 +35,9 @@ pub struct ChainNlp<'a> {
     chain: &'a Chain,
     centre: Vec<f64>,
     scale: Vec<f64>,
-    /// Curvature of the proximal term per variable, [`proximal_weights`].
-    weight: Vec<f64>,
+    /// Proximal weight; per variable `ρ_i ≥ ρ` ([`proximal_weights`]).
+    rho: f64,
+    rho_i: Vec<f64>,
     start: Vec<f64>,
     work: Vec<LegJacobian>,
     structure_len: usize,
@@ -89,12 +90,13 @@ impl<'a> ChainNlp<'a> {
     ) -> Self {
         let structure_len = chain.jacobian_structure().len();
         let scale = variable_scales(chain);
-        let weight = proximal_weights(chain, &scale, rho, clock_floor);
+        let rho_i = proximal_weights(chain, &scale, rho, clock_floor);
         Self {
             chain,
             centre,
             scale,
-            weight,
+            rho,
+            rho_i,
             start,
             work: Vec::new(),
             structure_len,
@@ -137,18 +139,31 @@ impl<'a> ChainNlp<'a> {
         self.hessian_evaluations
     }
 
-    /// The proximal term `P(x) = ½ Σ_i w_i (x_i − x̄_i)²`; adds `∇P` into `grad` when given.
+    /// The proximal term `P(x) = ½ Σ_i ρ_i ((x_i − x̄_i)/s_i)²`; adds `∇P` into `grad` when
+    /// given. Summed as `ρ Σ_i ½ d_i² + Σ_i (ρ_i − ρ) ½ d_i²`, so that without a clock floor
+    /// (every `ρ_i = ρ`) it is bit for bit the plain `ρ R(x)`.
     fn proximal(&self, x: &[f64], grad: Option<&mut [f64]>) -> f64 {
-        let mut p = 0.0;
+        let (mut r, mut extra) = (0.0, 0.0);
         let mut grad = grad;
         for i in 0..x.len() {
-            let d = x[i] - self.centre[i];
-            p += 0.5 * self.weight[i] * d * d;
+            let d = (x[i] - self.centre[i]) / self.scale[i];
+            r += 0.5 * d * d;
+            extra += (self.rho_i[i] - self.rho) * 0.5 * d * d;
             if let Some(g) = grad.as_deref_mut() {
-                g[i] += self.weight[i] * d;
+                g[i] += self.rho_i[i] * d / self.scale[i];
             }
         }
-        p
+        self.rho * r + extra
+    }
+
+    /// The stationarity residual the proximal term leaves in the KKT conditions of the pure
+    /// problem at `x`, `‖∇P(x)‖_∞ = max_i ρ_i |x_i − x̄_i| / s_i²`.
+    pub fn proximal_residual(&self, x: &[f64]) -> f64 {
+        (0..x.len())
+            .map(|i| {
+                self.rho_i[i] * (x[i] - self.centre[i]).abs() / (self.scale[i] * self.scale[i])
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Evaluate (or reuse) constraints and Jacobian at `x`.
@@ -278,7 +293,7 @@ impl NlpProblem for ChainNlp<'_> {
     fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
         self.hessian.as_ref().map(|h| h.structure().to_vec())
     }
-    /// `σ W (diagonal of the proximal term; the objective is linear) + Σ_r λ_r ∇²g_r`.
+    /// `σ diag(ρ_i / s_i²) (the proximal term; the objective is linear) + Σ_r λ_r ∇²g_r`.
     fn hessian_values(
         &mut self,
         x: &[f64],
@@ -298,10 +313,10 @@ impl NlpProblem for ChainNlp<'_> {
             self.failed_evaluations += 1;
             return false;
         }
-        // the proximal term's diagonal σ w_i (the objective itself is linear)
+        // the proximal term's diagonal σ ρ_i / s_i² (the objective itself is linear)
         for (v, &(i, j)) in vals.iter_mut().zip(h.structure()) {
             if i == j {
-                *v += obj_factor * self.weight[i];
+                *v += obj_factor * self.rho_i[i] / (self.scale[i] * self.scale[i]);
             }
         }
         true
@@ -324,26 +339,31 @@ impl LagrangianHessian {
     }
 }
 
-/// Curvature of the proximal term per variable, `w_i = ρ / s_i²` with the scales `s` of
-/// [`variable_scales`], except along the clock angles `c_{k,i}`, where it is at least
-/// `clock_floor` (κ_c, `solver.clock_weight_floor`): `w = max(ρ/s_c², κ_c)`.
+/// Proximal weight per variable, `ρ_i = ρ` (curvature `ρ/s_i²` with the scales of
+/// [`variable_scales`]), except along the clock angles `c_{k,i}` (scale 1 rad), where the
+/// curvature is at least `clock_floor` (κ_c, `solver.clock_weight_floor`, default 0):
+/// `ρ_c = max(ρ, κ_c s_c²)`.
 ///
 /// Why the clock: the acceleration's dependence on the clock angle is
-/// `∂a/∂c ∝ β cos²a sin a / r²`, which vanishes when the cone angle `a` sits at either
-/// bound (edge-on `a = π/2`: no thrust; `a = 0`: purely radial thrust). IPOPT pushes such a
-/// cone angle ~1e-2 into the interior, where the clock acts with a sensitivity of order
-/// 1e-4 … 1e-2 against a curvature of only ρ/s_c² ≈ 1e-9 in the Newton mode, so a Newton step
-/// moves it by thousands of radians and the round wanders (the 21 stop-over cells of the
-/// 32-trial simple grid, benches/NLP.md). The floor gives the clock a curvature of its own;
-/// at a fixed point of the proximal iteration (`x = x̄`) the term and its gradient vanish,
-/// so the fixed point is still a KKT point of the pure minimum-β problem.
+/// `∂a/∂c ∝ β cos²a sin a / r²`, which vanishes at either cone bound (edge-on `a = π/2`: no
+/// thrust; `a = 0`: purely radial thrust) and is weak near them and on short segments, so in
+/// the Newton mode (ρ/s_c² ≈ 1e-9) a Newton step can move a clock by thousands of radians
+/// (clock angles of 10⁵° in the stop-over cells of the 32-trial simple grid) and the round
+/// wanders. A floor gives every clock a curvature of its own; at a fixed point of the
+/// proximal iteration (`x = x̄`) the term and its gradient vanish, so the fixed point is still
+/// a KKT point of the pure minimum-β problem — but each round moves the clocks less, so the
+/// stop test (β settled over a round) can pass before the minimum, which is why
+/// [`super::solve::solve_from`] lifts the floor once the floored iteration has settled
+/// (benches/NLP.md: kept to the end, the floor 1e-4 let Earth self-cycler trials stop
+/// 0.4–0.8 % above the minimum; a floor only on the clocks of cones within 0.05 rad of a
+/// bound did not settle the stop-over cell a6_b0).
 pub fn proximal_weights(chain: &Chain, scale: &[f64], rho: f64, clock_floor: f64) -> Vec<f64> {
-    let mut w: Vec<f64> = scale.iter().map(|s| rho / (s * s)).collect();
+    let mut w = vec![rho; scale.len()];
     let l = chain.layout();
     for k in 0..chain.n_legs() {
         for i in 0..chain.shape.n_seg {
             let c = l.clock(k, i);
-            w[c] = w[c].max(clock_floor);
+            w[c] = rho.max(clock_floor * scale[c] * scale[c]);
         }
     }
     w

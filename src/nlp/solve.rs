@@ -3,7 +3,7 @@
 
 use super::guess::PerturbationSizes;
 use super::ipopt::{self, IpoptOptions, OptionValue};
-use super::problem::{proximal_weights, ChainNlp, Multipliers};
+use super::problem::{ChainNlp, Multipliers};
 use super::validate::{validate, Validation};
 use crate::chain::Chain;
 use crate::config::{HessianMode, IntegratorConfig, ProblemConfig, SolverConfig};
@@ -62,6 +62,10 @@ pub struct RoundRecord {
     /// Hessian evaluations of the round (0 with the quasi-Newton approximation).
     #[serde(default)]
     pub hessians: usize,
+    /// Clock weight floor κ_c of the round (`solver.clock_weight_floor` until the floored
+    /// iteration settles, 0 after).
+    #[serde(default)]
+    pub clock_floor: f64,
 }
 
 /// Outcome of one trial.
@@ -206,6 +210,13 @@ struct Point {
 /// accelerated: the next anchor is extrapolated along the last step,
 /// `x̄ = x + θ (x − x_prev)`, `θ = min(θ_max, k/(k+3))` after k such rounds.
 ///
+/// **Clock weight floor.** With `solver.clock_weight_floor = κ_c > 0` the rounds give every
+/// clock angle a proximal weight of at least κ_c ([`super::problem::proximal_weights`])
+/// until the stop test first holds; the floor is then lifted and the iteration goes on
+/// without it from that point, so the stop test is always passed by a round of the real
+/// problem's proximal problem (a floored fixed point that the unfloored re-solve cannot
+/// confirm ends as a solver failure or round cap, not converged).
+///
 /// **Stop test.** At a round's solution `x` the KKT conditions of the proximal problem are
 /// those of the pure minimum-β problem with the extra stationarity residual
 /// `ρ S⁻²(x − x̄)`; the iteration has converged when a successful round solved with
@@ -225,7 +236,6 @@ pub fn solve_from(
     integ: &IntegratorConfig,
 ) -> Result<TrialOutcome> {
     solver.backend.ensure_built()?;
-    let scales = super::problem::variable_scales(chain);
     let gamma = solver.proximal_weight_factor;
     let (rho0, rho_min) = solver.proximal_weights();
     let rho_max = rho0 * gamma * gamma;
@@ -262,16 +272,13 @@ pub fn solve_from(
     let mut floor = rho_min;
     let mut floor_successes = 0;
     let (lo, hi) = chain.variable_bounds();
+    // the clock weight floor, lifted once the floored iteration has settled
+    let mut clock_floor = solver.clock_weight_floor;
     for round in 0..solver.proximal_rounds.max(1) {
         let extrapolated = anchor.is_some();
         let anchored = anchor.take().unwrap_or_else(|| centre.clone());
-        let mut nlp = ChainNlp::with_centre(
-            chain,
-            centre.clone(),
-            anchored.clone(),
-            rho,
-            solver.clock_weight_floor,
-        );
+        let mut nlp =
+            ChainNlp::with_centre(chain, centre.clone(), anchored.clone(), rho, clock_floor);
         let hessian_tol = solver.hessian_tol.max(integ.tol);
         nlp = match solver.hessian {
             HessianMode::FiniteDifference => nlp.with_difference_hessian(hessian_tol),
@@ -296,17 +303,7 @@ pub fn solve_from(
         wall += s.wall_time.as_secs_f64();
         failed += nlp.failed_evaluations;
         let beta = chain.objective(&s.x);
-        let residual =
-            s.x.iter()
-                .zip(&anchored)
-                .zip(&proximal_weights(
-                    chain,
-                    &scales,
-                    rho,
-                    solver.clock_weight_floor,
-                ))
-                .map(|((x, c), w)| w * (x - c).abs())
-                .fold(0.0, f64::max);
+        let residual = nlp.proximal_residual(&s.x);
         let validation = check(&s.x);
         let feasible = validation.as_ref().is_some_and(|v| v.feasible);
         if feasible && best.as_ref().is_none_or(|b| beta < b.beta) {
@@ -326,6 +323,7 @@ pub fn solve_from(
             beta,
             feasible,
             hessians: nlp.hessian_evaluations(),
+            clock_floor,
         });
         last = Some((
             s.x.clone(),
@@ -341,9 +339,14 @@ pub fn solve_from(
         if success {
             failures_at_max = 0;
             if settled && rho <= rho_min * (1.0 + 1e-12) {
-                stop = StopReason::Converged;
-                settled_beta = beta;
-                break;
+                if clock_floor == 0.0 {
+                    stop = StopReason::Converged;
+                    settled_beta = beta;
+                    break;
+                }
+                // the floored iteration settled: from here on the rounds solve the real
+                // problem's proximal problem, and only a round of it passes the stop test
+                clock_floor = 0.0;
             }
             let at_floor = rho <= floor * (1.0 + 1e-12);
             if at_floor && floor > rho_min * (1.0 + 1e-12) {
