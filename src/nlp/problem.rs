@@ -10,7 +10,8 @@
 //! (variable scales `s_i` from the bounds). The minimum-β problem is very flat — many
 //! steering profiles and time grids give practically the same β — and IPOPT's quasi-Newton
 //! iteration drifts along that manifold without terminating. The proximal term gives every
-//! direction curvature ρ; the driver ([`super::solve`]) re-centres `x̄` on each solution
+//! direction curvature ρ/s_i² (the clock angles at least κ_c with `solver.clock_weight_floor`,
+//! [`proximal_weights`]); the driver ([`super::solve`]) re-centres `x̄` on each solution
 //! (proximal-point iteration), so at convergence `x = x̄`, `R = 0` and the point solves the
 //! pure minimum-β problem.
 //!

@@ -94,9 +94,9 @@ pub struct TrialOutcome {
     /// Proximal weight ρ of the last round.
     pub final_weight: f64,
     /// Stationarity residual the proximal term leaves in the KKT conditions of the pure
-    /// minimum-β problem at the returned point, `max_i w_i |x_i − x̄_i|` with the weights of
-    /// [`super::problem::proximal_weights`] (the gradient
-    /// of β is 1): zero at an exact minimum. `None` when the returned point is the start
+    /// minimum-β problem at the returned point, `max_i ρ_i |x_i − x̄_i| / s_i²` with the
+    /// per-variable weights ρ_i of [`super::problem::proximal_weights`] (the gradient of β is
+    /// 1): zero at an exact minimum. `None` when the returned point is the start
     /// itself (validated feasible, and no round found a lower β), which no round solved.
     #[serde(default)]
     pub kkt_residual: Option<f64>,
