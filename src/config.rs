@@ -356,6 +356,12 @@ pub struct SolverConfig {
     /// near either cone bound, and with ρ ≈ 1e-9 a Newton step can move it by thousands of
     /// radians — 1e-4 reaches a settled point in a few rounds (docs/nlp.md, benches/NLP.md).
     pub clock_weight_floor: f64,
+    /// The steering variables the solver works with: the chain's cone and clock angles, or
+    /// the stereographic coordinates `(p, q) = tan(a/2) (sin c, cos c)` in the box
+    /// `|p|, |q| ≤ 1` (`nlp::steering`, docs/nlp.md#stereographic-steering-coordinates),
+    /// which have no polar point at the face-on cone and no periodic direction. Results are
+    /// reported in angles either way.
+    pub steering_variables: SteeringVariables,
     /// Maximum number of proximal-point rounds; stopping on this cap is reported as
     /// *not converged* (`stop = "round_cap"`).
     pub proximal_rounds: u32,
@@ -387,6 +393,18 @@ pub struct SolverConfig {
     /// re-solve of the stop test becomes weaker than a cold re-solve, which found lower
     /// minima on 2 of the 4 problems measured (benches/NLP.md).
     pub warm_multipliers: bool,
+}
+
+/// The steering coordinates of the NLP (see [`SolverConfig::steering_variables`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SteeringVariables {
+    /// Cone and clock angles `(a, c)`, the chain's own variables.
+    #[default]
+    Angles,
+    /// `(p, q) = tan(a/2) (sin c, cos c)` in the box `|p|, |q| ≤ 1` (its corners beyond the
+    /// unit circle are mirrored sail normals).
+    Stereographic,
 }
 
 /// The interior-point solver of the NLP rounds.
@@ -462,6 +480,7 @@ impl Default for SolverConfig {
             round_max_iter: 500,
             proximal_extrapolation: 0.9,
             clock_weight_floor: 0.0,
+            steering_variables: SteeringVariables::Angles,
             hessian: HessianMode::Exact,
             hessian_tol: 1e-8,
             backend: Backend::Ipopt,
@@ -738,6 +757,13 @@ impl ProblemConfig {
             1.0,
             "0 ≤ κ_c ≤ 1 (1/rad²)",
         )?;
+        if v.clock_weight_floor > 0.0 && v.steering_variables == SteeringVariables::Stereographic {
+            return Err(Error::invalid(
+                "solver.clock_weight_floor",
+                v.clock_weight_floor,
+                "0 with solver.steering_variables = \"stereographic\" (the floor acts on clock angles)",
+            ));
+        }
         range(
             "solver.proximal_extrapolation",
             v.proximal_extrapolation,

@@ -14,5 +14,6 @@ pub mod problem;
 #[cfg(feature = "ripopt")]
 pub mod ripopt;
 pub mod solve;
+pub mod steering;
 pub mod validate;
 pub mod warm_start;

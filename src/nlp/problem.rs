@@ -27,6 +27,7 @@
 
 use super::hessian::ColouredHessian;
 use super::ipopt::NlpProblem;
+use super::steering::{SegmentMap, StereographicCoordinates, DISK_BOUND};
 use crate::chain::hessian::ChainHessian;
 use crate::chain::Chain;
 use crate::leg::LegJacobian;
@@ -46,6 +47,9 @@ pub struct ChainNlp<'a> {
     hessian: Option<LagrangianHessian>,
     hessian_evaluations: usize,
     multipliers: Option<Multipliers>,
+    /// With stereographic steering coordinates: the map from the solver's `y` to the chain's `x`
+    /// (`start`, `centre` and every point the solver sees are then `y`).
+    stereographic: Option<StereographicCoordinates>,
     /// Number of constraint evaluations that failed (e.g. singular frame, integrator failure).
     pub failed_evaluations: usize,
 }
@@ -74,9 +78,13 @@ impl Multipliers {
 
 /// Constraints and Jacobian values at one point.
 struct Evaluation {
+    /// The solver's point.
     x: Vec<f64>,
     g: Vec<f64>,
+    /// `∂g/∂x` in the solver's coordinates.
     jac: Vec<f64>,
+    /// With stereographic coordinates: the chain's point, its Jacobian and the map's derivatives.
+    chain: Option<(Vec<f64>, Vec<f64>, Vec<SegmentMap>)>,
 }
 
 impl<'a> ChainNlp<'a> {
@@ -105,7 +113,29 @@ impl<'a> ChainNlp<'a> {
             hessian: None,
             hessian_evaluations: 0,
             multipliers: None,
+            stereographic: None,
             failed_evaluations: 0,
+        }
+    }
+
+    /// Let the solver work in the stereographic steering coordinates `(p, q)` of every segment
+    /// ([`super::steering`]); the start and centre given in angles are mapped to them, and
+    /// the solver's points map back with [`Self::chain_point`]. Call before the Hessian
+    /// builders (their structure is the chain's either way).
+    pub fn with_stereographic_steering(mut self) -> Self {
+        let h = self.chain.hessian_structure();
+        let tc = StereographicCoordinates::new(self.chain, &self.chain.jacobian_structure(), &h);
+        self.start = tc.to_stereographic(&self.start);
+        self.centre = tc.to_stereographic(&self.centre);
+        self.stereographic = Some(tc);
+        self
+    }
+
+    /// The chain's point (cone and clock angles) of a point of the solver.
+    pub fn chain_point(&self, y: &[f64]) -> Vec<f64> {
+        match &self.stereographic {
+            Some(tc) => tc.to_chain(y),
+            None => y.to_vec(),
         }
     }
 
@@ -171,12 +201,21 @@ impl<'a> ChainNlp<'a> {
     fn evaluate(&mut self, x: &[f64]) -> Option<&Evaluation> {
         if self.cache.as_ref().is_none_or(|e| e.x != x) {
             let mut jac = vec![0.0; self.structure_len];
-            match self.chain.jacobian_values(x, &mut jac, &mut self.work) {
+            let xc = self.chain_point(x);
+            match self.chain.jacobian_values(&xc, &mut jac, &mut self.work) {
                 Ok(g) => {
+                    let chain = self.stereographic.as_ref().map(|tc| {
+                        let maps = tc.maps(x);
+                        let mut jac_y = vec![0.0; jac.len()];
+                        tc.jacobian(&maps, &jac, &mut jac_y);
+                        let jac_x = std::mem::replace(&mut jac, jac_y);
+                        (xc, jac_x, maps)
+                    });
                     self.cache = Some(Evaluation {
                         x: x.to_vec(),
                         g,
                         jac,
+                        chain,
                     })
                 }
                 Err(_) => {
@@ -205,6 +244,12 @@ impl NlpProblem for ChainNlp<'_> {
         let (lo, hi) = self.chain.variable_bounds();
         x_l.copy_from_slice(&lo);
         x_u.copy_from_slice(&hi);
+        if let Some(tc) = &self.stereographic {
+            for i in (0..x_l.len()).filter(|&i| tc.is_steering(i)) {
+                x_l[i] = -DISK_BOUND;
+                x_u[i] = DISK_BOUND;
+            }
+        }
         let l = self.chain.layout();
         for k in 0..self.chain.n_legs() {
             for s in [l.v_out(k), l.v_in(k + 1)] {
@@ -302,18 +347,49 @@ impl NlpProblem for ChainNlp<'_> {
         lambda: &[f64],
         vals: &mut [f64],
     ) -> bool {
-        let Some(h) = self.hessian.as_mut() else {
+        if self.hessian.is_none() {
             return false;
-        };
+        }
         self.hessian_evaluations += 1;
-        let evaluated = match h {
-            LagrangianHessian::Coloured(h) => h.values_into(x, lambda, &mut self.work, vals),
-            LagrangianHessian::Exact(h) => h.values_into(x, lambda, vals),
+        // with stereographic coordinates the chain's Hessian at its point, carried over by the
+        // chain rule (the map's curvature weighted by λᵀ ∂g/∂(a, c) at the same point)
+        let chain_point = match &self.stereographic {
+            None => None,
+            Some(_) => match self.evaluate(x).and_then(|e| e.chain.clone()) {
+                Some(c) => Some(c),
+                None => return false,
+            },
+        };
+        let mut h_x = match chain_point {
+            Some(_) => vec![0.0; vals.len()],
+            None => Vec::new(),
+        };
+        let (point, out) = match &chain_point {
+            Some((xc, _, _)) => (xc.as_slice(), h_x.as_mut_slice()),
+            None => (x, &mut *vals),
+        };
+        let evaluated = match self.hessian.as_mut().expect("checked above") {
+            LagrangianHessian::Coloured(h) => h.values_into(point, lambda, &mut self.work, out),
+            LagrangianHessian::Exact(h) => h.values_into(point, lambda, out),
         };
         if evaluated.is_err() {
             self.failed_evaluations += 1;
             return false;
         }
+        if let (Some(tc), Some((_, jac_x, maps))) = (&self.stereographic, &chain_point) {
+            tc.hessian(maps, jac_x, lambda, &h_x, vals);
+        }
+        self.add_proximal_diagonal(obj_factor, vals)
+    }
+}
+
+impl ChainNlp<'_> {
+    /// Add the proximal term's diagonal `σ ρ_i / s_i²` to Hessian values (the objective
+    /// itself is linear).
+    fn add_proximal_diagonal(&self, obj_factor: f64, vals: &mut [f64]) -> bool {
+        let Some(h) = self.hessian.as_ref() else {
+            return false;
+        };
         // the proximal term's diagonal σ ρ_i / s_i² (the objective itself is linear)
         for (v, &(i, j)) in vals.iter_mut().zip(h.structure()) {
             if i == j {

@@ -6,7 +6,9 @@ use super::ipopt::{self, IpoptOptions, OptionValue};
 use super::problem::{ChainNlp, Multipliers};
 use super::validate::{validate, Validation};
 use crate::chain::Chain;
-use crate::config::{HessianMode, IntegratorConfig, ProblemConfig, SolverConfig};
+use crate::config::{
+    HessianMode, IntegratorConfig, ProblemConfig, SolverConfig, SteeringVariables,
+};
 use crate::error::Result;
 use serde::Serialize;
 
@@ -279,6 +281,9 @@ pub fn solve_from(
         let anchored = anchor.take().unwrap_or_else(|| centre.clone());
         let mut nlp =
             ChainNlp::with_centre(chain, centre.clone(), anchored.clone(), rho, clock_floor);
+        if solver.steering_variables == SteeringVariables::Stereographic {
+            nlp = nlp.with_stereographic_steering();
+        }
         let hessian_tol = solver.hessian_tol.max(integ.tol);
         nlp = match solver.hessian {
             HessianMode::FiniteDifference => nlp.with_difference_hessian(hessian_tol),
@@ -293,17 +298,19 @@ pub fn solve_from(
             _ => options.clone(),
         };
         // (a backend this binary lacks was refused before the first round)
-        let s = match solver.backend {
+        let mut s = match solver.backend {
             #[cfg(feature = "ripopt")]
             crate::config::Backend::Ripopt => super::ripopt::solve(&mut nlp, &round_options)?,
             _ => ipopt::solve(&mut nlp, &round_options)?,
         };
+        // the residual in the solver's coordinates, everything else in the chain's
+        let residual = nlp.proximal_residual(&s.x);
+        s.x = nlp.chain_point(&s.x);
         rounds += 1;
         iterations += s.iterations;
         wall += s.wall_time.as_secs_f64();
         failed += nlp.failed_evaluations;
         let beta = chain.objective(&s.x);
-        let residual = nlp.proximal_residual(&s.x);
         let validation = check(&s.x);
         let feasible = validation.as_ref().is_some_and(|v| v.feasible);
         if feasible && best.as_ref().is_none_or(|b| beta < b.beta) {
