@@ -893,6 +893,60 @@ pub fn random_chain_point(chain: &crate::chain::Chain, seed: u64) -> Vec<f64> {
     x
 }
 
+/// The stereographic steering map at `(p, q)` ([`crate::nlp::steering`]): the hand-derived
+/// `M = ∂(a, c)/∂(p, q)` of [`SegmentMap`](crate::nlp::steering::SegmentMap) against AD and
+/// central differences of [`to_angles`](crate::nlp::steering::to_angles), and its second
+/// derivatives `∂²a/∂y²`, `∂²c/∂y²` against hyper-dual numbers through the same map and
+/// against central differences of `M`. Blocks: `∂(a,c)/∂(p,q)`, `∂²a/∂(p,q)²`,
+/// `∂²c/∂(p,q)²` (the 2 × 2 second-derivative matrices row-major).
+pub fn check_stereographic_map(p: f64, q: f64, h: f64) -> Result<Vec<BlockCheck>> {
+    use crate::nlp::steering::{to_angles, SegmentMap};
+    let y = [p, q];
+    let m = SegmentMap::at(p, q);
+    // the clock is continuous on a neighbourhood of (p, q) off the negative q axis; unwrap it
+    // around its value at (p, q) for the differences
+    let c0 = to_angles(p, q).1;
+    let unwrap =
+        |c: f64| c - 2.0 * std::f64::consts::PI * ((c - c0) / (2.0 * std::f64::consts::PI)).round();
+    let ad = jacobian_ad(&y, |v| {
+        let (a, c) = to_angles(v[0], v[1]);
+        Ok(vec![a, c])
+    })?;
+    let fd = jacobian_fd(&y, h, |v| {
+        let (a, c) = to_angles(v[0], v[1]);
+        Ok(vec![a, unwrap(c)])
+    })?;
+    // column-major 2 × 2: [∂a/∂p, ∂c/∂p, ∂a/∂q, ∂c/∂q]
+    let analytic = [
+        m.jacobian[0][0],
+        m.jacobian[1][0],
+        m.jacobian[0][1],
+        m.jacobian[1][1],
+    ];
+    let mut checks = vec![BlockCheck::compare("∂(a,c)/∂(p,q)", &analytic, &ad, &fd)];
+    let fd_m = jacobian_fd(&y, h, |v| {
+        let j = SegmentMap::at(v[0], v[1]).jacobian;
+        Ok(vec![j[0][0], j[0][1], j[1][0], j[1][1]])
+    })?;
+    for (component, name, second) in [
+        (0, "∂²a/∂(p,q)²", m.cone_second),
+        (1, "∂²c/∂(p,q)²", m.clock_second),
+    ] {
+        let hd = hessian_hyperdual(&y, |v| {
+            let (a, c) = to_angles(v[0], v[1]);
+            Ok(if component == 0 { a } else { c })
+        })?;
+        // fd_m column k (direction y_k) holds ∂M/∂y_k row-major: entry (component, j) at 2·component + j
+        let fd_second: Vec<f64> = (0..2)
+            .flat_map(|i| (0..2).map(move |j| (i, j)))
+            .map(|(i, j)| fd_m[j * 4 + 2 * component + i])
+            .collect();
+        let analytic = [second[0], second[1], second[1], second[2]];
+        checks.push(BlockCheck::compare(name, &analytic, &hd, &fd_second));
+    }
+    Ok(checks)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

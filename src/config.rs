@@ -399,11 +399,12 @@ pub struct SolverConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SteeringVariables {
-    /// Cone and clock angles `(a, c)`, the chain's own variables.
-    #[default]
+    /// Cone and clock angles `(a, c)`, the chain's own variables (the default before the
+    /// seventeenth session).
     Angles,
     /// `(p, q) = tan(a/2) (sin c, cos c)` in the box `|p|, |q| ≤ 1` (its corners beyond the
-    /// unit circle are mirrored sail normals).
+    /// unit circle are mirrored sail normals); the default.
+    #[default]
     Stereographic,
 }
 
@@ -433,6 +434,21 @@ impl Backend {
 }
 
 impl SolverConfig {
+    /// The clock weight floor acts on clock angles: with the stereographic steering
+    /// coordinates it must be 0.
+    pub fn check_clock_floor(&self) -> Result<()> {
+        if self.clock_weight_floor > 0.0
+            && self.steering_variables == SteeringVariables::Stereographic
+        {
+            return Err(Error::invalid(
+                "solver.clock_weight_floor",
+                self.clock_weight_floor,
+                "0 with solver.steering_variables = \"stereographic\" (the floor acts on clock \
+                 angles; set solver.steering_variables = \"angles\" to use it)",
+            ));
+        }
+        Ok(())
+    }
     /// `(ρ₀, ρ_min)`: the configured proximal weights, or the defaults of the Hessian mode.
     pub fn proximal_weights(&self) -> (f64, f64) {
         let (w0, wmin): (f64, f64) = match self.hessian {
@@ -480,7 +496,7 @@ impl Default for SolverConfig {
             round_max_iter: 500,
             proximal_extrapolation: 0.9,
             clock_weight_floor: 0.0,
-            steering_variables: SteeringVariables::Angles,
+            steering_variables: SteeringVariables::Stereographic,
             hessian: HessianMode::Exact,
             hessian_tol: 1e-8,
             backend: Backend::Ipopt,
@@ -757,13 +773,7 @@ impl ProblemConfig {
             1.0,
             "0 ≤ κ_c ≤ 1 (1/rad²)",
         )?;
-        if v.clock_weight_floor > 0.0 && v.steering_variables == SteeringVariables::Stereographic {
-            return Err(Error::invalid(
-                "solver.clock_weight_floor",
-                v.clock_weight_floor,
-                "0 with solver.steering_variables = \"stereographic\" (the floor acts on clock angles)",
-            ));
-        }
+        v.check_clock_floor()?;
         range(
             "solver.proximal_extrapolation",
             v.proximal_extrapolation,

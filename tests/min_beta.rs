@@ -326,6 +326,7 @@ fn clock_weight_floor_settles_a_stop_over_cell() {
     let (mut p, cell) = committed_cell("s3-simple-earth-mars-grid-32", "a6_b0");
     let (_, neighbour) = committed_cell("s3-simple-earth-mars-grid-32", "a5_b0");
     p.solver.clock_weight_floor = 1e-4;
+    p.solver.steering_variables = sailcycler::config::SteeringVariables::Angles;
     let chain = p.to_chain().unwrap();
     let t = solve_from(&chain, neighbour.x.unwrap(), 0, &p.solver, &p.integrator).unwrap();
     let beta = cell.beta.unwrap();

@@ -135,6 +135,27 @@ fn segment_map_derivatives_match_finite_differences() {
     }
 }
 
+/// The same derivatives against forward-mode AD and hyper-dual numbers through the generic
+/// [`to_angles`] (and differences), the blocks of the `verify` family `steering`.
+#[test]
+fn segment_map_derivatives_match_ad_and_hyper_duals() {
+    use sailcycler::check::{check_stereographic_map, Thresholds};
+    for &(p, q) in &[
+        (0.3, -0.2),
+        (-0.6, -0.5),
+        (0.9, 0.8),
+        (-0.2, -0.99),
+        (0.08, 0.05),
+    ] {
+        for c in check_stereographic_map(p, q, 1e-6).unwrap() {
+            assert!(
+                c.passes_ad(&Thresholds::RHS) && c.passes_fd(&Thresholds::RHS),
+                "({p}, {q}): {c:?}"
+            );
+        }
+    }
+}
+
 /// A problem of the Earth self-cycler example in the stereographic coordinates, and a
 /// point `y` of it with some segments on the mirrored side of the circle.
 fn stereographic_problem() -> (ChainNlp<'static>, Vec<f64>) {
@@ -246,4 +267,48 @@ fn stereographic_hessian_matches_finite_differences() {
             }
         }
     }
+}
+
+/// The stereographic coordinates are the default, and the clock weight floor (which acts on
+/// clock angles) is refused with them — by the problem file's check, naming the field and
+/// the allowed value (before any work, in `to_chain`), and by the solver when the configuration was built in code.
+#[test]
+fn the_clock_floor_needs_angle_coordinates() {
+    use sailcycler::config::SteeringVariables;
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/earth_self_cycler.toml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let cfg = ProblemConfig::from_toml(&text).unwrap();
+    assert_eq!(
+        cfg.solver.steering_variables,
+        SteeringVariables::Stereographic
+    );
+    let err = ProblemConfig::from_toml(&format!("{text}\n[solver]\nclock_weight_floor = 1e-4\n"))
+        .unwrap()
+        .to_chain()
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("solver.clock_weight_floor") && err.contains("angles"),
+        "{err}"
+    );
+    let ok =
+        format!("{text}\n[solver]\nclock_weight_floor = 1e-4\nsteering_variables = \"angles\"\n");
+    assert!(ProblemConfig::from_toml(&ok).unwrap().to_chain().is_ok());
+    let mut solver = cfg.solver.clone();
+    solver.clock_weight_floor = 1e-4;
+    let chain = cfg.to_chain().unwrap();
+    let start = sailcycler::nlp::guess::default_guess(
+        &chain,
+        &cfg.guess,
+        &mut <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1),
+    );
+    let err = sailcycler::nlp::solve::solve_from(&chain, start, 0, &solver, &cfg.integrator)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("solver.clock_weight_floor"), "{err}");
 }

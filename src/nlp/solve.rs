@@ -238,6 +238,7 @@ pub fn solve_from(
     integ: &IntegratorConfig,
 ) -> Result<TrialOutcome> {
     solver.backend.ensure_built()?;
+    solver.check_clock_floor()?;
     let gamma = solver.proximal_weight_factor;
     let (rho0, rho_min) = solver.proximal_weights();
     let rho_max = rho0 * gamma * gamma;

@@ -44,6 +44,8 @@
 //! `w ≥` [`MIN_RADIUS`] so that they are formed from non-zero factors.
 
 use crate::chain::Chain;
+use crate::scalar::Scalar;
+use std::f64::consts::PI;
 
 /// Half-width of the box `|p|, |q| ≤ 1` of the stereographic variables: it holds the unit
 /// disk (the sunlit hemisphere); its corners are mirrored normals.
@@ -61,17 +63,16 @@ pub fn to_stereographic(cone: f64, clock: f64) -> (f64, f64) {
 }
 
 /// `(a, c)` of `(p, q)`: `a = 2 atan w`, `c = atan2(p, q)` on the disk `w ≤ 1`; beyond it
-/// the mirrored normal, `a = π − 2 atan w`, `c = atan2(p, q) + π`.
-pub fn to_angles(p: f64, q: f64) -> (f64, f64) {
-    let w = p.hypot(q);
+/// the mirrored normal, `a = π − 2 atan w`, `c = atan2(p, q) + π`. Generic over [`Scalar`]:
+/// with dual numbers it differentiates the map (the side of the circle is chosen on real
+/// parts), the reference of [`SegmentMap`]'s hand-derived derivatives.
+pub fn to_angles<D: Scalar>(p: D, q: D) -> (D, D) {
+    let w = (p * p + q * q).sqrt();
     let c = p.atan2(q);
-    if w <= 1.0 {
-        (2.0 * w.atan(), c)
+    if w.re() <= 1.0 {
+        (w.atan() * 2.0, c)
     } else {
-        (
-            std::f64::consts::PI - 2.0 * w.atan(),
-            c + std::f64::consts::PI,
-        )
+        (D::from(PI) - w.atan() * 2.0, c + PI)
     }
 }
 

@@ -220,6 +220,30 @@ pub fn softmax_grid(table: &mut Table, cases: usize, seed: u64, n_max: usize) ->
     Ok(())
 }
 
+/// The stereographic steering map of the NLP (`nlp::steering`) at `cases` random points of
+/// the box `|p|, |q| ≤ 1`, on the disk and beyond it (mirrored normals), away from the
+/// origin and the unit circle (where the clock's and the mirror's derivatives are not
+/// defined): its Jacobian against AD and FD, its second derivatives against hyper-dual
+/// numbers and FD of the Jacobian
+/// ([`sailcycler::check::check_stereographic_map`]).
+pub fn stereographic_map(table: &mut Table, cases: usize, seed: u64) -> Result<()> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut k = 0;
+    while k < cases {
+        let (p, q): (f64, f64) = (rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let w = p.hypot(q);
+        if w < 0.05 || (w - 1.0).abs() < 0.02 {
+            continue;
+        }
+        let label = format!("case {k}: (p, q) = ({p}, {q}), w = {w}");
+        for c in sailcycler::check::check_stereographic_map(p, q, SMOOTH_FD_STEP)? {
+            table.add("steering", &label, &c, EXACT);
+        }
+        k += 1;
+    }
+    Ok(())
+}
+
 /// Ephemerides of every planet of every built-in system at `cases` random times in
 /// [−30, 30] TU: velocity against d/dt of the position and acceleration against d/dt of
 /// the velocity, by AD and by FD of `Planet::state_at`.

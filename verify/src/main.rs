@@ -82,6 +82,7 @@ fn run(args: &Args, tol: &Tolerances) -> sailcycler::Result<Table> {
     checks::legs(&mut table, args.legs, args.seed, args.n_seg, tol)?;
     checks::leg_hessians(&mut table, args.legs, args.seed, args.n_seg, tol)?;
     checks::softmax_grid(&mut table, args.legs, args.seed, args.n_seg)?;
+    checks::stereographic_map(&mut table, args.legs, args.seed)?;
     checks::ephemerides(&mut table, args.legs, args.seed)?;
     checks::nlp(&mut table, args.legs, args.seed, tol)?;
     checks::hessian(&mut table, args.legs, args.seed, tol)?;
