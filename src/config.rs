@@ -399,12 +399,11 @@ pub struct SolverConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SteeringVariables {
-    /// Cone and clock angles `(a, c)`, the chain's own variables (the default before the
-    /// seventeenth session).
+    /// Cone and clock angles `(a, c)`, the chain's own variables; the default.
+    #[default]
     Angles,
     /// `(p, q) = tan(a/2) (sin c, cos c)` in the box `|p|, |q| ≤ 1` (its corners beyond the
-    /// unit circle are mirrored sail normals); the default.
-    #[default]
+    /// unit circle are mirrored sail normals).
     Stereographic,
 }
 
@@ -496,7 +495,7 @@ impl Default for SolverConfig {
             round_max_iter: 500,
             proximal_extrapolation: 0.9,
             clock_weight_floor: 0.0,
-            steering_variables: SteeringVariables::Stereographic,
+            steering_variables: SteeringVariables::Angles,
             hessian: HessianMode::Exact,
             hessian_tol: 1e-8,
             backend: Backend::Ipopt,

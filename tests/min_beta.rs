@@ -350,3 +350,22 @@ fn clock_weight_floor_settles_a_stop_over_cell() {
     );
     assert!(t.kkt_residual.unwrap() < 1e-5, "{:?}", t.kkt_residual);
 }
+
+/// The same stop-over cell a6_b0 from a5_b0's solution in the stereographic steering
+/// coordinates (`solver.steering_variables`, docs/nlp.md): no floor needed — the trial
+/// converges at the grid's β or lower (benches/NLP.md: 8 of 8 trials, against 0 of 8 in
+/// angles), and its optimum is a fixed point: re-solved from itself, β does not fall by more
+/// than 1e-4.
+#[test]
+fn stereographic_coordinates_settle_a_stop_over_cell() {
+    let (mut p, cell) = committed_cell("s3-simple-earth-mars-grid-32", "a6_b0");
+    let (_, neighbour) = committed_cell("s3-simple-earth-mars-grid-32", "a5_b0");
+    p.solver.steering_variables = sailcycler::config::SteeringVariables::Stereographic;
+    let (beta, again) = fixed_point(&p, neighbour.x.unwrap());
+    let grid = cell.beta.unwrap();
+    assert!(
+        beta <= grid * (1.0 + 1e-5),
+        "β = {beta} against the grid's {grid}"
+    );
+    eprintln!("a6_b0 stereographic: {beta}, re-solved {again}, grid {grid}");
+}

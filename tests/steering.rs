@@ -269,9 +269,10 @@ fn stereographic_hessian_matches_finite_differences() {
     }
 }
 
-/// The stereographic coordinates are the default, and the clock weight floor (which acts on
-/// clock angles) is refused with them — by the problem file's check, naming the field and
-/// the allowed value (before any work, in `to_chain`), and by the solver when the configuration was built in code.
+/// The angles are the default; the clock weight floor (which acts on clock angles) is
+/// refused with the stereographic coordinates — by the problem file's check, naming the field
+/// and the allowed value (before any work, in `to_chain`), and by the solver when the
+/// configuration was built in code.
 #[test]
 fn the_clock_floor_needs_angle_coordinates() {
     use sailcycler::config::SteeringVariables;
@@ -281,25 +282,24 @@ fn the_clock_floor_needs_angle_coordinates() {
     );
     let text = std::fs::read_to_string(path).unwrap();
     let cfg = ProblemConfig::from_toml(&text).unwrap();
-    assert_eq!(
-        cfg.solver.steering_variables,
-        SteeringVariables::Stereographic
-    );
-    let err = ProblemConfig::from_toml(&format!("{text}\n[solver]\nclock_weight_floor = 1e-4\n"))
+    assert_eq!(cfg.solver.steering_variables, SteeringVariables::Angles);
+    let floored = |steering: &str| {
+        ProblemConfig::from_toml(&format!(
+            "{text}\n[solver]\nclock_weight_floor = 1e-4\nsteering_variables = \"{steering}\"\n"
+        ))
         .unwrap()
         .to_chain()
         .map(|_| ())
-        .unwrap_err()
-        .to_string();
+    };
+    let err = floored("stereographic").unwrap_err().to_string();
     assert!(
         err.contains("solver.clock_weight_floor") && err.contains("angles"),
         "{err}"
     );
-    let ok =
-        format!("{text}\n[solver]\nclock_weight_floor = 1e-4\nsteering_variables = \"angles\"\n");
-    assert!(ProblemConfig::from_toml(&ok).unwrap().to_chain().is_ok());
+    assert!(floored("angles").is_ok());
     let mut solver = cfg.solver.clone();
     solver.clock_weight_floor = 1e-4;
+    solver.steering_variables = SteeringVariables::Stereographic;
     let chain = cfg.to_chain().unwrap();
     let start = sailcycler::nlp::guess::default_guess(
         &chain,
