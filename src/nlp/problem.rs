@@ -125,8 +125,7 @@ impl<'a> ChainNlp<'a> {
     /// the solver's points map back with [`Self::chain_point`]. Call before the Hessian
     /// builders (their structure is the chain's either way).
     pub fn with_stereographic_steering(mut self) -> Self {
-        let h = self.chain.hessian_structure();
-        let tc = StereographicCoordinates::new(self.chain, &self.chain.jacobian_structure(), &h);
+        let tc = StereographicCoordinates::new(self.chain);
         self.start = tc.to_stereographic(&self.start);
         self.centre = tc.to_stereographic(&self.centre);
         self.stereographic = Some(tc);
@@ -203,10 +202,14 @@ impl<'a> ChainNlp<'a> {
     fn evaluate(&mut self, x: &[f64]) -> Option<&Evaluation> {
         if self.cache.as_ref().is_none_or(|e| e.x != x) {
             let mut jac = vec![0.0; self.structure_len];
-            let xc = self.chain_point(x);
-            match self.chain.jacobian_values(&xc, &mut jac, &mut self.work) {
+            // the chain's point: a copy only with stereographic coordinates
+            let xc = self.stereographic.as_ref().map(|tc| tc.to_chain(x));
+            match self
+                .chain
+                .jacobian_values(xc.as_deref().unwrap_or(x), &mut jac, &mut self.work)
+            {
                 Ok(g) => {
-                    let chain = self.stereographic.as_ref().map(|tc| {
+                    let chain = xc.zip(self.stereographic.as_ref()).map(|(xc, tc)| {
                         let maps = tc.maps(x);
                         let mut jac_y = vec![0.0; jac.len()];
                         tc.jacobian(&maps, &jac, &mut jac_y);

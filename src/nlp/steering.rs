@@ -149,10 +149,12 @@ struct MapEntry {
 }
 
 impl StereographicCoordinates {
-    /// The bookkeeping of `chain`, its Jacobian structure and the lower-triangle Hessian
-    /// structure `hessian` (which must hold, with an entry of a steering slot, the entries of
-    /// its segment partner: the chain's structures do).
-    pub fn new(chain: &Chain, jacobian: &[(usize, usize)], hessian: &[(usize, usize)]) -> Self {
+    /// The bookkeeping of `chain`'s Jacobian structure and lower-triangle Hessian structure
+    /// ([`Chain::hessian_structure`], the one of both Hessian modes), which hold, with an
+    /// entry of a steering slot, the entries of its segment partner.
+    pub fn new(chain: &Chain) -> Self {
+        let jacobian = chain.jacobian_structure();
+        let hessian = chain.hessian_structure();
         let l = chain.layout();
         let n_var = l.len();
         let mut segments = Vec::new();
