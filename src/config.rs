@@ -358,9 +358,10 @@ pub struct SolverConfig {
     pub clock_weight_floor: f64,
     /// The steering variables the solver works with: the chain's cone and clock angles, or
     /// the stereographic coordinates `(p, q) = tan(a/2) (sin c, cos c)` in the box
-    /// `|p|, |q| ≤ 1` (`nlp::steering`, docs/nlp.md#stereographic-steering-coordinates),
-    /// which have no polar point at the face-on cone and no periodic direction. Results are
-    /// reported in angles either way.
+    /// `|p|, |q| ≤ 1.5` (`nlp::steering`, docs/nlp.md#stereographic-steering-coordinates),
+    /// which have no polar point at the face-on cone and no periodic direction — the default:
+    /// in angles a face-on segment is a KKT point at any clock, and such points were found
+    /// above true minima. Results are reported in angles either way.
     pub steering_variables: SteeringVariables,
     /// Maximum number of proximal-point rounds; stopping on this cap is reported as
     /// *not converged* (`stop = "round_cap"`).
@@ -399,11 +400,13 @@ pub struct SolverConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SteeringVariables {
-    /// Cone and clock angles `(a, c)`, the chain's own variables; the default.
-    #[default]
+    /// Cone and clock angles `(a, c)`, the chain's own variables. A face-on segment sits on
+    /// the bound `a = 0`, where its clock has no effect: a KKT point there need not be a
+    /// minimum (a descent may exist off face-on at another clock).
     Angles,
-    /// `(p, q) = tan(a/2) (sin c, cos c)` in the box `|p|, |q| ≤ 1` (its corners beyond the
-    /// unit circle are mirrored sail normals).
+    /// `(p, q) = tan(a/2) (sin c, cos c)` in the box `|p|, |q| ≤ 1.5` (the unit circle is the
+    /// edge-on sail; the box's parts beyond it are mirrored sail normals); the default.
+    #[default]
     Stereographic,
 }
 
@@ -495,7 +498,7 @@ impl Default for SolverConfig {
             round_max_iter: 500,
             proximal_extrapolation: 0.9,
             clock_weight_floor: 0.0,
-            steering_variables: SteeringVariables::Angles,
+            steering_variables: SteeringVariables::Stereographic,
             hessian: HessianMode::Exact,
             hessian_tol: 1e-8,
             backend: Backend::Ipopt,

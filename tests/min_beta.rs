@@ -369,3 +369,55 @@ fn stereographic_coordinates_settle_a_stop_over_cell() {
     );
     eprintln!("a6_b0 stereographic: {beta}, re-solved {again}, grid {grid}");
 }
+
+/// Why the stereographic coordinates are the default: in angles a face-on segment sits on the
+/// bound `a = 0`, where its clock has no effect, so the KKT conditions there only ask that
+/// turning off face-on *at the segment's current clock* does not lower β — a descent at
+/// another clock goes unseen. Regular cell a2_b3 (v∞ ≤ 2/3 km/s) from a2_b2's solution: the
+/// angle solve passes its stop test with face-on segments; the stereographic solve from that
+/// point (the face-on sail an ordinary interior point) goes on to a β lower by more than
+/// 1e-4, and that point is a fixed point of the angle solve too (its stop test holds there
+/// without lowering β), so it is the angle point that was not a minimum.
+#[test]
+fn face_on_stops_of_the_angle_coordinates_are_not_minima() {
+    use sailcycler::config::SteeringVariables;
+    let (mut p, _) = committed_cell("s3-simple-earth-mars-grid-32", "a2_b3");
+    let (_, neighbour) = committed_cell("s3-simple-earth-mars-grid-32", "a2_b2");
+    let chain = p.to_chain().unwrap();
+    let layout = chain.layout();
+    let face_on = |x: &[f64]| {
+        (0..chain.n_legs())
+            .flat_map(|k| (0..chain.shape.n_seg).map(move |i| (k, i)))
+            .filter(|&(k, i)| x[layout.cone(k, i)] < 1e-6)
+            .count()
+    };
+    let mut solve = |steering, start: Vec<f64>| {
+        p.solver.steering_variables = steering;
+        let t = solve_from(&chain, start, 0, &p.solver, &p.integrator).unwrap();
+        eprintln!(
+            "{steering:?}: β = {} ({:?}, {} iterations), {} face-on segments",
+            t.beta,
+            t.stop,
+            t.iterations,
+            face_on(&t.x)
+        );
+        assert!(t.converged && t.is_feasible(), "{steering:?}: {:?}", t.history);
+        t
+    };
+    let angles = solve(SteeringVariables::Angles, neighbour.x.unwrap());
+    assert!(face_on(&angles.x) > 0, "the angle stop has face-on segments");
+    let stereographic = solve(SteeringVariables::Stereographic, angles.x.clone());
+    assert!(
+        stereographic.beta < angles.beta * (1.0 - 1e-4),
+        "{} against the angle stop's {}",
+        stereographic.beta,
+        angles.beta
+    );
+    let again = solve(SteeringVariables::Angles, stereographic.x.clone());
+    assert!(
+        again.beta >= stereographic.beta * (1.0 - 1e-5),
+        "the angle solve lowered the stereographic point {} to {}",
+        stereographic.beta,
+        again.beta
+    );
+}

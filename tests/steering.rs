@@ -269,8 +269,8 @@ fn stereographic_hessian_matches_finite_differences() {
     }
 }
 
-/// The angles are the default; the clock weight floor (which acts on clock angles) is
-/// refused with the stereographic coordinates — by the problem file's check, naming the field
+/// The stereographic coordinates are the default; the clock weight floor (which acts on
+/// clock angles) is refused with them — by the problem file's check, naming the field
 /// and the allowed value (before any work, in `to_chain`), and by the solver when the
 /// configuration was built in code.
 #[test]
@@ -282,7 +282,7 @@ fn the_clock_floor_needs_angle_coordinates() {
     );
     let text = std::fs::read_to_string(path).unwrap();
     let cfg = ProblemConfig::from_toml(&text).unwrap();
-    assert_eq!(cfg.solver.steering_variables, SteeringVariables::Angles);
+    assert_eq!(cfg.solver.steering_variables, SteeringVariables::Stereographic);
     let floored = |steering: &str| {
         ProblemConfig::from_toml(&format!(
             "{text}\n[solver]\nclock_weight_floor = 1e-4\nsteering_variables = \"{steering}\"\n"

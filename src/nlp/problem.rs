@@ -5,7 +5,7 @@
 //!                    Σ T_k ≤ T_max, variable bounds (β ≥ 0, 0 ≤ a ≤ π/2, v∞ bounds, t0 window)
 //! ```
 //! — with [`ChainNlp::with_stereographic_steering`] the solver sees each segment's `(a, c)`
-//! through the stereographic coordinates `(p, q)`, `|p|, |q| ≤ 1` ([`super::steering`]);
+//! through the stereographic coordinates `(p, q)`, `|p|, |q| ≤ 1.5` ([`super::steering`]);
 //! the objective `f` is linear: β with a single sail, or with separate sails the
 //! epigraph variable `s` (`max`), `β_out + β_in` (`sum`) or `w_out β_out + w_in β_in`
 //! ([`Chain::objective_terms`]); with a proximal term `R(x) = ½ Σ_i ((x_i − x̄_i)/s_i)²` around a reference point `x̄`

@@ -16,7 +16,7 @@
 //! a chart of the sunlit hemisphere without a polar point, in which the edge-on cone
 //! `a = π/2` is the unit circle (not a point at infinity as for `tan a`, where the thrust
 //! fades like `1/w²` and the iteration crawls outwards). The variables live in the box
-//! `|p|, |q| ≤ 1` ([`DISK_BOUND`]); its corners beyond the circle are the **mirrored** normal
+//! `|p|, |q| ≤ 1.5` ([`DISK_BOUND`]); its parts beyond the circle are the **mirrored** normal
 //! (`w → 1/w`, `c → c + π`): `a = π − 2 atan w`, `c = atan2(p, q) + π`, the same sail seen
 //! from its other face, so every point of the box is a sail attitude of the chain's
 //! `0 ≤ a ≤ π/2` and the chain itself is unchanged. The map is C¹ across the circle for the
@@ -47,9 +47,12 @@ use crate::chain::Chain;
 use crate::scalar::Scalar;
 use std::f64::consts::PI;
 
-/// Half-width of the box `|p|, |q| ≤ 1` of the stereographic variables: it holds the unit
-/// disk (the sunlit hemisphere); its corners are mirrored normals.
-pub const DISK_BOUND: f64 = 1.0;
+/// Half-width of the box `|p|, |q| ≤ 1.5` of the stereographic variables: it holds the unit
+/// disk (the sunlit hemisphere) strictly inside, so that no edge-on attitude lies on a
+/// bound (with a box of 1 an edge-on segment with an in-plane clock, `(p, q) = (±1, 0)`,
+/// sat where the circle touches the box); beyond the circle the box holds mirrored normals
+/// (`a ≥ π − 2 atan(1.5 √2) ≈ 50°`).
+pub const DISK_BOUND: f64 = 1.5;
 
 /// Smallest `w = √(p² + q²)` of a starting point (a face-on cone `a = 0` is moved to this
 /// radius along its clock).
