@@ -401,11 +401,18 @@ fn face_on_stops_of_the_angle_coordinates_are_not_minima() {
             t.iterations,
             face_on(&t.x)
         );
-        assert!(t.converged && t.is_feasible(), "{steering:?}: {:?}", t.history);
+        assert!(
+            t.converged && t.is_feasible(),
+            "{steering:?}: {:?}",
+            t.history
+        );
         t
     };
     let angles = solve(SteeringVariables::Angles, neighbour.x.unwrap());
-    assert!(face_on(&angles.x) > 0, "the angle stop has face-on segments");
+    assert!(
+        face_on(&angles.x) > 0,
+        "the angle stop has face-on segments"
+    );
     let stereographic = solve(SteeringVariables::Stereographic, angles.x.clone());
     assert!(
         stereographic.beta < angles.beta * (1.0 - 1e-4),

@@ -282,7 +282,10 @@ fn the_clock_floor_needs_angle_coordinates() {
     );
     let text = std::fs::read_to_string(path).unwrap();
     let cfg = ProblemConfig::from_toml(&text).unwrap();
-    assert_eq!(cfg.solver.steering_variables, SteeringVariables::Stereographic);
+    assert_eq!(
+        cfg.solver.steering_variables,
+        SteeringVariables::Stereographic
+    );
     let floored = |steering: &str| {
         ProblemConfig::from_toml(&format!(
             "{text}\n[solver]\nclock_weight_floor = 1e-4\nsteering_variables = \"{steering}\"\n"
