@@ -34,6 +34,7 @@
 //! tol = 1e-6
 //! max_iter = 1500
 //! print_level = 0
+//! steering_variables = "stereographic"  # or "angles" (the cone and clock themselves)
 //!
 //! [integrator]
 //! tol = 1e-12                           # NLP evaluations
