@@ -46,6 +46,19 @@ proptest! {
         }
     }
 
+    /// No sunlit attitude lies on a bound of the box: every chart point `(a, c)` of the
+    /// disk, edge-on `a = π/2` included, has `|p|, |q|` at least 0.4 inside `DISK_BOUND`
+    /// (with a box of 1 an edge-on segment with an in-plane clock sat on the bound
+    /// `(±1, 0)`, where IPOPT's barrier pushes it off the attitude it wants), and the box's
+    /// points beyond the circle reach down to a cone of 50° only (mirrored normals).
+    #[test]
+    fn the_box_holds_every_attitude_strictly_inside(a in 0.0..=FRAC_PI_2, c in -20.0..20.0f64) {
+        let (p, q) = to_stereographic(a, c);
+        prop_assert!(p.abs().max(q.abs()) <= DISK_BOUND - 0.4, "{a} {c}: ({p}, {q})");
+        let (corner, _) = to_angles(DISK_BOUND, DISK_BOUND);
+        prop_assert!(corner > 50f64.to_radians() && corner < 51f64.to_radians(), "{corner}");
+    }
+
     /// The chart inverts: `(a, c)` → `(p, q)` → `(a, c)`, the clock up to whole turns.
     #[test]
     fn the_chart_round_trips(a in 1e-6..FRAC_PI_2, c in -20.0..20.0f64) {
