@@ -328,3 +328,51 @@ fn the_clock_floor_needs_angle_coordinates() {
         .to_string();
     assert!(err.contains("solver.clock_weight_floor"), "{err}");
 }
+
+/// Why a face-on stop in angles is not a minimum: at `a = 0` the constraints' derivative
+/// along the cone is `∂g/∂a = β ∂g/∂k · (0, sin c, cos c)`, which flips sign with the clock
+/// `c → c + π`. So if the angle KKT conditions hold at a face-on segment with a positive
+/// bound multiplier (`∂L/∂a > 0` at its clock), tilting the sail towards the opposite clock
+/// lowers the Lagrangian at first order — a direction the angle iteration does not see, the
+/// stereographic one does (the face-on sail is its interior point `(0, 0)`).
+#[test]
+fn a_face_on_segment_s_tilt_reverses_with_the_opposite_clock() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/earth_self_cycler.toml"
+    );
+    let cfg = ProblemConfig::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let chain = cfg.to_chain().unwrap();
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(7);
+    let mut x = sailcycler::nlp::guess::default_guess(&chain, &cfg.guess, &mut rng);
+    let l = chain.layout();
+    let (cone, clock) = (l.cone(1, 1), l.clock(1, 1));
+    let cone_column = |x: &[f64]| {
+        let mut nlp = ChainNlp::with_centre(&chain, x.to_vec(), x.to_vec(), 1e-3, 0.0);
+        let structure = nlp.jacobian_structure();
+        let mut jac = vec![0.0; structure.len()];
+        assert!(nlp.jacobian_values(x, &mut jac));
+        let mut column = vec![0.0; nlp.num_constraints()];
+        for (e, &(r, c)) in structure.iter().enumerate() {
+            if c == cone {
+                column[r] = jac[e];
+            }
+        }
+        column
+    };
+    x[cone] = 0.0;
+    x[clock] = 0.7;
+    let at_c = cone_column(&x);
+    x[clock] = 0.7 + PI;
+    let at_opposite = cone_column(&x);
+    let size = at_c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(size > 1e-3, "the tilt acts on the constraints: {size}");
+    let worst = at_c
+        .iter()
+        .zip(&at_opposite)
+        .fold(0.0f64, |m, (a, b)| m.max((a + b).abs()));
+    assert!(
+        worst <= 1e-9 * size,
+        "∂g/∂a(c) + ∂g/∂a(c + π): {worst:e} of {size:e}"
+    );
+}
