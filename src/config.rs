@@ -402,8 +402,9 @@ pub struct SolverConfig {
 #[serde(rename_all = "kebab-case")]
 pub enum SteeringVariables {
     /// Cone and clock angles `(a, c)`, the chain's own variables. A face-on segment sits on
-    /// the bound `a = 0`, where its clock has no effect: a KKT point there need not be a
-    /// minimum (a descent may exist off face-on at another clock).
+    /// the bound `a = 0`, where its clock has no effect and `∂g/∂a` flips sign with the
+    /// opposite clock: a KKT point there with a positive bound multiplier is not a minimum
+    /// (tilting towards the opposite clock lowers the Lagrangian), yet passes the stop test.
     Angles,
     /// `(p, q) = tan(a/2) (sin c, cos c)` in the box `|p|, |q| ≤ 1.5` (the unit circle is the
     /// edge-on sail; the box's parts beyond it are mirrored sail normals); the default.
