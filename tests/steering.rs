@@ -49,14 +49,11 @@ proptest! {
     /// No sunlit attitude lies on a bound of the box: every chart point `(a, c)` of the
     /// disk, edge-on `a = π/2` included, has `|p|, |q|` at least 0.4 inside `DISK_BOUND`
     /// (with a box of 1 an edge-on segment with an in-plane clock sat on the bound
-    /// `(±1, 0)`, where IPOPT's barrier pushes it off the attitude it wants), and the box's
-    /// points beyond the circle reach down to a cone of 50° only (mirrored normals).
+    /// `(±1, 0)`, where IPOPT's barrier pushes it off the attitude it wants).
     #[test]
     fn the_box_holds_every_attitude_strictly_inside(a in 0.0..=FRAC_PI_2, c in -20.0..20.0f64) {
         let (p, q) = to_stereographic(a, c);
         prop_assert!(p.abs().max(q.abs()) <= DISK_BOUND - 0.4, "{a} {c}: ({p}, {q})");
-        let (corner, _) = to_angles(DISK_BOUND, DISK_BOUND);
-        prop_assert!(corner > 50f64.to_radians() && corner < 51f64.to_radians(), "{corner}");
     }
 
     /// The chart inverts: `(a, c)` → `(p, q)` → `(a, c)`, the clock up to whole turns.
@@ -87,6 +84,12 @@ fn the_chart_s_landmarks() {
     let (a, c) = to_angles(1.0, 1.0);
     assert!((a - (PI - 2.0 * 2f64.sqrt().atan())).abs() < 1e-15);
     assert!((c - (PI / 4.0 + PI)).abs() < 1e-15);
+    // the box's own corner: its points beyond the circle reach down to a cone of 50° only
+    let (corner, _) = to_angles(DISK_BOUND, DISK_BOUND);
+    assert!(
+        corner > 50f64.to_radians() && corner < 51f64.to_radians(),
+        "{corner}"
+    );
     // a face-on cone starts off the origin, along its clock
     let (p, q) = to_stereographic(0.0, FRAC_PI_2);
     assert!(p > 0.0 && q.abs() < 1e-20 && p.hypot(q) >= sailcycler::nlp::steering::MIN_RADIUS);
@@ -159,6 +162,7 @@ fn segment_map_derivatives_match_ad_and_hyper_duals() {
         (0.9, 0.8),
         (-0.2, -0.99),
         (0.08, 0.05),
+        (1.45, -1.3),
     ] {
         for c in check_stereographic_map(p, q, 1e-6).unwrap() {
             assert!(

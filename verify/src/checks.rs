@@ -221,7 +221,7 @@ pub fn softmax_grid(table: &mut Table, cases: usize, seed: u64, n_max: usize) ->
 }
 
 /// The stereographic steering map of the NLP (`nlp::steering`) at `cases` random points of
-/// the box `|p|, |q| ≤ 1`, on the disk and beyond it (mirrored normals), away from the
+/// the solver's box `|p|, |q| ≤ DISK_BOUND`, on the disk and beyond it (mirrored normals), away from the
 /// origin and the unit circle (where the clock's and the mirror's derivatives are not
 /// defined): its Jacobian against AD and FD, its second derivatives against hyper-dual
 /// numbers and FD of the Jacobian
@@ -230,7 +230,11 @@ pub fn stereographic_map(table: &mut Table, cases: usize, seed: u64) -> Result<(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut k = 0;
     while k < cases {
-        let (p, q): (f64, f64) = (rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let bound = sailcycler::nlp::steering::DISK_BOUND;
+        let (p, q): (f64, f64) = (
+            rng.random_range(-bound..bound),
+            rng.random_range(-bound..bound),
+        );
         let w = p.hypot(q);
         if w < 0.05 || (w - 1.0).abs() < 0.02 {
             continue;
