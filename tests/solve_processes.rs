@@ -51,3 +51,57 @@ fn a_trial_does_not_depend_on_the_trials_beside_it() {
     let (header, _) = trial_lines(problem, 1, &["--in-process"]);
     assert!(header.contains("in this process"), "{header}");
 }
+
+/// A trial's start goes to its child process and its point comes back as JSON, and study
+/// cells are warm-started from points read back from JSON files: every `f64` must survive
+/// that bit for bit, or the child solves from a start one ulp away and (IPOPT's iteration
+/// path being chaotic) threads and processes, or a resumed and an uninterrupted study, part
+/// ways. serde_json's default float parser misreads about 19 % of such values by one ulp
+/// (measured: 192 645 of 10⁶ seeded values), hence its `float_roundtrip` feature.
+#[test]
+fn trial_messages_carry_every_f64_bit_for_bit() {
+    use rand::{Rng, SeedableRng};
+    use sailcycler::nlp::multistart::TrialRequest;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    // including values the default parser is known to misread
+    let mut start = vec![
+        2.2342087589891268e-7,
+        -9.945952283110959,
+        1.0824545758198033e-12,
+    ];
+    start.extend((0..20_000).map(|_| {
+        let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+        sign * rng.random::<f64>() * 10f64.powi(rng.random_range(-12..3))
+    }));
+    let req = TrialRequest {
+        problem: sailcycler::config::ProblemConfig::from_toml(
+            &std::fs::read_to_string(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/examples/earth_self_cycler.toml"
+            ))
+            .unwrap(),
+        )
+        .unwrap(),
+        start: start.clone(),
+        trial: 0,
+    };
+    let back: TrialRequest = serde_json::from_str(&serde_json::to_string(&req).unwrap()).unwrap();
+    let differ = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .filter(|(x, y)| x.to_bits() != y.to_bits())
+            .count()
+    };
+    assert_eq!(back.start.len(), start.len());
+    assert_eq!(
+        differ(&back.start, &start),
+        0,
+        "starts changed in the round trip"
+    );
+    let x: Vec<f64> = serde_json::from_str(&serde_json::to_string(&start).unwrap()).unwrap();
+    assert_eq!(
+        differ(&x, &start),
+        0,
+        "a point (a trial reply's, a cell's) read back from JSON changed"
+    );
+}
