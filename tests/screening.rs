@@ -20,6 +20,69 @@ fn self_cycler(trials: usize) -> ProblemConfig {
     cfg
 }
 
+/// A kept trial whose screening solve ended before the cap takes it over as its first round
+/// (marked `from_screen`), and its outcome is still, bit for bit, the one it has without
+/// screening: the same point, β, iterations, stop and rounds. With a cap the screens reach
+/// before they end, nothing is taken over.
+#[test]
+fn a_kept_trial_takes_over_its_screening_solve_that_ended_before_the_cap() {
+    let full_cfg = self_cycler(4);
+    let chain = full_cfg.to_chain().unwrap();
+    let full = multi_start_default(&chain, &full_cfg).unwrap();
+    for (iterations, expect_taken) in [(1500, true), (5, false)] {
+        let mut cfg = full_cfg.clone();
+        cfg.guess.screen = Some(Screening {
+            iterations,
+            keep: 3,
+        });
+        let screened = multi_start_default(&chain, &cfg).unwrap();
+        let kept: Vec<&TrialOutcome> = screened
+            .trials
+            .iter()
+            .filter(|t| t.stop != StopReason::Screened)
+            .collect();
+        assert_eq!(kept.len(), 3);
+        let mut taken = 0;
+        for t in &kept {
+            let f = &full.trials[t.trial];
+            let differ =
+                t.x.iter()
+                    .zip(&f.x)
+                    .filter(|(a, b)| a.to_bits() != b.to_bits());
+            assert_eq!(t.x.len(), f.x.len());
+            assert_eq!(differ.count(), 0, "trial {}: entries of the point", t.trial);
+            assert_eq!(t.beta.to_bits(), f.beta.to_bits(), "trial {}", t.trial);
+            assert_eq!(t.iterations, f.iterations, "trial {}", t.trial);
+            assert_eq!((t.stop, t.rounds), (f.stop, f.rounds), "trial {}", t.trial);
+            assert_eq!(t.history.len(), f.history.len());
+            for (a, b) in t.history.iter().zip(&f.history) {
+                assert_eq!(
+                    (&a.status, a.iterations, a.beta.to_bits(), a.hessians),
+                    (&b.status, b.iterations, b.beta.to_bits(), b.hessians),
+                    "trial {}: a round",
+                    t.trial
+                );
+            }
+            assert!(t.history[1..].iter().all(|r| !r.from_screen));
+            assert!(f.history.iter().all(|r| !r.from_screen), "unscreened");
+            let first = &f.history[0];
+            let ended_before_cap = first.status != "Maximum_Iterations_Exceeded"
+                && first.iterations <= iterations as usize;
+            assert_eq!(
+                t.history[0].from_screen, ended_before_cap,
+                "trial {}: screen cap {iterations}, first round {} in {} iterations",
+                t.trial, first.status, first.iterations
+            );
+            taken += usize::from(t.history[0].from_screen);
+        }
+        assert_eq!(
+            taken > 0,
+            expect_taken,
+            "screen cap {iterations}: {taken} taken over"
+        );
+    }
+}
+
 #[test]
 fn kept_trials_are_the_unscreened_trials_and_the_rest_is_marked() {
     let full_cfg = self_cycler(4);
@@ -106,6 +169,7 @@ fn screened(trial: usize, beta: f64, violation: Option<f64>) -> TrialOutcome {
             velocity_error_m_s: Vec::new(),
         }),
         x: Vec::new(),
+        first_round: None,
     }
 }
 

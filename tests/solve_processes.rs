@@ -84,6 +84,7 @@ fn trial_messages_carry_every_f64_bit_for_bit() {
         .unwrap(),
         start: start.clone(),
         trial: 0,
+        first_round: None,
     };
     let back: TrialRequest = serde_json::from_str(&serde_json::to_string(&req).unwrap()).unwrap();
     let differ = |a: &[f64], b: &[f64]| {

@@ -23,7 +23,7 @@ use crate::chain::Chain;
 use crate::config::ProblemConfig;
 use crate::error::{Error, Result};
 use crate::nlp::guess::{default_guess, perturb, PerturbationSizes};
-use crate::nlp::solve::{solve_from, MultiStart, StopReason, TrialOutcome};
+use crate::nlp::solve::{solve_from_round, MultiStart, RoundSolve, StopReason, TrialOutcome};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -49,29 +49,39 @@ pub struct TrialRequest {
     pub start: Vec<f64>,
     /// Trial index.
     pub trial: usize,
+    /// The trial's screening solve, taken over as its first round
+    /// ([`solve_from_round`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_round: Option<RoundSolve>,
 }
 
-/// A trial's outcome with its decision vector (which [`TrialOutcome`] does not serialise).
+/// A trial's outcome with its decision vector and first round (which [`TrialOutcome`] does
+/// not serialise).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrialReply {
     /// The outcome.
     pub outcome: TrialOutcome,
     /// Final decision vector.
     pub x: Vec<f64>,
+    /// The first round's solve.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_round: Option<RoundSolve>,
 }
 
 /// Serve one [`TrialRequest`] (the body of `sailcycler trial`).
 pub fn run_trial_request(req: &TrialRequest) -> Result<TrialReply> {
     let chain = req.problem.to_chain()?;
-    let outcome = solve_from(
+    let outcome = solve_from_round(
         &chain,
         req.start.clone(),
         req.trial,
         &req.problem.solver,
         &req.problem.integrator,
+        req.first_round.clone(),
     )?;
     Ok(TrialReply {
         x: outcome.x.clone(),
+        first_round: outcome.first_round.clone(),
         outcome,
     })
 }
@@ -116,6 +126,7 @@ fn trial_in_child(exe: &PathBuf, req: &TrialRequest, key: &str) -> TrialOutcome 
         history: Vec::new(),
         validation: None,
         x: req.start.clone(),
+        first_round: None,
     }
 }
 
@@ -149,6 +160,7 @@ fn trial_in_process(exe: &PathBuf, req: &TrialRequest) -> Result<TrialOutcome> {
         serde_json::from_slice(&out.stdout).map_err(|e| io(std::io::Error::other(e)))?;
     Ok(TrialOutcome {
         x: reply.x,
+        first_round: reply.first_round,
         ..reply.outcome
     })
 }
@@ -211,8 +223,11 @@ pub struct TrialPlan {
 /// own start; only the first `keep` trials in [`screening_rank`] order (validated-feasible
 /// screens by β, then the others by violation) are then solved in full, **from their
 /// original starts**, so a kept trial's outcome is exactly the one it has without
-/// screening. The others keep their screening outcome (stop reason
-/// [`StopReason::Screened`]). Measured (with the earlier order by β alone) on the relaxed
+/// screening. A kept trial whose screening solve ended before the cap (IPOPT stopped for a
+/// reason of its own) takes that solve over as its first round instead of repeating it — the
+/// same IPOPT run, only its cap differs ([`crate::nlp::solve::solve_from_round`]; the round is
+/// marked `from_screen` in the trial's history). The others keep their screening outcome
+/// (stop reason [`StopReason::Screened`]). Measured (with the earlier order by β alone) on the relaxed
 /// 7-pair Earth–Mars cells with 8 fresh trials and 100 iterations (benches/NLP.md): in the
 /// simple model the two lowest screened β were the two lowest final β (keep 2: same best β
 /// for ~1/6 of the trial time); in the solar model the best trial ranked 4th after screening
@@ -315,17 +330,20 @@ pub fn run_cell(
     let starts = trial_starts(chain, cfg, key, warm, trials, fresh, sizes);
     let total = starts.len();
     let batch = if stale == 0 { total.max(1) } else { stale };
-    let run = |problem: &ProblemConfig, (i, x0): (usize, Vec<f64>)| match TRIAL_EXE.get() {
-        Some(exe) => Ok(trial_in_child(
-            exe,
-            &TrialRequest {
-                problem: problem.clone(),
-                start: x0,
-                trial: i,
-            },
-            key,
-        )),
-        None => solve_from(chain, x0, i, &problem.solver, &problem.integrator),
+    let run = |problem: &ProblemConfig, (i, x0, first): (usize, Vec<f64>, Option<RoundSolve>)| {
+        match TRIAL_EXE.get() {
+            Some(exe) => Ok(trial_in_child(
+                exe,
+                &TrialRequest {
+                    problem: problem.clone(),
+                    start: x0,
+                    trial: i,
+                    first_round: first,
+                },
+                key,
+            )),
+            None => solve_from_round(chain, x0, i, &problem.solver, &problem.integrator, first),
+        }
     };
     let best_beta = |outcomes: &[TrialOutcome]| {
         outcomes
@@ -334,7 +352,11 @@ pub fn run_cell(
             .map(|t| t.beta)
             .fold(f64::INFINITY, f64::min)
     };
-    let mut starts: Vec<(usize, Vec<f64>)> = starts.into_iter().enumerate().collect();
+    let mut starts: Vec<(usize, Vec<f64>, Option<RoundSolve>)> = starts
+        .into_iter()
+        .enumerate()
+        .map(|(i, x)| (i, x, None))
+        .collect();
     let mut screened: Vec<TrialOutcome> = Vec::new();
     if let Some(s) = screen.filter(|s| s.keep < total) {
         let problem = s.problem(cfg);
@@ -348,7 +370,15 @@ pub fn run_cell(
         for &i in &rank[..s.keep] {
             kept[i] = true;
         }
-        starts.retain(|(i, _)| kept[*i]);
+        starts.retain(|(i, _, _)| kept[*i]);
+        // a kept trial whose screening solve ended before its cap has solved its first round
+        // already (solve_from_round)
+        for (i, _, first) in &mut starts {
+            *first = outcomes
+                .iter_mut()
+                .find(|t| t.trial == *i)
+                .and_then(|t| t.first_round.take());
+        }
         outcomes.retain(|t| !kept[t.trial]);
         for t in &mut outcomes {
             t.converged = false;

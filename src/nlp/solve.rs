@@ -68,6 +68,47 @@ pub struct RoundRecord {
     /// iteration settles, 0 after).
     #[serde(default)]
     pub clock_floor: f64,
+    /// The round is the trial's screening solve, taken over instead of solved again (it
+    /// ended before the screening's iteration cap, so the first round of the full solve is
+    /// the same IPOPT run: [`crate::nlp::multistart::Screening`]).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub from_screen: bool,
+}
+
+/// The end of one round's IPOPT solve, in the chain's coordinates: what the proximal
+/// iteration of [`solve_from`] takes from it, and what a screening solve hands on to the full
+/// solve of its kept trial ([`solve_from_round`]).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct RoundSolve {
+    /// Final point (chain coordinates, non-dimensional).
+    pub x: Vec<f64>,
+    /// IPOPT status, e.g. `Solve_Succeeded`.
+    pub status: String,
+    /// IPOPT reported a success (and no callback panicked).
+    pub success: bool,
+    /// IPOPT iterations.
+    pub iterations: usize,
+    /// Wall time of the solve \[s\].
+    pub wall_time_s: f64,
+    /// Constraint evaluations that failed inside the solve.
+    pub failed_evaluations: usize,
+    /// The proximal term's stationarity residual at `x` ([`TrialOutcome::kkt_residual`]).
+    pub residual: f64,
+    /// Hessian evaluations.
+    pub hessians: usize,
+}
+
+impl RoundSolve {
+    /// The solve stopped for a reason of its own, not at its iteration or CPU-time cap, so a
+    /// solve of the same problem from the same start with a larger cap takes the same
+    /// deterministic path to the same end (IPOPT tests the cap only after its convergence
+    /// tests, and nothing else in the round depends on the cap).
+    pub fn ended_before_its_cap(&self) -> bool {
+        !matches!(
+            self.status.as_str(),
+            "Maximum_Iterations_Exceeded" | "Maximum_CpuTime_Exceeded"
+        )
+    }
 }
 
 /// Outcome of one trial.
@@ -113,6 +154,10 @@ pub struct TrialOutcome {
     /// Final decision vector (non-dimensional).
     #[serde(skip)]
     pub x: Vec<f64>,
+    /// The first round's IPOPT solve (`None` if no round was solved, e.g. a failed child
+    /// process): a screening solve's, handed on to its kept trial.
+    #[serde(skip)]
+    pub first_round: Option<RoundSolve>,
 }
 
 impl TrialOutcome {
@@ -237,6 +282,24 @@ pub fn solve_from(
     solver: &SolverConfig,
     integ: &IntegratorConfig,
 ) -> Result<TrialOutcome> {
+    solve_from_round(chain, start, trial, solver, integ, None)
+}
+
+/// [`solve_from`] whose first round is `first` instead of an IPOPT solve, when given: the
+/// screening solve of the same trial (the same problem from the same start, one round with a
+/// smaller iteration cap) that ended before its cap ([`RoundSolve::ended_before_its_cap`]),
+/// so the outcome is bit for bit the one [`solve_from`] returns, without solving that round
+/// twice. Ignored with `solver.warm_multipliers` (the next round would need the round's
+/// multipliers, which a [`RoundSolve`] does not carry).
+pub fn solve_from_round(
+    chain: &Chain,
+    start: Vec<f64>,
+    trial: usize,
+    solver: &SolverConfig,
+    integ: &IntegratorConfig,
+    first: Option<RoundSolve>,
+) -> Result<TrialOutcome> {
+    let mut given = first.filter(|r| !solver.warm_multipliers && r.ended_before_its_cap());
     solver.backend.ensure_built()?;
     solver.check_clock_floor()?;
     let gamma = solver.proximal_weight_factor;
@@ -277,40 +340,30 @@ pub fn solve_from(
     let (lo, hi) = chain.variable_bounds();
     // the clock weight floor, lifted once the floored iteration has settled
     let mut clock_floor = solver.clock_weight_floor;
+    let mut first_round = None;
     for round in 0..solver.proximal_rounds.max(1) {
         let extrapolated = anchor.is_some();
         let anchored = anchor.take().unwrap_or_else(|| centre.clone());
-        let mut nlp =
-            ChainNlp::with_centre(chain, centre.clone(), anchored.clone(), rho, clock_floor);
-        if solver.steering_variables == SteeringVariables::Stereographic {
-            nlp = nlp.with_stereographic_steering();
+        let from_screen = given.is_some();
+        let (s, mult) = match given.take() {
+            Some(r) => (r, None),
+            None => solve_round(
+                chain,
+                (&centre, &anchored, rho, clock_floor),
+                solver,
+                integ,
+                &options,
+                centre_mult.clone(),
+            )?,
+        };
+        if round == 0 {
+            first_round = Some(s.clone());
         }
-        let hessian_tol = solver.hessian_tol.max(integ.tol);
-        nlp = match solver.hessian {
-            HessianMode::FiniteDifference => nlp.with_difference_hessian(hessian_tol),
-            HessianMode::Exact => nlp.with_exact_hessian(hessian_tol),
-            HessianMode::LimitedMemory => nlp,
-        };
-        let round_options = match centre_mult.clone() {
-            Some(m) => {
-                nlp = nlp.with_multipliers(m);
-                warm_start_options(&options)
-            }
-            _ => options.clone(),
-        };
-        // (a backend this binary lacks was refused before the first round)
-        let mut s = match solver.backend {
-            #[cfg(feature = "ripopt")]
-            crate::config::Backend::Ripopt => super::ripopt::solve(&mut nlp, &round_options)?,
-            _ => ipopt::solve(&mut nlp, &round_options)?,
-        };
-        // the residual in the solver's coordinates, everything else in the chain's
-        let residual = nlp.proximal_residual(&s.x);
-        s.x = nlp.chain_point(&s.x);
+        let residual = s.residual;
         rounds += 1;
         iterations += s.iterations;
-        wall += s.wall_time.as_secs_f64();
-        failed += nlp.failed_evaluations;
+        wall += s.wall_time_s;
+        failed += s.failed_evaluations;
         let beta = chain.objective(&s.x);
         let validation = check(&s.x);
         let feasible = validation.as_ref().is_some_and(|v| v.feasible);
@@ -318,27 +371,23 @@ pub fn solve_from(
             best = Some(Point {
                 x: s.x.clone(),
                 beta,
-                status: s.status.name().to_string(),
+                status: s.status.clone(),
                 validation: validation.clone().expect("feasible implies validated"),
                 kkt_residual: Some(residual),
             });
         }
-        let success = s.is_success();
+        let success = s.success;
         history.push(RoundRecord {
             weight: rho,
-            status: s.status.name().to_string(),
+            status: s.status.clone(),
             iterations: s.iterations,
             beta,
             feasible,
-            hessians: nlp.hessian_evaluations(),
+            hessians: s.hessians,
             clock_floor,
+            from_screen,
         });
-        last = Some((
-            s.x.clone(),
-            s.status.name().to_string(),
-            validation,
-            Some(residual),
-        ));
+        last = Some((s.x.clone(), s.status.clone(), validation, Some(residual)));
         // a "successful" round may jump to another basin with a higher β: not progress —
         // unless β is back within the stop test's tolerance of the centre's (a re-solve
         // that confirms the centre up to rounding)
@@ -382,7 +431,7 @@ pub fn solve_from(
                         .collect(),
                 );
             }
-            centre_mult = solver.warm_multipliers.then(|| Multipliers::of(&s));
+            centre_mult = mult;
             centre = s.x;
             centre_beta = beta;
             rho = (rho / gamma).max(floor);
@@ -394,7 +443,7 @@ pub fn solve_from(
             floor = floor.max((rho * gamma).min(rho_max));
             let moved = feasible && beta < centre_beta;
             if moved {
-                centre_mult = solver.warm_multipliers.then(|| Multipliers::of(&s));
+                centre_mult = mult;
                 centre = s.x;
                 centre_beta = beta;
             }
@@ -457,7 +506,59 @@ pub fn solve_from(
         history,
         validation,
         x,
+        first_round,
     })
+}
+
+/// One round's IPOPT solve (or ripopt's, per `solver.backend`): the proximal problem around
+/// the centre `x̄_c` with the anchor `x̄`, weight ρ and clock weight floor κ_c, started from the
+/// centre (with `warm`: from the centre's solve's multipliers, [`warm_start_options`]). Returns
+/// the round's end in the chain's coordinates and, with `solver.warm_multipliers`, its
+/// multipliers for the next round.
+fn solve_round(
+    chain: &Chain,
+    (centre, anchor, rho, clock_floor): (&[f64], &[f64], f64, f64),
+    solver: &SolverConfig,
+    integ: &IntegratorConfig,
+    options: &IpoptOptions,
+    warm: Option<Multipliers>,
+) -> Result<(RoundSolve, Option<Multipliers>)> {
+    let mut nlp = ChainNlp::with_centre(chain, centre.to_vec(), anchor.to_vec(), rho, clock_floor);
+    if solver.steering_variables == SteeringVariables::Stereographic {
+        nlp = nlp.with_stereographic_steering();
+    }
+    let hessian_tol = solver.hessian_tol.max(integ.tol);
+    nlp = match solver.hessian {
+        HessianMode::FiniteDifference => nlp.with_difference_hessian(hessian_tol),
+        HessianMode::Exact => nlp.with_exact_hessian(hessian_tol),
+        HessianMode::LimitedMemory => nlp,
+    };
+    let round_options = match warm {
+        Some(m) => {
+            nlp = nlp.with_multipliers(m);
+            warm_start_options(options)
+        }
+        _ => options.clone(),
+    };
+    // (a backend this binary lacks was refused before the first round)
+    let s = match solver.backend {
+        #[cfg(feature = "ripopt")]
+        crate::config::Backend::Ripopt => super::ripopt::solve(&mut nlp, &round_options)?,
+        _ => ipopt::solve(&mut nlp, &round_options)?,
+    };
+    let mult = solver.warm_multipliers.then(|| Multipliers::of(&s));
+    // the residual in the solver's coordinates, everything else in the chain's
+    let round = RoundSolve {
+        residual: nlp.proximal_residual(&s.x),
+        x: nlp.chain_point(&s.x),
+        status: s.status.name().to_string(),
+        success: s.is_success(),
+        iterations: s.iterations,
+        wall_time_s: s.wall_time.as_secs_f64(),
+        failed_evaluations: nlp.failed_evaluations,
+        hessians: nlp.hessian_evaluations(),
+    };
+    Ok((round, mult))
 }
 
 /// Result of a multi-start.
