@@ -137,6 +137,25 @@ fn kept_trials_are_the_unscreened_trials_and_the_rest_is_marked() {
             t.trial
         );
     }
+    // every trial records its screening solve: its place in the order and its outcome
+    let order = screening_rank(&screens);
+    for t in &screened.trials {
+        let r = t.screen.as_ref().expect("a screening record");
+        assert_eq!(order[r.rank], t.trial, "trial {}: its place", t.trial);
+        assert_eq!(
+            r.rank < 2,
+            t.stop != StopReason::Screened,
+            "kept = first two"
+        );
+        let s = &screens[t.trial];
+        assert_eq!(
+            (r.beta.to_bits(), r.iterations, &r.status, r.feasible),
+            (s.beta.to_bits(), s.iterations, &s.status, s.is_feasible()),
+            "trial {}: the screening outcome",
+            t.trial
+        );
+    }
+    assert!(full.trials.iter().all(|t| t.screen.is_none()), "unscreened");
     let mut kept_trials: Vec<usize> = kept.iter().map(|t| t.trial).collect();
     let mut first_two = screening_rank(&screens)[..2].to_vec();
     kept_trials.sort();
@@ -170,6 +189,7 @@ fn screened(trial: usize, beta: f64, violation: Option<f64>) -> TrialOutcome {
         }),
         x: Vec::new(),
         first_round: None,
+        screen: None,
     }
 }
 

@@ -23,7 +23,9 @@ use crate::chain::Chain;
 use crate::config::ProblemConfig;
 use crate::error::{Error, Result};
 use crate::nlp::guess::{default_guess, perturb, PerturbationSizes};
-use crate::nlp::solve::{solve_from_round, MultiStart, RoundSolve, StopReason, TrialOutcome};
+use crate::nlp::solve::{
+    solve_from_round, MultiStart, RoundSolve, ScreenRecord, StopReason, TrialOutcome,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -127,6 +129,7 @@ fn trial_in_child(exe: &PathBuf, req: &TrialRequest, key: &str) -> TrialOutcome 
         validation: None,
         x: req.start.clone(),
         first_round: None,
+        screen: None,
     }
 }
 
@@ -358,6 +361,7 @@ pub fn run_cell(
         .map(|(i, x)| (i, x, None))
         .collect();
     let mut screened: Vec<TrialOutcome> = Vec::new();
+    let mut records: Vec<Option<ScreenRecord>> = vec![None; total];
     if let Some(s) = screen.filter(|s| s.keep < total) {
         let problem = s.problem(cfg);
         let mut outcomes = starts
@@ -369,6 +373,9 @@ pub fn run_cell(
         let mut kept = vec![false; total];
         for &i in &rank[..s.keep] {
             kept[i] = true;
+        }
+        for (place, &i) in rank.iter().enumerate() {
+            records[i] = Some(ScreenRecord::of(&outcomes[i], place));
         }
         starts.retain(|(i, _, _)| kept[*i]);
         // a kept trial whose screening solve ended before its cap has solved its first round
@@ -407,6 +414,9 @@ pub fn run_cell(
     let skipped = total - screened_out - outcomes.len();
     outcomes.extend(screened);
     outcomes.sort_by_key(|t| t.trial);
+    for t in &mut outcomes {
+        t.screen = records[t.trial].take();
+    }
     Ok(CellRun {
         multi_start: MultiStart::from_trials(outcomes),
         skipped,

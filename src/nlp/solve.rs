@@ -158,6 +158,44 @@ pub struct TrialOutcome {
     /// process): a screening solve's, handed on to its kept trial.
     #[serde(skip)]
     pub first_round: Option<RoundSolve>,
+    /// The trial's screening solve, when the multi-start screened (absent otherwise): its
+    /// place in the screening order and its outcome — for a kept trial what the screen saw
+    /// before the full solve, so other `keep` and batch rules can be evaluated afterwards.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub screen: Option<ScreenRecord>,
+}
+
+/// A trial's screening solve as the multi-start records it
+/// ([`crate::nlp::multistart::Screening`]).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct ScreenRecord {
+    /// Place in the screening order ([`crate::nlp::multistart::screening_rank`]; 0 first,
+    /// the first `keep` are kept).
+    pub rank: usize,
+    /// β at the end of the screening solve.
+    pub beta: f64,
+    /// Largest constraint violation in its independent validation (`None` if that failed).
+    pub max_violation: Option<f64>,
+    /// Validated feasible.
+    pub feasible: bool,
+    /// IPOPT status.
+    pub status: String,
+    /// IPOPT iterations.
+    pub iterations: usize,
+}
+
+impl ScreenRecord {
+    /// The record of screening outcome `t` at place `rank`.
+    pub fn of(t: &TrialOutcome, rank: usize) -> Self {
+        Self {
+            rank,
+            beta: t.beta,
+            max_violation: t.validation.as_ref().map(|v| v.max_violation),
+            feasible: t.is_feasible(),
+            status: t.status.clone(),
+            iterations: t.iterations,
+        }
+    }
 }
 
 impl TrialOutcome {
@@ -507,6 +545,7 @@ pub fn solve_from_round(
         validation,
         x,
         first_round,
+        screen: None,
     })
 }
 

@@ -6,7 +6,7 @@ use super::shard::Shard;
 use super::spec::StudyConfig;
 use crate::error::{Error, Result};
 use crate::mit::compare::CrossModel;
-use crate::nlp::solve::{StopReason, TrialOutcome};
+use crate::nlp::solve::{ScreenRecord, StopReason, TrialOutcome};
 use crate::report::output::write_atomic;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -83,6 +83,10 @@ pub struct TrialSummary {
     pub iterations: usize,
     /// Wall time \[s\].
     pub wall_time_s: f64,
+    /// The trial's screening solve (with `study.screen`): place in the screening order, β,
+    /// violation, status, iterations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub screen: Option<ScreenRecord>,
 }
 
 impl From<&TrialOutcome> for TrialSummary {
@@ -96,6 +100,7 @@ impl From<&TrialOutcome> for TrialSummary {
             stop: Some(t.stop),
             iterations: t.iterations,
             wall_time_s: t.wall_time_s,
+            screen: t.screen.clone(),
         }
     }
 }
