@@ -143,7 +143,8 @@ pub struct TrialOutcome {
     /// itself (validated feasible, and no round found a lower β), which no round solved.
     #[serde(default)]
     pub kkt_residual: Option<f64>,
-    /// Wall time of the solve \[s\].
+    /// Wall time of the solve \[s\] (a first round taken over from the screening solve counts
+    /// with the screening solve's wall time).
     pub wall_time_s: f64,
     /// Constraint evaluations that failed inside the solve.
     pub failed_evaluations: usize,
@@ -337,7 +338,9 @@ pub fn solve_from_round(
     integ: &IntegratorConfig,
     first: Option<RoundSolve>,
 ) -> Result<TrialOutcome> {
-    let mut given = first.filter(|r| !solver.warm_multipliers && r.ended_before_its_cap());
+    let mut given = first.filter(|r| {
+        !solver.warm_multipliers && r.ended_before_its_cap() && r.x.len() == start.len()
+    });
     solver.backend.ensure_built()?;
     solver.check_clock_floor()?;
     let gamma = solver.proximal_weight_factor;
