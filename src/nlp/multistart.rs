@@ -369,22 +369,17 @@ pub fn run_cell(
             .into_par_iter()
             .map(|t| run(&problem, t))
             .collect::<Result<Vec<_>>>()?;
-        let rank = screening_rank(&outcomes);
+        // the screens ran in trial order: position i in `outcomes` is trial i
         let mut kept = vec![false; total];
-        for &i in &rank[..s.keep] {
-            kept[i] = true;
-        }
-        for (place, &i) in rank.iter().enumerate() {
+        for (place, &i) in screening_rank(&outcomes).iter().enumerate() {
+            kept[i] = place < s.keep;
             records[i] = Some(ScreenRecord::of(&outcomes[i], place));
         }
         starts.retain(|(i, _, _)| kept[*i]);
         // a kept trial whose screening solve ended before its cap has solved its first round
         // already (solve_from_round)
         for (i, _, first) in &mut starts {
-            *first = outcomes
-                .iter_mut()
-                .find(|t| t.trial == *i)
-                .and_then(|t| t.first_round.take());
+            *first = outcomes[*i].first_round.take();
         }
         outcomes.retain(|t| !kept[t.trial]);
         for t in &mut outcomes {

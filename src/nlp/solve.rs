@@ -104,10 +104,13 @@ impl RoundSolve {
     /// deterministic path to the same end (IPOPT tests the cap only after its convergence
     /// tests, and nothing else in the round depends on the cap).
     pub fn ended_before_its_cap(&self) -> bool {
-        !matches!(
-            self.status.as_str(),
-            "Maximum_Iterations_Exceeded" | "Maximum_CpuTime_Exceeded"
-        )
+        use super::ipopt::IpoptStatus;
+        ![
+            IpoptStatus::MaximumIterationsExceeded,
+            IpoptStatus::MaximumCpuTimeExceeded,
+        ]
+        .iter()
+        .any(|cap| cap.name() == self.status)
     }
 }
 

@@ -229,8 +229,8 @@ pub fn softmax_grid(table: &mut Table, cases: usize, seed: u64, n_max: usize) ->
 pub fn stereographic_map(table: &mut Table, cases: usize, seed: u64) -> Result<()> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut k = 0;
+    let bound = sailcycler::nlp::steering::DISK_BOUND;
     while k < cases {
-        let bound = sailcycler::nlp::steering::DISK_BOUND;
         let (p, q): (f64, f64) = (
             rng.random_range(-bound..bound),
             rng.random_range(-bound..bound),
