@@ -112,6 +112,7 @@ impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
     /// The first-order quantities at `x` under steering `s` (`kuu` = [`Steering::sail_rth_duu`],
     /// passed in so a propagation computes it once per segment) along the columns of `dirs`
     /// (rows `r` 0–2, `v` 3–5, `u` 6–8). Errors where the orbital frame is singular.
+    #[inline(always)]
     pub fn new(
         x: &SVector<D, 6>,
         s: &Steering<D>,
@@ -266,6 +267,7 @@ pub struct ContractedSecond<'a, D: Scalar, const N: usize> {
 
 impl<D: Scalar, const N: usize> AccelerationSecond<D, N> {
     /// The contraction of every pair with the weight `l` ([`ContractedSecond`]).
+    #[inline(always)]
     pub fn contract(&self, l: &Vector3<D>) -> ContractedSecond<'_, D, N> {
         let q = self.r.cross(l);
         let z3 = Vector3::from_element(D::from(0.0));

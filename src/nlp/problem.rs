@@ -52,6 +52,9 @@ pub struct ChainNlp<'a> {
     /// With stereographic steering coordinates: the map from the solver's `y` to the chain's `x`
     /// (`start`, `centre` and every point the solver sees are then `y`).
     stereographic: Option<StereographicCoordinates>,
+    /// With stereographic coordinates: the chain's Hessian values at its point (a buffer
+    /// reused across evaluations).
+    chain_hessian: Vec<f64>,
     /// Number of constraint evaluations that failed (e.g. singular frame, integrator failure).
     pub failed_evaluations: usize,
 }
@@ -116,6 +119,7 @@ impl<'a> ChainNlp<'a> {
             hessian_evaluations: 0,
             multipliers: None,
             stereographic: None,
+            chain_hessian: Vec::new(),
             failed_evaluations: 0,
         }
     }
@@ -358,19 +362,20 @@ impl NlpProblem for ChainNlp<'_> {
         self.hessian_evaluations += 1;
         // with stereographic coordinates the chain's Hessian at its point, carried over by the
         // chain rule (the map's curvature weighted by λᵀ ∂g/∂(a, c) at the same point)
-        let chain_point = match &self.stereographic {
-            None => None,
-            Some(_) => match self.evaluate(x).and_then(|e| e.chain.clone()) {
-                Some(c) => Some(c),
-                None => return false,
-            },
-        };
-        let mut h_x = match chain_point {
-            Some(_) => vec![0.0; vals.len()],
-            None => Vec::new(),
-        };
-        let (point, out) = match &chain_point {
-            Some((xc, _, _)) => (xc.as_slice(), h_x.as_mut_slice()),
+        if self.stereographic.is_some() && self.evaluate(x).is_none() {
+            return false;
+        }
+        let chain_point = self
+            .cache
+            .as_ref()
+            .and_then(|e| e.chain.as_ref())
+            .filter(|_| self.stereographic.is_some());
+        if chain_point.is_some() {
+            self.chain_hessian.clear();
+            self.chain_hessian.resize(vals.len(), 0.0);
+        }
+        let (point, out) = match chain_point {
+            Some((xc, _, _)) => (xc.as_slice(), self.chain_hessian.as_mut_slice()),
             None => (x, &mut *vals),
         };
         let evaluated = match self.hessian.as_mut().expect("checked above") {
@@ -381,8 +386,8 @@ impl NlpProblem for ChainNlp<'_> {
             self.failed_evaluations += 1;
             return false;
         }
-        if let (Some(tc), Some((_, jac_x, maps))) = (&self.stereographic, &chain_point) {
-            tc.hessian(maps, jac_x, lambda, &h_x, vals);
+        if let (Some(tc), Some((_, jac_x, maps))) = (&self.stereographic, chain_point) {
+            tc.hessian(maps, jac_x, lambda, &self.chain_hessian, vals);
         }
         self.add_proximal_diagonal(obj_factor, vals)
     }

@@ -121,10 +121,13 @@ pub struct StereographicCoordinates {
     /// Segment of each slot (`usize::MAX`: not a steering slot).
     segment_of: Vec<usize>,
     /// Jacobian entries of each segment's two columns in one row: `(segment, entry of the
-    /// cone column, entry of the clock column, row)`.
+    /// cone column, entry of the clock column, row)`, by segment (within a segment in the
+    /// Jacobian structure's order).
     jacobian_pairs: Vec<(usize, usize, usize, usize)>,
-    /// Per Hessian entry `(i, j)`: its one to four terms `M_i[α] M_j[β] H_x(α, β)`.
-    hessian_sources: Vec<Vec<Source>>,
+    /// The one to four terms `M_i[α] M_j[β] H_x(α, β)` of every Hessian entry `(i, j)`, entry
+    /// after entry: those of entry `e` are `hessian_sources[hessian_offsets[e]..hessian_offsets[e + 1]]`.
+    hessian_sources: Vec<Source>,
+    hessian_offsets: Vec<usize>,
     /// Hessian entries of each segment's `(pp, pq, qq)` block (lower triangle: `(cone,
     /// cone)`, `(clock, cone)`, `(clock, clock)`).
     diagonal_blocks: Vec<[usize; 3]>,
@@ -144,11 +147,11 @@ struct Source {
 /// The entry `M[component][column]` of one segment's map: `∂(a or c)/∂(p or q)`.
 #[derive(Debug, Clone, Copy)]
 struct MapEntry {
-    segment: usize,
+    segment: u32,
     /// 0: the cone `a`, 1: the clock `c`.
-    component: usize,
+    component: u8,
     /// 0: `p`, 1: `q`.
-    column: usize,
+    column: u8,
 }
 
 impl StereographicCoordinates {
@@ -200,32 +203,34 @@ impl StereographicCoordinates {
             if s == usize::MAX {
                 return vec![(i, None)];
             }
-            let column = usize::from(segments[s].1 == i);
+            let column = u8::from(segments[s].1 == i);
             let entry = |component| {
                 Some(MapEntry {
-                    segment: s,
+                    segment: s as u32,
                     component,
                     column,
                 })
             };
             vec![(segments[s].0, entry(0)), (segments[s].1, entry(1))]
         };
-        let hessian_sources = hessian
-            .iter()
-            .map(|&(i, j)| {
-                let mut v = Vec::with_capacity(4);
-                for (xi, left) in sides(i) {
-                    for (xj, right) in sides(j) {
-                        v.push(Source {
-                            entry: find(xi, xj),
-                            left,
-                            right,
-                        });
-                    }
+        let mut hessian_sources = Vec::with_capacity(4 * hessian.len());
+        let mut hessian_offsets = Vec::with_capacity(hessian.len() + 1);
+        hessian_offsets.push(0);
+        for &(i, j) in &hessian {
+            for (xi, left) in sides(i) {
+                for (xj, right) in sides(j) {
+                    hessian_sources.push(Source {
+                        entry: find(xi, xj),
+                        left,
+                        right,
+                    });
                 }
-                v
-            })
-            .collect();
+            }
+            hessian_offsets.push(hessian_sources.len());
+        }
+        // by segment, each segment's pairs in the structure's order (a stable sort), so that
+        // `hessian` sums each segment's weights in one pass without a buffer
+        jacobian_pairs.sort_by_key(|p| p.0);
         let diagonal_blocks = segments
             .iter()
             .map(|&(a, c)| [find(a, a), find(c, a), find(c, c)])
@@ -235,6 +240,7 @@ impl StereographicCoordinates {
             segment_of,
             jacobian_pairs,
             hessian_sources,
+            hessian_offsets,
             diagonal_blocks,
         }
     }
@@ -293,20 +299,22 @@ impl StereographicCoordinates {
     ) {
         let factor = |side: Option<MapEntry>| match side {
             None => 1.0,
-            Some(e) => maps[e.segment].jacobian[e.component][e.column],
+            Some(e) => maps[e.segment as usize].jacobian[e.component as usize][e.column as usize],
         };
-        for (out, sources) in h_y.iter_mut().zip(&self.hessian_sources) {
-            *out = sources
+        for (out, range) in h_y.iter_mut().zip(self.hessian_offsets.windows(2)) {
+            *out = self.hessian_sources[range[0]..range[1]]
                 .iter()
                 .map(|t| factor(t.left) * factor(t.right) * h_x[t.entry])
                 .sum();
         }
-        let mut lam_j = vec![[0.0; 2]; self.segments.len()];
-        for &(s, ea, ec, r) in &self.jacobian_pairs {
-            lam_j[s][0] += lambda[r] * jac_x[ea];
-            lam_j[s][1] += lambda[r] * jac_x[ec];
-        }
-        for ((block, map), lj) in self.diagonal_blocks.iter().zip(maps).zip(&lam_j) {
+        // λᵀ ∂g/∂(a, c) of each segment (its pairs are contiguous in `jacobian_pairs`)
+        let mut pairs = self.jacobian_pairs.iter().peekable();
+        for (s, (block, map)) in self.diagonal_blocks.iter().zip(maps).enumerate() {
+            let mut lj = [0.0; 2];
+            while let Some(&(_, ea, ec, r)) = pairs.next_if(|p| p.0 == s) {
+                lj[0] += lambda[r] * jac_x[ea];
+                lj[1] += lambda[r] * jac_x[ec];
+            }
             for (e, (da, dc)) in block
                 .iter()
                 .zip(map.cone_second.iter().zip(&map.clock_second))
