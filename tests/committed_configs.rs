@@ -44,6 +44,11 @@ fn committed_inputs_load() {
     let mut failed = Vec::new();
     for f in &files {
         let text = std::fs::read_to_string(f).unwrap();
+        // a study on the ripopt backend loads only in a build with the cargo feature (the
+        // README's test command has it); without it the loader's refusal is the right answer
+        if !cfg!(feature = "ripopt") && text.contains(r#"backend = "ripopt""#) {
+            continue;
+        }
         let loaded = if text.contains("[study]") {
             // and the study.toml a run writes back reads as the same study
             StudyConfig::from_toml(&text).and_then(|cfg| {

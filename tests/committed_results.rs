@@ -21,6 +21,11 @@ fn committed_study_folders_load_and_keep_their_fingerprints() {
             continue;
         }
         let text = std::fs::read_to_string(&toml).unwrap();
+        // a study on the ripopt backend loads only in a build with the cargo feature (the
+        // README's test command has it)
+        if !cfg!(feature = "ripopt") && text.contains(r#"backend = "ripopt""#) {
+            continue;
+        }
         let cfg = StudyConfig::from_toml(&text)
             .unwrap_or_else(|e| panic!("{} no longer loads: {e}", toml.display()));
         studies += 1;
