@@ -2,6 +2,9 @@
 //! searches' problems), the examples, and
 //! the `study.toml` recorded in every committed results folder (the TOML format is frozen).
 
+#[path = "common/backend.rs"]
+mod backend;
+
 use sailcycler::config::ProblemConfig;
 use sailcycler::study::StudyConfig;
 use std::path::{Path, PathBuf};
@@ -44,9 +47,7 @@ fn committed_inputs_load() {
     let mut failed = Vec::new();
     for f in &files {
         let text = std::fs::read_to_string(f).unwrap();
-        // a study on the ripopt backend loads only in a build with the cargo feature (the
-        // README's test command has it); without it the loader's refusal is the right answer
-        if !cfg!(feature = "ripopt") && text.contains(r#"backend = "ripopt""#) {
+        if !backend::loads_in_this_build(&text) {
             continue;
         }
         let loaded = if text.contains("[study]") {

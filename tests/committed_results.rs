@@ -3,6 +3,9 @@
 //! current code computes for that cell — so a rerun resumes the folder instead of refusing it
 //! as "a different study" (a change to how a problem serialises would break that silently).
 
+#[path = "common/backend.rs"]
+mod backend;
+
 use sailcycler::study::{cell_path, check_fingerprint, read_cell, StudyConfig};
 use std::path::PathBuf;
 
@@ -21,9 +24,7 @@ fn committed_study_folders_load_and_keep_their_fingerprints() {
             continue;
         }
         let text = std::fs::read_to_string(&toml).unwrap();
-        // a study on the ripopt backend loads only in a build with the cargo feature (the
-        // README's test command has it)
-        if !cfg!(feature = "ripopt") && text.contains(r#"backend = "ripopt""#) {
+        if !backend::loads_in_this_build(&text) {
             continue;
         }
         let cfg = StudyConfig::from_toml(&text)

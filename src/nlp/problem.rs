@@ -365,11 +365,8 @@ impl NlpProblem for ChainNlp<'_> {
         if self.stereographic.is_some() && self.evaluate(x).is_none() {
             return false;
         }
-        let chain_point = self
-            .cache
-            .as_ref()
-            .and_then(|e| e.chain.as_ref())
-            .filter(|_| self.stereographic.is_some());
+        // (the cache holds a chain point only with stereographic coordinates)
+        let chain_point = self.cache.as_ref().and_then(|e| e.chain.as_ref());
         if chain_point.is_some() {
             self.chain_hessian.clear();
             self.chain_hessian.resize(vals.len(), 0.0);
