@@ -2,24 +2,31 @@
 # Minimum-β solve variants side by side, one trial each, on the example problems and on
 # re-solves of committed study cells: β, stop reason, rounds, iterations, Hessian evaluations,
 # wall time. Prints a Markdown table (benches/NLP.md). Builds with `--features ripopt`.
-#   MATRIX = hessian (default): Newton (finite-difference Hessian of the Lagrangian, the
-#            default) vs quasi-Newton (L-BFGS), with Ipopt and with ripopt (sixth session);
-#   MATRIX = warm: the Newton solve with and without the primal-dual warm start of the
-#            proximal rounds (solver.warm_multipliers), with Ipopt and with ripopt;
+#   MATRIX = hessian (default): Newton (coloured finite-difference Hessian of the Lagrangian)
+#            vs quasi-Newton (L-BFGS), with Ipopt and with ripopt;
+#   MATRIX = warm: the Newton solve (finite-difference Hessian) with and without the
+#            primal-dual warm start of the proximal rounds (solver.warm_multipliers), with
+#            Ipopt and with ripopt;
 #   MATRIX = exact: the exact Hessian of the Lagrangian (second-order leg sensitivities)
-#            vs the finite-difference one with Ipopt, and the exact one with ripopt
-#            (ninth session).
+#            vs the finite-difference one with Ipopt, and the exact one with ripopt.
+# The two study cases warm-start from committed S3 cells; SOLAR_CELL and ALTAIRA_CELL override
+# those solution files (paths from the repository root; defaults: the coarse-seeds a2_b2 cells).
 # Usage: MATRIX=warm benches/hessian_modes.sh [OUT_DIR]   (~40 min on 2 cores; resumable in OUT_DIR)
 set -euo pipefail
 matrix="${MATRIX:-hessian}"
 cd "$(dirname "$0")/.."
+R=papers/sail-cyclers/results
+solar_cell="${SOLAR_CELL:-$R/s3-solar-earth-mars-coarse-seeds/cells/a2_b2.json}"
+altaira_cell="${ALTAIRA_CELL:-$R/s3-altaira-eden-yavin-coarse-seeds/cells/a2_b2.json}"
+for f in "$solar_cell" "$altaira_cell"; do
+  [ -e "$f" ] || { echo "warm-start cell $f not found (set SOLAR_CELL / ALTAIRA_CELL)" >&2; exit 2; }
+done
 cargo build --release --quiet --features ripopt --bin sailcycler
 out="${1:-$(mktemp -d)}"
 mkdir -p "$out"
 # a private copy: later builds must not replace the binary under a running benchmark
 bin="$out/sailcycler"
 cp target/release/sailcycler "$bin"
-R=papers/sail-cyclers/results
 seq14='["Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth", "Mars", "Earth"]'
 seq16='["Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden", "Yavin", "Eden"]'
 # problem FILE SYSTEM SEQUENCE SYNODIC_PERIODS PLANET_A UPPER_A PLANET_B UPPER_B: the relaxed
@@ -45,8 +52,8 @@ cases=(
   "Earth self-cycler (3 legs), default guess|examples/earth_self_cycler.toml|default"
   "Earth–Mars stop-over (2 legs), default guess|examples/earth_mars_stopover.toml|default"
   "near-ballistic Earth–Mars (14 legs), MIT seed|examples/earth_mars_near_ballistic.toml|mit"
-  "solar Earth–Mars 8/12 km/s (14 legs), from the session-5 cell|$out/solar-8-12.toml|$R/s3-solar-earth-mars-coarse-seeds/cells/a2_b2.json"
-  "altaira Eden–Yavin 10/12 km/s (16 legs), from the session-5 cell|$out/altaira-10-12.toml|$R/s3-altaira-eden-yavin-coarse-seeds/cells/a2_b2.json"
+  "solar Earth–Mars 8/12 km/s (14 legs), from the coarse-seeds a2_b2 cell|$out/solar-8-12.toml|$solar_cell"
+  "altaira Eden–Yavin 10/12 km/s (16 legs), from the coarse-seeds a2_b2 cell|$out/altaira-10-12.toml|$altaira_cell"
 )
 # variants: "column 1|column 2|[solver] lines"
 case "$matrix" in

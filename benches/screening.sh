@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Is a short first round a good predictor of a trial's final β? (benches/NLP.md, "Screening
-# the multi-start".) For the relaxed 7-pair Earth–Mars cell (v∞ ≤ 8/12 km/s, n_seg 10) of
+# as a predictor".) For the relaxed 7-pair Earth–Mars cell (v∞ ≤ 8/12 km/s, n_seg 10) of
 # the simple and the solar model, 8 fresh default-guess trials: once cut at 100 IPOPT
 # iterations in one round (the screening solve of `screen = { iterations = 100, … }`), once
 # solved in full. Trials on one thread, so their wall times compare. Prints both logs

@@ -124,6 +124,40 @@ enum Command {
         #[arg(long)]
         no_figures: bool,
     },
+    /// Re-solve a results folder's stored optima from themselves and report any that fall.
+    ///
+    /// Reads DIR/study.toml and DIR/cells/. For every finished cell (or a seeded sample):
+    /// re-validates the stored point by the independent tight-tolerance re-propagation,
+    /// runs one minimum-β trial from it with the study's own settings, and compares the
+    /// objective reached with the stored one. A cell falls when the re-solve is lower by more
+    /// than --tolerance. Writes audit.json and audit.md (to --out, default DIR); exits
+    /// non-zero when any audited cell falls or fails the re-propagation.
+    Audit {
+        /// The results folder (with its study.toml and cells/).
+        dir: PathBuf,
+        /// Audit only K cells, drawn with --seed.
+        #[arg(long, value_name = "K")]
+        sample: Option<usize>,
+        /// Seed of the sample.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Absolute drop of the objective above which a cell falls.
+        #[arg(long, default_value_t = 1e-6)]
+        tolerance: f64,
+        /// Cells re-solved at once (each in a child process).
+        #[arg(short, long, default_value_t = 1)]
+        jobs: usize,
+        /// Where to write audit.json and audit.md [default: DIR].
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+        /// Replace each cell that falls by its re-solved point (rewriting its cell file) and
+        /// audit it again, up to 6 times; then rewrite grid.csv and summary.json.
+        #[arg(long)]
+        update: bool,
+        /// Only the summary line.
+        #[arg(short, long)]
+        quiet: bool,
+    },
     /// Run one multi-start trial given as JSON on stdin (used internally by `study`).
     #[command(hide = true)]
     Trial,
@@ -212,6 +246,27 @@ fn main() -> ExitCode {
             fresh,
         } => cli::study::study(config, out, shard, quiet, no_figures, in_process, fresh),
         Command::Trial => cli::trial::trial(),
+        Command::Audit {
+            dir,
+            sample,
+            seed,
+            tolerance,
+            jobs,
+            out,
+            update,
+            quiet,
+        } => cli::audit::run(
+            dir,
+            out,
+            sailcycler::study::audit::AuditOptions {
+                sample,
+                seed,
+                tolerance,
+                jobs,
+                update,
+            },
+            quiet,
+        ),
         Command::Compare {
             a,
             b,

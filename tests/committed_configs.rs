@@ -1,6 +1,6 @@
 //! Every committed input still loads: the paper's study and problem files (with the ballistic
-//! searches' problems), the examples, and
-//! the `study.toml` recorded in every committed results folder (the TOML format is frozen).
+//! searches' problems), the examples, and the `study.toml` recorded in every committed
+//! results folder and input folder (the TOML format is frozen).
 
 #[path = "common/backend.rs"]
 mod backend;
@@ -26,11 +26,9 @@ fn committed_inputs_load() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
     tomls(&root.join("papers/sail-cyclers/configs"), None, &mut files);
-    tomls(
-        &root.join("papers/sail-cyclers/ballistic"),
-        None,
-        &mut files,
-    );
+    for inputs in ["papers/sail-cyclers/inputs", "papers/real-dates/inputs"] {
+        tomls(&root.join(inputs), Some("study.toml"), &mut files);
+    }
     tomls(&root.join("papers/real-dates/configs"), None, &mut files);
     tomls(
         &root.join("papers/real-dates/results"),
@@ -43,7 +41,7 @@ fn committed_inputs_load() {
         Some("study.toml"),
         &mut files,
     );
-    assert!(files.len() > 50, "{} files", files.len());
+    assert!(files.len() > 40, "{} files", files.len());
     let mut failed = Vec::new();
     for f in &files {
         let text = std::fs::read_to_string(f).unwrap();

@@ -1,11 +1,14 @@
-//! The committed study results stay usable: every `papers/{sail-cyclers,real-dates}/results/*/study.toml`
-//! still loads, and every cell file that carries a fingerprint matches the fingerprint the
-//! current code computes for that cell — so a rerun resumes the folder instead of refusing it
-//! as "a different study" (a change to how a problem serialises would break that silently).
+//! The committed study results stay usable and verified: every
+//! `papers/{sail-cyclers,real-dates}/{results,inputs}/*/study.toml` still loads, every cell
+//! file that carries a fingerprint matches the fingerprint the current code computes for that
+//! cell — so a rerun resumes the folder instead of refusing it as "a different study" (a change
+//! to how a problem serialises would break that silently) — and every canonical results
+//! folder carries a passing audit of exactly its committed cells.
 
 #[path = "common/backend.rs"]
 mod backend;
 
+use sailcycler::study::audit::AuditReport;
 use sailcycler::study::{cell_path, check_fingerprint, read_cell, StudyConfig};
 use std::path::PathBuf;
 
@@ -14,10 +17,15 @@ fn committed_study_folders_load_and_keep_their_fingerprints() {
     let papers = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("papers");
     let (mut studies, mut checked) = (0, 0);
     let mut refused = Vec::new();
-    let dirs = ["sail-cyclers/results", "real-dates/results"]
-        .iter()
-        .flat_map(|r| std::fs::read_dir(papers.join(r)).expect("results folder"))
-        .map(|e| e.unwrap().path());
+    let dirs = [
+        "sail-cyclers/results",
+        "sail-cyclers/inputs",
+        "real-dates/results",
+        "real-dates/inputs",
+    ]
+    .iter()
+    .flat_map(|r| std::fs::read_dir(papers.join(r)).expect("results folder"))
+    .map(|e| e.unwrap().path());
     for dir in dirs {
         let toml = dir.join("study.toml");
         if !toml.exists() {
@@ -57,15 +65,15 @@ fn committed_study_folders_load_and_keep_their_fingerprints() {
     assert!(checked >= 100, "only {checked} fingerprinted cells checked");
 }
 
-/// The lowest known cycler of the stop-over cell 0/7 (simple model, 7 pairs, v∞ ≤ 0 km/s at
-/// Earth and ≤ 7 km/s at Mars; papers/sail-cyclers/README.md, sixteenth session) passes the
-/// independent validation at 1e-13 and lies more than 5 % below the 32-trial grid's β of the
-/// same cell — the claim that the grid's stop-over row is too high from 0/7 on.
+/// The stop-over cell 0/7 of the canonical S3 simple grid (7 pairs, v∞ ≤ 0 km/s at Earth and
+/// ≤ 7 km/s at Mars) passes the independent validation at 1e-13 and lies below β = 0.143392,
+/// the lowest value of that cell before the stereographic steering coordinates
+/// (papers/sail-cyclers/README.md, S3).
 #[test]
-fn the_lower_stop_over_cycler_of_cell_0_7_validates() {
+fn the_stop_over_cycler_of_cell_0_7_validates() {
     use sailcycler::nlp::validate::validate;
-    let results = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("papers/sail-cyclers/results");
-    let dir = results.join("s3-simple-stopover-row-32-floor-kept");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("papers/sail-cyclers/results/s3-simple-earth-mars");
     let cfg =
         StudyConfig::from_toml(&std::fs::read_to_string(dir.join("study.toml")).unwrap()).unwrap();
     let cell = cfg
@@ -79,10 +87,64 @@ fn the_lower_stop_over_cycler_of_cell_0_7_validates() {
     let v = validate(&chain, &x, 1e-13, 1e-8).unwrap();
     assert!(v.feasible, "max violation {}", v.max_violation);
     let beta = chain.objective(&x);
-    let grid = read_cell(&results.join("s3-simple-earth-mars-grid-32"), "a0_b7")
-        .unwrap()
-        .beta
-        .unwrap();
-    assert!((beta - 0.143392).abs() < 1e-6, "β = {beta}");
-    assert!(beta < 0.95 * grid, "β = {beta} against the grid's {grid}");
+    assert!(beta < 0.143392, "β = {beta}");
+}
+
+/// The canonical results folders of the studies (README.md of each paper folder).
+const CANONICAL: [&str; 15] = [
+    "sail-cyclers/results/s1-earth",
+    "sail-cyclers/results/s1-venus",
+    "sail-cyclers/results/s1-eden",
+    "sail-cyclers/results/s2-simple-earth-mars",
+    "sail-cyclers/results/s2-solar-earth-mars",
+    "sail-cyclers/results/s2-altaira-eden-yavin",
+    "sail-cyclers/results/s3-simple-earth-mars",
+    "sail-cyclers/results/s3-solar-earth-mars",
+    "sail-cyclers/results/s3-altaira-eden-yavin",
+    "real-dates/results/aldrin-2000-2007",
+    "real-dates/results/eme-2030-2045",
+    "real-dates/results/cycler7-2030-2045",
+    "real-dates/results/eme-open",
+    "real-dates/results/eme-closed",
+    "real-dates/results/eme-sails-sum",
+];
+
+/// Every canonical folder holds `audit.json` (`sailcycler audit`), and it is a passing audit of
+/// the committed cells themselves: every cell with a solution audited (no sample), none
+/// falling or infeasible, each audited objective the one the cell file reports.
+#[test]
+fn every_canonical_folder_carries_a_passing_audit_of_its_cells() {
+    let papers = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("papers");
+    for rel in CANONICAL {
+        let dir = papers.join(rel);
+        let cfg = StudyConfig::from_toml(&std::fs::read_to_string(dir.join("study.toml")).unwrap())
+            .unwrap_or_else(|e| panic!("{rel}/study.toml: {e}"));
+        let text = std::fs::read_to_string(dir.join("audit.json"))
+            .unwrap_or_else(|e| panic!("{rel}/audit.json: {e}"));
+        let report: AuditReport = serde_json::from_str(&text).unwrap();
+        assert!(
+            report.all_pass(),
+            "{rel}: {} fall, {} infeasible",
+            report.fell,
+            report.infeasible
+        );
+        assert_eq!(report.sample, None, "{rel}: a sample, not every cell");
+        let stored: Vec<(String, f64)> = cfg
+            .cells()
+            .unwrap()
+            .iter()
+            .filter_map(|c| read_cell(&dir, &c.key))
+            .filter_map(|r| Some((r.key, r.beta?)))
+            .collect();
+        assert!(!stored.is_empty(), "{rel}: no cells");
+        assert_eq!(report.audited.len(), stored.len(), "{rel}: audited cells");
+        for (a, (key, beta)) in report.audited.iter().zip(&stored) {
+            assert_eq!(&a.key, key, "{rel}");
+            assert!(
+                (a.stored - beta).abs() <= 1e-12 * beta.abs(),
+                "{rel} {key}: audited {} but the cell reports {beta}",
+                a.stored
+            );
+        }
+    }
 }

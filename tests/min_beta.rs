@@ -101,37 +101,33 @@ fn a_failed_round_at_the_largest_weight_is_not_repeated() {
     }
 }
 
-/// The problem of cell `key` of the committed study `study` (its config under
-/// `papers/sail-cyclers/configs/session/`) and the cell's result file.
-fn committed_cell(study: &str, key: &str) -> (ProblemConfig, sailcycler::study::CellResult) {
+/// The problem of cell `key` of the committed results folder `dir` (relative to the
+/// repository; the folder's own `study.toml`) and the cell's result file.
+fn committed_cell(dir: &str, key: &str) -> (ProblemConfig, sailcycler::study::CellResult) {
     use sailcycler::study::{read_cell, StudyConfig};
-    let root = env!("CARGO_MANIFEST_DIR");
-    let cfg = StudyConfig::from_toml(
-        &std::fs::read_to_string(format!(
-            "{root}/papers/sail-cyclers/configs/session/{study}.toml"
-        ))
-        .unwrap(),
-    )
-    .unwrap();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
+    let cfg =
+        StudyConfig::from_toml(&std::fs::read_to_string(dir.join("study.toml")).unwrap()).unwrap();
     let cell = cfg
         .cells()
         .unwrap()
         .into_iter()
         .find(|c| c.key == key)
         .expect("cell of the grid");
-    let dir = std::path::Path::new(root)
-        .join("papers/sail-cyclers/results")
-        .join(study);
     (cell.problem, read_cell(&dir, key).expect("committed cell"))
 }
 
 /// A stop test that holds in a worse minimum than the point returned is not convergence: the
-/// committed S3 simple cell a6_b10 (v∞ ≤ 6/10 km/s, β = 0.005452), re-solved from itself,
+/// S3 simple cell a6_b10 of the earlier angle-coordinate grid (v∞ ≤ 6/10 km/s, β = 0.005452,
+/// `papers/sail-cyclers/inputs/s3-simple-earth-mars-angles`), re-solved from itself in angles,
 /// settles at β ≈ 0.0213 in two confirming rounds; the start is kept (it is lower) and the
 /// trial reports `settled_higher`, not `converged` (nor a round cap: no cap was hit).
 #[test]
 fn settling_in_a_higher_minimum_is_not_convergence() {
-    let (p, r) = committed_cell("s3-simple-earth-mars-grid-newton", "a6_b10");
+    let (p, r) = committed_cell(
+        "papers/sail-cyclers/inputs/s3-simple-earth-mars-angles",
+        "a6_b10",
+    );
     let (beta, x) = (r.beta.unwrap(), r.x.unwrap());
     let chain = p.to_chain().unwrap();
     let t = solve_from(&chain, x, 0, &p.solver, &p.integrator).unwrap();
@@ -200,35 +196,25 @@ fn near_ballistic_earth_mars_from_the_mit_seed() {
     );
 }
 
-/// Committed study cells solved with the Newton solve are fixed points: re-solved from the
-/// reported optimum, β does not fall by > 1e-4 relative. The sample: S1 Earth self-cyclers
-/// (sixth session, finite-difference Hessian), S1 Venus and S1 Eden (tenth session, exact
-/// Hessian), two 7-pair cells of the default S3 simple grid (eleventh session): 4/6 km/s
-/// and the near-ballistic relaxed corner 8/12 km/s, and the relaxed corners of the solar and
-/// altaira models: the default solar grid's 8/12 km/s (β = 0.014592, twelfth session), the
-/// coarse solar grid's 8/12 (0.014272, a different local minimum of the same cell) and the
-/// 8/12 and 10/12 cells of the thirteenth session's relaxed-corner reruns (solar 0.014272,
-/// altaira 0.029133), and the 10/12 cell of the default altaira Newton grid finished in the
-/// fourteenth session (0.021825: the best known altaira value). (The fifth session's
-/// quasi-Newton cells fail this test — e.g. the near-ballistic S3 cell a2_b2, 0.0054545 →
-/// 0.0054509 — which is why they were rerun. So does, since the fourteenth session's adjoint-contracted Hessian, the coarse
-/// altaira grid's 10/12 cell, superseded by the relaxed-corner rerun: 0.0347723 re-solves
-/// to 0.0347652, −2.0e-4, a fixed point of the present solve; papers/sail-cyclers/README.md.)
+/// Committed optima are fixed points: re-solved from the reported optimum with the study's own
+/// settings, β does not fall by > 1e-6 absolute (the audit's rule). A sample of the canonical
+/// folders, one or two cells each, among them the lowest-β cell of every S3 grid (the relaxed
+/// corners, where the families are many); `sailcycler audit` (audit.json in each folder)
+/// covers every cell.
 #[test]
-fn committed_newton_cells_are_fixed_points() {
+fn canonical_cells_are_fixed_points() {
     for (study, keys) in [
-        ("s1-earth-newton", &["n3_v1", "n5_v2", "n7_v1.5"][..]),
-        ("s1-venus-newton", &["n3_v3", "n5_v4"][..]),
-        ("s1-eden-newton", &["n4_v1", "n6_v3"][..]),
-        ("s3-simple-earth-mars-grid-newton", &["a4_b6", "a8_b12"][..]),
-        ("s3-solar-earth-mars-grid-newton", &["a8_b12"][..]),
-        ("s3-solar-earth-mars-coarse-newton", &["a2_b2"][..]),
-        ("s3-solar-earth-mars-relaxed", &["a2_b2"][..]),
-        ("s3-altaira-eden-yavin-relaxed", &["a2_b2"][..]),
-        ("s3-altaira-eden-yavin-grid-newton", &["a10_b12"][..]),
+        ("s1-earth", &["n3_v1", "n7_v1.5"][..]),
+        ("s1-venus", &["n5_v4"][..]),
+        ("s1-eden", &["n6_v3"][..]),
+        ("s2-altaira-eden-yavin", &["p8"][..]),
+        ("s3-simple-earth-mars", &["a4_b6", "a8_b12"][..]),
+        ("s3-solar-earth-mars", &["a8_b12"][..]),
+        ("s3-altaira-eden-yavin", &["a10_b12"][..]),
     ] {
+        let dir = format!("papers/sail-cyclers/results/{study}");
         for &key in keys {
-            let (p, r) = committed_cell(study, key);
+            let (p, r) = committed_cell(&dir, key);
             let beta = r.beta.unwrap();
             let chain = p.to_chain().unwrap();
             let again = solve_from(&chain, r.x.unwrap(), 0, &p.solver, &p.integrator).unwrap();
@@ -238,7 +224,7 @@ fn committed_newton_cells_are_fixed_points() {
             );
             assert!(again.is_feasible());
             assert!(
-                again.beta >= beta * (1.0 - 1e-4),
+                again.beta >= beta - 1e-6,
                 "{study} {key}: re-solve lowered β from {beta} to {}",
                 again.beta
             );
@@ -268,18 +254,16 @@ fn a_feasible_start_is_never_lost() {
     }
 }
 
-/// The witness of a reported optimum that was none: the first session's fresh-start
-/// S3 simple cell a2_b2 (v∞ ≤ 8/12 km/s, β = 0.0417, stopped by the old 30-round cap while β
-/// still fell). Solved from it, the converging solve must pass its stop test below that β,
+/// A reported optimum that was none: a fresh-start S3 simple cell a2_b2 of an early reduced
+/// grid (v∞ ≤ 8/12 km/s, β = 0.0417, stopped by an old 30-round cap while β still fell;
+/// `tests/data/s3-simple-round-capped`). Solved from it, the converging solve must pass its stop test below that β,
 /// and the optimum it returns must be a fixed point (re-solved, β does not fall by > 1e-4).
 #[test]
 fn the_old_round_capped_fresh_cell_solves_to_a_fixed_point() {
-    let (p, r) = committed_cell("s3-simple-earth-mars-fresh", "a2_b2");
+    let (p, r) = committed_cell("tests/data/s3-simple-round-capped", "a2_b2");
     let old = r.beta.unwrap();
     let (beta, again) = fixed_point(&p, r.x.unwrap());
-    eprintln!(
-        "s3-simple-earth-mars-fresh a2_b2: committed {old}, converged {beta}, re-solved {again}"
-    );
+    eprintln!("round-capped a2_b2: committed {old}, converged {beta}, re-solved {again}");
     assert!(beta < old, "{beta} vs the committed {old}");
 }
 

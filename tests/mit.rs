@@ -234,7 +234,7 @@ fn solar_mit_starts_from_the_chain_search() {
     // leads the SCP to a far worse local optimum than the best ballistic-search candidate
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/papers/sail-cyclers/ballistic/problems/solar-earth-mars.toml"
+        "/papers/sail-cyclers/configs/s5-chain-search/solar-earth-mars.toml"
     ))
     .unwrap();
     let cfg = ProblemConfig::from_toml(&text).unwrap();

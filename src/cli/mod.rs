@@ -1,6 +1,7 @@
 //! The commands of the `sailcycler` binary, one module a command; `main.rs` parses the
 //! arguments and dispatches here.
 
+pub mod audit;
 pub mod ballistic;
 pub mod compare;
 pub mod info;

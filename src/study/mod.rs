@@ -24,6 +24,7 @@
 //! feasible for the relaxed bounds), so a cell never reports a β worse than its neighbours'.
 //! Self-cycler cells are independent.
 
+pub mod audit;
 pub mod cells;
 pub mod compare;
 #[cfg(feature = "plots")]

@@ -21,8 +21,8 @@ pub fn seven_pairs(earth: f64, mars: f64) -> (MitProblem, Vec<f64>) {
     (p, x0)
 }
 
-/// The SCP without its second-order correction and violation-driven penalty update, as it
-/// was before the twelfth session.
+/// The SCP without its second-order correction and violation-driven penalty update (its
+/// earlier, first-order form).
 pub fn first_order_settings() -> scp::ScpSettings {
     scp::ScpSettings {
         second_order_correction: false,

@@ -1,11 +1,11 @@
-//! The per-solve [`Session`] and the `extern "C"` trampolines Ipopt calls back into.
+//! The per-solve [`SolveState`] and the `extern "C"` trampolines Ipopt calls back into.
 //!
-//! Ipopt's `user_data` pointer is the address of the [`Session`] that
+//! Ipopt's `user_data` pointer is the address of the [`SolveState`] that
 //! [`solve`](super::solve) creates on its stack and keeps alive (and otherwise
 //! untouched) for the whole `IpoptSolve` call. Each trampoline first checks the
 //! dimensions Ipopt passes (`n`, `m`, `nele_jac`, `nele_hess`) against the ones stored in
-//! the session and reports an evaluation error (`FALSE`) on a mismatch, so the slices it
-//! builds from Ipopt's arrays never use a length other than the one Ipopt announced.
+//! the solve state and reports an evaluation error (`FALSE`) on a mismatch, so the slices
+//! it builds from Ipopt's arrays never use a length other than the one Ipopt announced.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::MutexGuard;
@@ -14,7 +14,7 @@ use super::ffi::{Bool, Index, Number, UserDataPtr, FALSE, TRUE};
 use super::{lock_ipopt, NlpProblem};
 
 /// Per-solve state reached through Ipopt's `user_data` pointer.
-pub(super) struct Session<'a, P: NlpProblem + ?Sized> {
+pub(super) struct SolveState<'a, P: NlpProblem + ?Sized> {
     pub(super) problem: &'a mut P,
     /// Number of variables, as passed to `CreateIpoptProblem`.
     pub(super) n: usize,
@@ -31,7 +31,7 @@ pub(super) struct Session<'a, P: NlpProblem + ?Sized> {
     pub(super) guard: Option<MutexGuard<'static, ()>>,
 }
 
-impl<P: NlpProblem + ?Sized> Session<'_, P> {
+impl<P: NlpProblem + ?Sized> SolveState<'_, P> {
     /// Run `f` on the problem with the Ipopt lock released, catching panics. `None` if
     /// `f` panicked now or a callback panicked before (then `f` is not run).
     fn call<R>(&mut self, f: impl FnOnce(&mut P) -> R) -> Option<R> {
@@ -61,21 +61,21 @@ pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "panic with a non-string payload".to_owned())
 }
 
-/// Recover the session from Ipopt's `user_data`.
+/// Recover the solve state from Ipopt's `user_data`.
 ///
 /// # Safety
-/// `user_data` must be the pointer to the live `Session<P>` passed to `IpoptSolve`, and
-/// no other reference to that session may be used while the returned one is.
+/// `user_data` must be the pointer to the live `SolveState<P>` passed to `IpoptSolve`, and
+/// no other reference to that solve state may be used while the returned one is.
 // SAFETY: the contract above is what makes the cast and the exclusive borrow sound:
-// Ipopt hands `user_data` back unmodified, `solve` does not touch `session` during
+// Ipopt hands `user_data` back unmodified, `solve` does not touch `solve_state` during
 // `IpoptSolve`, and Ipopt runs one callback at a time on the solving thread.
-unsafe fn session<'s, 'a, P: NlpProblem + ?Sized>(
+unsafe fn solve_state<'s, 'a, P: NlpProblem + ?Sized>(
     user_data: UserDataPtr,
-) -> &'s mut Session<'a, P> {
+) -> &'s mut SolveState<'a, P> {
     // SAFETY: by the caller's contract `user_data` is the non-null, aligned address of a
-    // live `Session<'a, P>` (the same `P` the trampolines were instantiated with) that
+    // live `SolveState<'a, P>` (the same `P` the trampolines were instantiated with) that
     // nothing else accesses while the returned reference is in use.
-    unsafe { &mut *user_data.cast::<Session<'a, P>>() }
+    unsafe { &mut *user_data.cast::<SolveState<'a, P>>() }
 }
 
 /// Build a slice from an Ipopt array, or an empty slice for a null pointer or length 0.
@@ -150,11 +150,11 @@ unsafe fn write_structure(structure: &[(Index, Index)], rows: *mut Index, cols: 
 /// `Eval_F_CB` trampoline: [`NlpProblem::objective`].
 ///
 /// # Safety
-/// Called by Ipopt only: `user_data` is the live session of this solve, `x` points to
+/// Called by Ipopt only: `user_data` is the live `SolveState` of this solve, `x` points to
 /// `n` numbers and `obj_value` to one writable number.
 // SAFETY: sound under the contract above, which Ipopt's C interface guarantees for the
 // `Eval_F_CB` registered by `solve` (it passes back the `user_data` given to
-// `IpoptSolve`); `n` is checked against the session before `x` is read.
+// `IpoptSolve`); `n` is checked against the solve state before `x` is read.
 pub(super) unsafe extern "C" fn eval_f<P: NlpProblem + ?Sized>(
     n: Index,
     x: *mut Number,
@@ -162,9 +162,9 @@ pub(super) unsafe extern "C" fn eval_f<P: NlpProblem + ?Sized>(
     obj_value: *mut Number,
     user_data: UserDataPtr,
 ) -> Bool {
-    // SAFETY: `user_data` is the pointer to the live `Session<P>` that `solve` passed to
+    // SAFETY: `user_data` is the pointer to the live `SolveState<P>` that `solve` passed to
     // `IpoptSolve` and does not touch until it returns; this is the only reference.
-    let s = unsafe { session::<P>(user_data) };
+    let s = unsafe { solve_state::<P>(user_data) };
     if !dim_ok(n, s.n) || obj_value.is_null() {
         return FALSE;
     }
@@ -185,7 +185,7 @@ pub(super) unsafe extern "C" fn eval_f<P: NlpProblem + ?Sized>(
 /// `Eval_Grad_F_CB` trampoline: [`NlpProblem::objective_grad`].
 ///
 /// # Safety
-/// Called by Ipopt only: `user_data` is the live session of this solve, `x` points to
+/// Called by Ipopt only: `user_data` is the live `SolveState` of this solve, `x` points to
 /// `n` numbers and `grad_f` to `n` writable numbers.
 // SAFETY: sound under the contract above, which Ipopt's C interface guarantees for the
 // `Eval_Grad_F_CB` registered by `solve`; `n` is checked before any slice is built.
@@ -196,9 +196,9 @@ pub(super) unsafe extern "C" fn eval_grad_f<P: NlpProblem + ?Sized>(
     grad_f: *mut Number,
     user_data: UserDataPtr,
 ) -> Bool {
-    // SAFETY: `user_data` is the pointer to the live `Session<P>` that `solve` passed to
+    // SAFETY: `user_data` is the pointer to the live `SolveState<P>` that `solve` passed to
     // `IpoptSolve` and does not touch until it returns; this is the only reference.
-    let s = unsafe { session::<P>(user_data) };
+    let s = unsafe { solve_state::<P>(user_data) };
     if !dim_ok(n, s.n) {
         return FALSE;
     }
@@ -213,7 +213,7 @@ pub(super) unsafe extern "C" fn eval_grad_f<P: NlpProblem + ?Sized>(
 /// `Eval_G_CB` trampoline: [`NlpProblem::constraints`].
 ///
 /// # Safety
-/// Called by Ipopt only: `user_data` is the live session of this solve, `x` points to
+/// Called by Ipopt only: `user_data` is the live `SolveState` of this solve, `x` points to
 /// `n` numbers and `g` to `m` writable numbers.
 // SAFETY: sound under the contract above, which Ipopt's C interface guarantees for the
 // `Eval_G_CB` registered by `solve`; `n` and `m` are checked before any slice is built.
@@ -225,9 +225,9 @@ pub(super) unsafe extern "C" fn eval_g<P: NlpProblem + ?Sized>(
     g: *mut Number,
     user_data: UserDataPtr,
 ) -> Bool {
-    // SAFETY: `user_data` is the pointer to the live `Session<P>` that `solve` passed to
+    // SAFETY: `user_data` is the pointer to the live `SolveState<P>` that `solve` passed to
     // `IpoptSolve` and does not touch until it returns; this is the only reference.
-    let s = unsafe { session::<P>(user_data) };
+    let s = unsafe { solve_state::<P>(user_data) };
     if !dim_ok(n, s.n) || !dim_ok(m, s.m) {
         return FALSE;
     }
@@ -243,7 +243,7 @@ pub(super) unsafe extern "C" fn eval_g<P: NlpProblem + ?Sized>(
 /// or [`NlpProblem::jacobian_values`].
 ///
 /// # Safety
-/// Called by Ipopt only: `user_data` is the live session of this solve; in structure
+/// Called by Ipopt only: `user_data` is the live `SolveState` of this solve; in structure
 /// mode (`values` null) `i_row` and `j_col` point to `nele_jac` writable indices,
 /// otherwise `x` points to `n` numbers and `values` to `nele_jac` writable numbers.
 // SAFETY: sound under the contract above, which Ipopt's C interface guarantees for the
@@ -259,9 +259,9 @@ pub(super) unsafe extern "C" fn eval_jac_g<P: NlpProblem + ?Sized>(
     values: *mut Number,
     user_data: UserDataPtr,
 ) -> Bool {
-    // SAFETY: `user_data` is the pointer to the live `Session<P>` that `solve` passed to
+    // SAFETY: `user_data` is the pointer to the live `SolveState<P>` that `solve` passed to
     // `IpoptSolve` and does not touch until it returns; this is the only reference.
-    let s = unsafe { session::<P>(user_data) };
+    let s = unsafe { solve_state::<P>(user_data) };
     if !dim_ok(n, s.n) || !dim_ok(m, s.m) || !dim_ok(nele_jac, s.jac.len()) {
         return FALSE;
     }
@@ -286,7 +286,7 @@ pub(super) unsafe extern "C" fn eval_jac_g<P: NlpProblem + ?Sized>(
 /// [`NlpProblem::hessian_values`]; fails if the problem has no exact Hessian.
 ///
 /// # Safety
-/// Called by Ipopt only: `user_data` is the live session of this solve; in structure
+/// Called by Ipopt only: `user_data` is the live `SolveState` of this solve; in structure
 /// mode (`values` null) `i_row` and `j_col` point to `nele_hess` writable indices,
 /// otherwise `x` points to `n` numbers, `lambda` to `m` numbers and `values` to
 /// `nele_hess` writable numbers.
@@ -306,9 +306,9 @@ pub(super) unsafe extern "C" fn eval_h<P: NlpProblem + ?Sized>(
     values: *mut Number,
     user_data: UserDataPtr,
 ) -> Bool {
-    // SAFETY: `user_data` is the pointer to the live `Session<P>` that `solve` passed to
+    // SAFETY: `user_data` is the pointer to the live `SolveState<P>` that `solve` passed to
     // `IpoptSolve` and does not touch until it returns; this is the only reference.
-    let s = unsafe { session::<P>(user_data) };
+    let s = unsafe { solve_state::<P>(user_data) };
     let Some(hess) = s.hess.as_ref() else {
         return FALSE;
     };
@@ -340,7 +340,7 @@ pub(super) unsafe extern "C" fn eval_h<P: NlpProblem + ?Sized>(
 /// callback panic. Runs no problem code, so it keeps the Ipopt lock.
 ///
 /// # Safety
-/// Called by Ipopt only: `user_data` is the live session of this solve.
+/// Called by Ipopt only: `user_data` is the live `SolveState` of this solve.
 // SAFETY: sound under the contract above, which Ipopt's C interface guarantees for the
 // `Intermediate_CB` registered by `solve`; no array is read.
 pub(super) unsafe extern "C" fn intermediate<P: NlpProblem + ?Sized>(
@@ -357,9 +357,9 @@ pub(super) unsafe extern "C" fn intermediate<P: NlpProblem + ?Sized>(
     _ls_trials: Index,
     user_data: UserDataPtr,
 ) -> Bool {
-    // SAFETY: `user_data` is the pointer to the live `Session<P>` that `solve` passed to
+    // SAFETY: `user_data` is the pointer to the live `SolveState<P>` that `solve` passed to
     // `IpoptSolve` and does not touch until it returns; this is the only reference.
-    let s = unsafe { session::<P>(user_data) };
+    let s = unsafe { solve_state::<P>(user_data) };
     s.iterations = usize::try_from(iter_count).unwrap_or(0);
     to_bool(s.panic.is_none())
 }

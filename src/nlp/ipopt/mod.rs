@@ -21,7 +21,7 @@
 //!   [`IpoptStatus`], also when it did not converge; callers decide what to accept
 //!   ([`IpoptStatus::is_success`]).
 //! * **Callbacks.** The C callbacks are `extern "C"` trampolines; Ipopt's `user_data`
-//!   pointer carries a per-solve session (the problem, the sparsity structures, the
+//!   pointer carries the per-solve `SolveState` (the problem, the sparsity structures, the
 //!   iteration counter). The `new_x` hint of Ipopt is **ignored**: problems that want to
 //!   share work between the objective, constraint and derivative evaluations at one
 //!   point should cache on the value of `x` themselves (an exact comparison of `x` with
@@ -84,9 +84,9 @@
 //! * `problem.rs`: the [`NlpProblem`] trait and the validation of its sparsity structures.
 //! * `options.rs`: [`IpoptOptions`], [`OptionValue`] and applying them to a problem.
 //! * `status.rs`: [`IpoptStatus`], [`IpoptSolution`] and [`IpoptError`].
-//! * `callbacks.rs`: the per-solve session behind Ipopt's `user_data` and the
+//! * `callbacks.rs`: the per-solve state behind Ipopt's `user_data` and the
 //!   `extern "C"` trampolines; each checks the dimensions Ipopt passes against the
-//!   session's before touching an array.
+//!   solve state's before touching an array.
 //!
 //! Every `unsafe` block carries a `// SAFETY:` comment
 //! (`clippy::undocumented_unsafe_blocks` is denied here).
@@ -107,7 +107,7 @@ pub use status::{IpoptError, IpoptSolution, IpoptStatus};
 
 #[cfg(feature = "ripopt")]
 pub(crate) use callbacks::panic_message;
-use callbacks::{eval_f, eval_g, eval_grad_f, eval_h, eval_jac_g, intermediate, Session};
+use callbacks::{eval_f, eval_g, eval_grad_f, eval_h, eval_jac_g, intermediate, SolveState};
 use ffi::Index;
 use problem::convert_structure;
 
@@ -189,7 +189,7 @@ pub fn solve<P: NlpProblem + ?Sized>(
     let nele_jac = jac.len() as Index;
     let nele_hess = hess.as_ref().map_or(0, |h| h.len() as Index);
     let exact_hessian = hess.is_some();
-    let mut session = Session {
+    let mut solve_state = SolveState {
         problem,
         n,
         m,
@@ -200,14 +200,14 @@ pub fn solve<P: NlpProblem + ?Sized>(
         guard: Some(lock_ipopt()),
     };
     let code = {
-        // Created and dropped while `session.guard` holds the lock: callbacks release it
-        // only temporarily and re-acquire it before returning to Ipopt.
+        // Created and dropped while `solve_state.guard` holds the lock: callbacks release
+        // it only temporarily and re-acquire it before returning to Ipopt.
         // SAFETY: `x_l`, `x_u` hold `n = n_idx` numbers and `g_l`, `g_u` hold `m = m_idx`
         // numbers (Ipopt copies them during the call and keeps no pointer); `nele_jac` and
-        // `nele_hess` are the lengths of the structures stored in `session`, which the
+        // `nele_hess` are the lengths of the structures stored in `solve_state`, which the
         // trampolines check again on every call. The trampolines are instantiated for this
         // `P`, match the C prototypes of `ffi`, and are only ever called with the
-        // `user_data` given to `IpoptSolve` below (a `Session<P>`).
+        // `user_data` given to `IpoptSolve` below (a `SolveState<P>`).
         let ptr = unsafe {
             ffi::CreateIpoptProblem(
                 n_idx,
@@ -233,15 +233,15 @@ pub fn solve<P: NlpProblem + ?Sized>(
         handle.apply(options, exact_hessian)?;
         // SAFETY: `handle.0` is the live problem created above (non-null, freed only when
         // `handle` drops); `intermediate::<P>` matches `Intermediate_CB` and expects the
-        // same `Session<P>` user data as the other trampolines.
+        // same `SolveState<P>` user data as the other trampolines.
         unsafe { ffi::SetIntermediateCallback(handle.0, Some(intermediate::<P>)) };
-        let user_data = std::ptr::addr_of_mut!(session).cast::<c_void>();
+        let user_data = std::ptr::addr_of_mut!(solve_state).cast::<c_void>();
         // SAFETY: `handle.0` is the live problem created above with these `n` and `m`;
         // `x`, `mult_x_lower`, `mult_x_upper` hold `n` numbers, `g` and `mult_g` hold `m`,
         // `objective` is one number, all live and unaliased until the call returns.
-        // `user_data` points to `session`, a `Session<P>` that outlives the call and that
-        // this function does not touch until the call returns, so the trampolines' mutable
-        // access through it is exclusive.
+        // `user_data` points to `solve_state`, a `SolveState<P>` that outlives the call and
+        // that this function does not touch until the call returns, so the trampolines'
+        // mutable access through it is exclusive.
         unsafe {
             ffi::IpoptSolve(
                 handle.0,
@@ -255,9 +255,9 @@ pub fn solve<P: NlpProblem + ?Sized>(
             )
         }
     };
-    drop(session.guard.take());
+    drop(solve_state.guard.take());
     let mut status = IpoptStatus::from_code(code).ok_or(IpoptError::UnknownStatus(code))?;
-    if session.panic.is_some() {
+    if solve_state.panic.is_some() {
         // Ipopt only saw failed evaluations (and may even report an earlier acceptable
         // point as a success); the solve was stopped on the problem's behalf.
         status = IpoptStatus::UserRequestedStop;
@@ -270,8 +270,8 @@ pub fn solve<P: NlpProblem + ?Sized>(
         mult_g,
         mult_x_lower,
         mult_x_upper,
-        iterations: session.iterations,
+        iterations: solve_state.iterations,
         wall_time: start.elapsed(),
-        callback_panic: session.panic,
+        callback_panic: solve_state.panic,
     })
 }
