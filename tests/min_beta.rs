@@ -299,7 +299,8 @@ fn clock_weight_floor_acts_on_the_clock_angles_only() {
     assert!(clocks.iter().all(|&c| w[c] == 1e-2));
 }
 
-/// The stop-over cell a6_b0 of the 32-trial simple grid (v∞ ≤ 6 km/s at Earth, ≤ 0 at Mars),
+/// The stop-over cell a6_b0 of a 32-trial simple grid in the angle coordinates
+/// (`tests/data/s3-simple-angles-32`; v∞ ≤ 6 km/s at Earth, ≤ 0 at Mars),
 /// solved from its neighbour a5_b0's solution: without the floor its Newton rounds wander
 /// along the clock angles and the trial ends on a solver failure (benches/NLP.md: 2 013
 /// iterations for this start); with the floor 1e-4 the floored rounds settle, the floor is
@@ -307,8 +308,8 @@ fn clock_weight_floor_acts_on_the_clock_angles_only() {
 /// test is passed without the floor — at the grid's β (0.2026107, 32 trials) within 1e-5.
 #[test]
 fn clock_weight_floor_settles_a_stop_over_cell() {
-    let (mut p, cell) = committed_cell("s3-simple-earth-mars-grid-32", "a6_b0");
-    let (_, neighbour) = committed_cell("s3-simple-earth-mars-grid-32", "a5_b0");
+    let (mut p, cell) = committed_cell("tests/data/s3-simple-angles-32", "a6_b0");
+    let (_, neighbour) = committed_cell("tests/data/s3-simple-angles-32", "a5_b0");
     p.solver.clock_weight_floor = 1e-4;
     p.solver.steering_variables = sailcycler::config::SteeringVariables::Angles;
     let chain = p.to_chain().unwrap();
@@ -342,8 +343,8 @@ fn clock_weight_floor_settles_a_stop_over_cell() {
 /// than 1e-4.
 #[test]
 fn stereographic_coordinates_settle_a_stop_over_cell() {
-    let (mut p, cell) = committed_cell("s3-simple-earth-mars-grid-32", "a6_b0");
-    let (_, neighbour) = committed_cell("s3-simple-earth-mars-grid-32", "a5_b0");
+    let (mut p, cell) = committed_cell("tests/data/s3-simple-angles-32", "a6_b0");
+    let (_, neighbour) = committed_cell("tests/data/s3-simple-angles-32", "a5_b0");
     p.solver.steering_variables = sailcycler::config::SteeringVariables::Stereographic;
     let (beta, again) = fixed_point(&p, neighbour.x.unwrap());
     let grid = cell.beta.unwrap();
@@ -365,8 +366,8 @@ fn stereographic_coordinates_settle_a_stop_over_cell() {
 #[test]
 fn face_on_stops_of_the_angle_coordinates_are_not_minima() {
     use sailcycler::config::SteeringVariables;
-    let (mut p, _) = committed_cell("s3-simple-earth-mars-grid-32", "a2_b3");
-    let (_, neighbour) = committed_cell("s3-simple-earth-mars-grid-32", "a2_b2");
+    let (mut p, _) = committed_cell("tests/data/s3-simple-angles-32", "a2_b3");
+    let (_, neighbour) = committed_cell("tests/data/s3-simple-angles-32", "a2_b2");
     let chain = p.to_chain().unwrap();
     let layout = chain.layout();
     let face_on = |x: &[f64]| {

@@ -168,14 +168,15 @@ fn a_results_folder_takes_one_run_per_shard() {
 
 /// An extension cell starts from the shorter chain with its last pair repeated: in the
 /// circular-coplanar model a stop-over pair that lasts exactly one synodic period repeats
-/// exactly. The committed 2-pair S2 solution (pairs of 13.4657 and 13.4607 TU against a
-/// synodic period of 13.4640 TU) mapped to 3 and 7 pairs keeps its β and misses its
+/// exactly. The committed 2-pair S2 solution (papers/sail-cyclers/results/s2-simple-earth-mars:
+/// pairs within a few 1e-3 TU of the synodic period of 13.4640 TU) mapped to 3 and 7 pairs
+/// keeps its β and misses its
 /// constraints by about the timing difference — orders of magnitude closer than new legs
 /// from a default guess.
 #[test]
 fn an_extension_repeats_the_last_pair() {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("papers/sail-cyclers/results/s2-simple-earth-mars-lbfgs");
+        .join("papers/sail-cyclers/results/s2-simple-earth-mars");
     let cfg =
         StudyConfig::from_toml(&std::fs::read_to_string(root.join("study.toml")).unwrap()).unwrap();
     let cells = cfg.cells().unwrap();

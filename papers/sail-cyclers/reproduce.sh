@@ -72,6 +72,7 @@ resolve() { # a study name or unique prefix -> the canonical name
 }
 
 cargo build --release --quiet --bin sailcycler
+commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD -- src Cargo.toml Cargo.lock 2>/dev/null || echo +changes)"
 bin="$(mktemp -d)/sailcycler"
 cp target/release/sailcycler "$bin" # a rebuild during a long run must not touch it
 
@@ -88,7 +89,12 @@ run_grid() {
     wait
   fi
   "$bin" study "$config" --out "$out" --quiet
+  local studied=$((SECONDS - started))
   "$bin" audit "$out" --update --jobs "$jobs" --quiet || true
+  local audited=$((SECONDS - started - studied))
+  python3 papers/sail-cyclers/manifest.py "$out" --config "$config" --commit "$commit" \
+    --cores "$jobs" --step "sailcycler study $config (--jobs $jobs)=$studied" \
+    --step "sailcycler audit --update --jobs $jobs=$audited"
   echo "$(basename "$out"): $((SECONDS - started)) s wall with --jobs $jobs"
   python3 papers/sail-cyclers/diff_cells.py "$committed" "$out" || rc=1
 }
