@@ -1,32 +1,28 @@
-//! Solve a minimum-β cycler from Rust: read a problem, build its chain, start from a seeded
-//! default guess, run one minimum-β trial and check it by the independent validation.
+//! Solve a minimum-β cycler from Rust: a problem file → `Problem::solve` → the solution, its
+//! independent validation and `solution.json`.
 //!
 //! `cargo run --release --example solve_in_code [PROBLEM.toml]`
 //! (default `examples/earth_self_cycler.toml`).
 
-use sailcycler::config::ProblemConfig;
-use sailcycler::nlp::{guess::default_guess, multistart::trial_rng, solve::solve_from};
+use sailcycler::{Problem, SolveOptions};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "examples/earth_self_cycler.toml".into());
-    let cfg = ProblemConfig::from_toml(&std::fs::read_to_string(&path)?)?;
-    let chain = cfg.to_chain()?;
-    let start = default_guess(
-        &chain,
-        &cfg.guess,
-        &mut trial_rng(cfg.guess.seed, "code", 0),
-    );
-    let trial = solve_from(&chain, start, 0, &cfg.solver, &cfg.integrator)?;
-    let violation = trial.validation.as_ref().map(|v| v.max_violation);
+    let problem = Problem::from_file(&path)?;
+    let solution = problem.solve(&SolveOptions {
+        trials: Some(2),
+        ..SolveOptions::default()
+    })?;
+    let v = solution.validation().ok_or("no validation")?;
     println!(
-        "β = {:.6} ({:?}, {} IPOPT iterations), validated feasible: {} (max violation {:?})",
-        trial.beta,
-        trial.stop,
-        trial.iterations,
-        trial.is_feasible(),
-        violation
+        "β = {:.6} ({:?}), A/m = {:.2} m²/kg, validated: max violation {:.1e}",
+        solution.beta(),
+        solution.stop(),
+        solution.report.area_to_mass_m2_kg,
+        v.max_violation
     );
+    std::fs::write("solution.json", solution.to_json()?)?;
     Ok(())
 }

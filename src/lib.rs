@@ -13,7 +13,8 @@
 //! `num_dual::DualNum` with `f64` primitive, so that every hand-derived Jacobian
 //! is checked against forward-mode automatic differentiation.
 //!
-//! A chain from a problem file, its constraints at a point, and one column of their
+//! Solving a problem: [`Problem`] → [`Problem::solve`] with [`SolveOptions`] → [`Solution`]
+//! (the module [`problem`] has an example). Underneath, the chain of a problem file, its constraints at a point, and one column of their
 //! Jacobian twice — analytic, and by a dual number through the same generic code:
 //!
 //! ```
@@ -62,6 +63,7 @@ pub mod lambert;
 pub mod leg;
 pub mod mit;
 pub mod nlp;
+pub mod problem;
 pub mod propagate;
 pub mod report;
 pub mod scalar;
@@ -69,5 +71,7 @@ pub mod system;
 pub mod units;
 
 pub use error::{Error, Result};
+pub use nlp::multistart::Executor;
+pub use problem::{Problem, Solution, SolveOptions};
 pub use scalar::Scalar;
 pub mod study;

@@ -85,6 +85,8 @@ fn trajectory_figure(n_legs: usize) -> TrajectoryFigure {
         size: (1000, 760),
         star_name: "Sun".into(),
         planet_orbits: orbits(),
+        sail: None,
+        encounter_notes: vec![],
         encounters: vec![
             Marker {
                 label: "E0".into(),
@@ -234,7 +236,7 @@ fn trajectory_writes_png_and_svg() {
     check_outputs(
         &stem,
         figure.size,
-        &["x [AU]", "y [AU]", "Earth", "Mars", "leg 3", "E0", "M1"],
+        &["x (AU)", "y (AU)", "Earth", "Mars", "leg 3", "E0", "M1"],
     );
 }
 
@@ -245,7 +247,7 @@ fn trajectory_with_many_legs_collapses_legend() {
     let mut figure = trajectory_figure(12);
     figure.size = (800, 800);
     trajectory_xy(&stem, &figure).unwrap();
-    check_outputs(&stem, figure.size, &["x [AU]", "legs 1–12"]);
+    check_outputs(&stem, figure.size, &["x (AU)", "legs 1–12"]);
     let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
     assert!(!svg.contains("leg 11"), "legend was not collapsed");
 }
@@ -256,7 +258,7 @@ fn radius_writes_png_and_svg() {
     let stem = dir.path().join("radius");
     let figure = radius_figure();
     radius_vs_time(&stem, &figure).unwrap();
-    check_outputs(&stem, figure.size, &["t [days]", "r [AU]", "Mars", "E2"]);
+    check_outputs(&stem, figure.size, &["t (days)", "r (AU)", "Mars", "E2"]);
 }
 
 #[test]
@@ -269,8 +271,8 @@ fn heatmap_writes_png_and_svg() {
         &stem,
         figure.size,
         &[
-            "v∞ upper Earth [km/s]",
-            "v∞ upper Mars [km/s]",
+            "v∞ upper Earth (km/s)",
+            "v∞ upper Mars (km/s)",
             "β",
             "no solution",
         ],
@@ -311,7 +313,7 @@ fn dense_uneven_heatmap_writes_png_and_svg() {
         missing_label: "failed".into(),
     };
     heatmap(&stem, &figure).unwrap();
-    check_outputs(&stem, figure.size, &["Δt [years]", "failed"]);
+    check_outputs(&stem, figure.size, &["Δt (years)", "failed"]);
 }
 
 #[test]

@@ -26,6 +26,15 @@ fn trials_in_child_processes() -> sailcycler::Result<()> {
     Ok(())
 }
 
+/// The executor that runs every trial in a child process of this executable.
+fn child_process_executor() -> sailcycler::Result<sailcycler::Executor> {
+    let exe = std::env::current_exe().map_err(|source| Error::Io {
+        path: "current executable".into(),
+        source,
+    })?;
+    Ok(sailcycler::Executor::ChildProcesses(exe))
+}
+
 /// The problem file at `path`.
 fn read_problem(path: &Path) -> sailcycler::Result<ProblemConfig> {
     ProblemConfig::from_toml(&read_text(path)?)

@@ -1,9 +1,9 @@
 //! `sailcycler solve PROBLEM.toml`: the seeded multi-start of one minimum-β problem.
 
-use sailcycler::nlp::solve::{multi_start, StopReason};
-use sailcycler::nlp::warm_start::{self, WarmStart};
-use sailcycler::report::{output, plots, solution::SolutionReport};
-use sailcycler::Error;
+use sailcycler::nlp::solve::StopReason;
+use sailcycler::nlp::warm_start::WarmStart;
+use sailcycler::report::{output, plots};
+use sailcycler::{Executor, Problem, SolveOptions};
 use std::path::{Path, PathBuf};
 
 /// The arguments of `sailcycler solve`.
@@ -58,35 +58,32 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
         in_process,
     } = args;
     let mut cfg = super::read_problem(&problem)?;
-    if !in_process {
-        super::trials_in_child_processes()?;
-    }
-
-    if let Some(t) = trials {
-        cfg.guess.trials = t;
-    }
-    if let Some(s) = seed {
-        cfg.guess.seed = s;
-    }
     if let Some(p) = print_level {
         cfg.solver.print_level = p;
     }
-    let chain = cfg.to_chain()?;
-    // the configuration recorded in solution.json names the warm start actually used
-    if let Some(w) = warm_start {
-        cfg.guess.warm_start = w;
-    }
-    let warm_start = cfg.guess.warm_start.clone();
+    let executor = if in_process {
+        Executor::Threads
+    } else {
+        super::child_process_executor()?
+    };
+    let prob = Problem::from_config(cfg)?;
+    let chain = prob.chain();
     let out =
         out.unwrap_or_else(|| output::default_out_dir(Path::new("results"), &problem, "problem"));
     output::ensure_writable_dir(&out)?;
+    let opts = SolveOptions {
+        trials,
+        seed,
+        warm_start,
+        executor,
+    };
     if !quiet {
         eprintln!(
             "solving {} ({} legs × {} segments, {} trials, {} at a time{})…",
             problem.display(),
             chain.n_legs(),
             chain.shape.n_seg,
-            cfg.guess.trials,
+            trials.unwrap_or(prob.config().guess.trials),
             rayon::current_num_threads(),
             if in_process {
                 " in this process"
@@ -94,12 +91,16 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
                 " in child processes"
             }
         );
+        let w = opts
+            .warm_start
+            .as_ref()
+            .unwrap_or(&prob.config().guess.warm_start);
+        if *w != WarmStart::Default {
+            eprintln!("  warm start: {w}");
+        }
     }
-    let warm = warm_start::start(&chain, &warm_start)?;
-    if !quiet && warm.is_some() {
-        eprintln!("  warm start: {warm_start}");
-    }
-    let ms = multi_start(&chain, &cfg, warm.as_deref())?;
+    let solution = prob.solve(&opts)?;
+    let (ms, best) = (&solution.multi_start, solution.best);
     if !quiet {
         for t in &ms.trials {
             let v = t
@@ -124,13 +125,7 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
             );
         }
     }
-    let Some(best) = ms.best else {
-        let statuses: Vec<String> = ms.trials.iter().map(|t| t.status.clone()).collect();
-        return Err(Error::NoFeasibleTrial {
-            statuses: statuses.join(", "),
-        });
-    };
-    let report = SolutionReport::new(&chain, &cfg, &ms, best);
+    let report = &solution.report;
     if !quiet && !ms.trials[best].converged {
         let hint = match ms.trials[best].stop {
             StopReason::SolverFailure => {
@@ -156,7 +151,7 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
             ms.trials[best].beta
         );
     }
-    output::write_json(&out.join("solution.json"), &report)?;
+    output::write_json(&out.join("solution.json"), report)?;
     let strength = match &report.sails {
         None => format!("β = {:.5}", report.beta),
         Some(s) => format!(
@@ -169,7 +164,7 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
         chain.system.name,
         report.sequence.join("–"),
     );
-    plots::write_solution_figures(&chain, &ms.trials[best].x, &out, "trajectory", &title)?;
+    plots::write_solution_figures(chain, solution.x(), &out, "trajectory", &title)?;
     if !quiet {
         match &report.sails {
             None => eprintln!(

@@ -37,9 +37,33 @@ use std::sync::OnceLock;
 static TRIAL_EXE: OnceLock<PathBuf> = OnceLock::new();
 
 /// Run every later trial in a child process of `exe` (a `sailcycler` binary; its hidden
-/// `trial` subcommand is [`run_trial_request`]). Can be set once per process.
+/// `trial` subcommand is [`run_trial_request`]). Can be set once per process. The process-wide
+/// default of [`run_cell`] and the studies; [`run_cell_on`] and
+/// [`crate::problem::Problem::solve`] take an [`Executor`] instead.
 pub fn use_processes(exe: PathBuf) {
     let _ = TRIAL_EXE.set(exe);
+}
+
+/// Where the trials of a multi-start run.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum Executor {
+    /// As threads of this process: Ipopt's solves are serialised by the wrapper's lock (Debian's
+    /// Ipopt 3.11 / MUMPS is not thread-safe), only the propagation overlaps, and a trial's
+    /// outcome can depend on the trials beside it.
+    #[default]
+    Threads,
+    /// Each trial in a child process of this `sailcycler` executable (`sailcycler trial`,
+    /// JSON over stdin/stdout): truly parallel, every trial reproducible on its own.
+    ChildProcesses(PathBuf),
+}
+
+impl Executor {
+    /// The process-wide default: child processes after [`use_processes`], threads otherwise.
+    pub fn process_default() -> Self {
+        TRIAL_EXE
+            .get()
+            .map_or(Executor::Threads, |e| Executor::ChildProcesses(e.clone()))
+    }
 }
 
 /// One trial to run: the cell's problem, the starting point and the trial index.
@@ -324,6 +348,27 @@ pub fn run_cell(
     plan: TrialPlan,
     sizes: &PerturbationSizes,
 ) -> Result<CellRun> {
+    run_cell_on(
+        &Executor::process_default(),
+        chain,
+        cfg,
+        key,
+        warm,
+        plan,
+        sizes,
+    )
+}
+
+/// [`run_cell`] with its trials run by `executor`.
+pub fn run_cell_on(
+    executor: &Executor,
+    chain: &Chain,
+    cfg: &ProblemConfig,
+    key: &str,
+    warm: &[Vec<f64>],
+    plan: TrialPlan,
+    sizes: &PerturbationSizes,
+) -> Result<CellRun> {
     let TrialPlan {
         trials,
         fresh,
@@ -334,8 +379,8 @@ pub fn run_cell(
     let total = starts.len();
     let batch = if stale == 0 { total.max(1) } else { stale };
     let run = |problem: &ProblemConfig, (i, x0, first): (usize, Vec<f64>, Option<RoundSolve>)| {
-        match TRIAL_EXE.get() {
-            Some(exe) => Ok(trial_in_child(
+        match executor {
+            Executor::ChildProcesses(exe) => Ok(trial_in_child(
                 exe,
                 &TrialRequest {
                     problem: problem.clone(),
@@ -345,7 +390,9 @@ pub fn run_cell(
                 },
                 key,
             )),
-            None => solve_from_round(chain, x0, i, &problem.solver, &problem.integrator, first),
+            Executor::Threads => {
+                solve_from_round(chain, x0, i, &problem.solver, &problem.integrator, first)
+            }
         }
     };
     let best_beta = |outcomes: &[TrialOutcome]| {

@@ -638,6 +638,21 @@ impl MultiStart {
 /// (default [`PerturbationSizes`]). Trials run as threads (or as child processes after
 /// [`super::multistart::use_processes`]).
 pub fn multi_start(chain: &Chain, cfg: &ProblemConfig, warm: Option<&[f64]>) -> Result<MultiStart> {
+    multi_start_on(
+        &super::multistart::Executor::process_default(),
+        chain,
+        cfg,
+        warm,
+    )
+}
+
+/// [`multi_start`] with its trials run by `executor`.
+pub fn multi_start_on(
+    executor: &super::multistart::Executor,
+    chain: &Chain,
+    cfg: &ProblemConfig,
+    warm: Option<&[f64]>,
+) -> Result<MultiStart> {
     let warm: Vec<Vec<f64>> = warm.map(|w| vec![w.to_vec()]).unwrap_or_default();
     let plan = super::multistart::TrialPlan {
         trials: cfg.guess.trials,
@@ -645,8 +660,15 @@ pub fn multi_start(chain: &Chain, cfg: &ProblemConfig, warm: Option<&[f64]>) -> 
         stale: 0,
         screen: cfg.guess.screen,
     };
-    let run =
-        super::multistart::run_cell(chain, cfg, "", &warm, plan, &PerturbationSizes::default())?;
+    let run = super::multistart::run_cell_on(
+        executor,
+        chain,
+        cfg,
+        "",
+        &warm,
+        plan,
+        &PerturbationSizes::default(),
+    )?;
     Ok(run.multi_start)
 }
 

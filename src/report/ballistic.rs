@@ -127,7 +127,9 @@ pub fn write_reference(out: &Path) -> Result<BallisticReport> {
         star_name: "star".into(),
         planet_orbits: planet_orbits(&[earth, mars]),
         legs,
+        sail: None,
         encounters,
+        encounter_notes: vec![],
         impulses: vec![],
     };
     figure::trajectory_xy(out.join("trajectory_xy"), &fig)?;

@@ -7,9 +7,9 @@
 //!
 //! | function | figure |
 //! | --- | --- |
-//! | [`trajectory_xy`] | x–y projection of a multi-leg trajectory with planet orbits |
+//! | [`trajectory_xy`] | x–y projection of a multi-leg trajectory with planet orbits; sail arcs coloured by cone angle with push arrows ([`SailLayer`]) |
 //! | [`radius_vs_time`] | heliocentric distance against time, one curve per leg |
-//! | [`heatmap`] | a value over a 2-D parameter grid, with infeasible cells marked |
+//! | [`heatmap`] | a value over a 2-D parameter grid with a colour bar, infeasible cells marked |
 //! | [`line_plot`] | general multi-series y(x) plot, optionally with a log y axis |
 //!
 //! Sizes are in pixels (at least 100 × 100); the SVG has the same displayed size.
@@ -20,12 +20,14 @@
 //! system `sans-serif` font through fontconfig (DejaVu Sans on Debian), which must
 //! cover the characters used (DejaVu has Greek, "∞", "Δ", "−").
 
+mod colorbar;
 mod colormap;
 mod heatmap;
 mod legend;
 mod line;
 mod radius;
 mod render;
+mod sail;
 mod style;
 mod trajectory;
 
@@ -34,6 +36,7 @@ use std::path::PathBuf;
 pub use heatmap::{heatmap, CellFormat, HeatmapAxis, HeatmapFigure};
 pub use line::{line_plot, LinePlotFigure, Series};
 pub use radius::{radius_vs_time, RadiusFigure};
+pub use sail::{SailLayer, SailSegment};
 pub use trajectory::{trajectory_xy, TrajectoryFigure};
 
 /// A named open or closed curve of `[x, y]` points.

@@ -1,17 +1,30 @@
-//! Figures of one solved chain: x–y trajectory (planet orbits, sail path coloured by leg,
-//! encounter markers) and r(t); the x–y figure of an MIT solution (impulses marked).
+//! Figures of one solved chain: the x–y trajectory — planet orbits, each sail segment coloured
+//! by its cone angle with an arrow of its sail acceleration, encounters tagged and listed with
+//! their body and date — and r(t) with the encounters labelled by body; the x–y figure of an MIT
+//! solution (impulses marked).
 
-use super::figure::{self, Marker, NamedCurve, NamedValue, RadiusFigure, TrajectoryFigure};
+use super::figure::{
+    self, Marker, NamedCurve, NamedValue, RadiusFigure, SailLayer, SailSegment, TrajectoryFigure,
+};
 use crate::chain::Chain;
+use crate::dynamics::{sail_acceleration, SailControl};
 use crate::error::Result;
 use crate::kepler;
+use crate::leg::Arc;
 use crate::mit::{sv6, vec3, MitProblem};
 use crate::propagate::Tolerances;
-use crate::system::Planet;
+use crate::system::{Planet, StarSystem};
 use nalgebra::Vector6;
 use std::path::Path;
 
-/// Write `<dir>/<name>_xy.{png,svg}` and `<dir>/<name>_r.{png,svg}` for decision vector `x`.
+/// Samples per zero-order-hold segment of the plotted legs; even, so that one falls on each
+/// segment's mid-time, where its push arrow starts.
+const SAMPLES_PER_SEGMENT: usize = 12;
+
+/// Write `<dir>/<name>_xy.{png,svg}` and `<dir>/<name>_r.{png,svg}` for decision vector `x`:
+/// the x–y figure shows every sail segment coloured by its cone angle with an arrow of its
+/// sail acceleration (in mm/s²), and lists every encounter with its body and date; r(t) labels
+/// the encounters with their tag and body.
 pub fn write_solution_figures(
     chain: &Chain,
     x: &[f64],
@@ -20,9 +33,8 @@ pub fn write_solution_figures(
     title: &str,
 ) -> Result<()> {
     let tol = Tolerances::new(1e-12);
-    let legs = chain.sample_trajectory(x, 12, &tol)?;
+    let legs = chain.sample_trajectory(x, SAMPLES_PER_SEGMENT, &tol)?;
     let u = chain.system.units();
-    let orbits = planet_orbits(&chain.planets);
     let mut radii: Vec<NamedValue> = Vec::new();
     for p in &chain.planets {
         if !radii.iter().any(|r| r.name == p.name) {
@@ -33,24 +45,22 @@ pub fn write_solution_figures(
         }
     }
     let epochs = chain.node_epochs(x);
-    let encounters = encounter_markers(&chain.planets, &epochs);
     let xy = TrajectoryFigure {
         title: title.to_string(),
-        size: (900, 800),
+        size: (1300, 880),
         star_name: "star".into(),
-        planet_orbits: orbits,
-        legs: legs
-            .iter()
-            .map(|leg| leg.iter().map(|(_, s)| [s[0], s[1]]).collect())
-            .collect(),
-        encounters,
+        planet_orbits: planet_orbits(&chain.planets),
+        legs: vec![],
+        sail: Some(sail_layer(chain, x, &legs)?),
+        encounters: encounter_markers(&chain.planets, &epochs),
+        encounter_notes: encounter_notes(&chain.system, &chain.planets, &epochs),
         impulses: vec![],
     };
     figure::trajectory_xy(dir.join(format!("{name}_xy")), &xy)?;
     let rt = RadiusFigure {
         title: title.to_string(),
-        size: (900, 500),
-        time_unit: "days".into(),
+        size: (1000, 520),
+        time_unit: time_unit(&chain.system),
         legs: legs
             .iter()
             .map(|leg| {
@@ -61,17 +71,56 @@ pub fn write_solution_figures(
             .collect(),
         planet_radii: radii,
         encounters: (0..epochs.len())
-            .map(|j| Marker {
-                label: encounter_label(&chain.planets[j], j),
-                position: [
-                    u.nd_to_days(epochs[j]),
-                    chain.planets[j].state_at(epochs[j]).r.norm(),
-                ],
+            .map(|j| {
+                let planet = &chain.planets[j];
+                Marker {
+                    label: format!("{} {}", encounter_label(planet, j), planet.name),
+                    position: [u.nd_to_days(epochs[j]), planet.state_at(epochs[j]).r.norm()],
+                }
             })
             .collect(),
     };
     figure::radius_vs_time(dir.join(format!("{name}_r")), &rt)?;
     Ok(())
+}
+
+/// The sail layer of the sampled `legs` of `x`: per leg and segment, the samples within the
+/// segment's time span, its cone angle, and the sail acceleration `β cos²a/r² n̂` (in mm/s²)
+/// at the sample nearest its mid-time, with the leg's own β.
+fn sail_layer(chain: &Chain, x: &[f64], legs: &[Arc]) -> Result<SailLayer> {
+    let mm_s2 = 1e3 * chain.system.units().acceleration_m_s2();
+    let mut segments = Vec::new();
+    for (k, arc) in legs.iter().enumerate() {
+        let lv = chain.leg_vars(x, k);
+        let beta = x[chain.sail_slot(k)];
+        for (i, &[cone, clock]) in lv.controls.iter().enumerate() {
+            let (start, end) = (lv.times[i], lv.times[i + 1]);
+            let slack = 1e-9 * (1.0 + end.abs());
+            let inside: Vec<&(f64, Vector6<f64>)> = arc
+                .iter()
+                .filter(|(t, _)| *t >= start - slack && *t <= end + slack)
+                .collect();
+            let mid = 0.5 * (start + end);
+            let from_mid = |t: f64| (t - mid).abs();
+            let Some(&&(_, state)) = inside
+                .iter()
+                .min_by(|a, b| from_mid(a.0).total_cmp(&from_mid(b.0)))
+            else {
+                continue;
+            };
+            let push = sail_acceleration(&state, &SailControl { cone, clock, beta })? * mm_s2;
+            segments.push(SailSegment {
+                points: inside.iter().map(|(_, s)| [s[0], s[1]]).collect(),
+                cone_deg: cone.to_degrees(),
+                midpoint: [state[0], state[1]],
+                push: [push[0], push[1]],
+            });
+        }
+    }
+    Ok(SailLayer {
+        segments,
+        push_unit: "mm/s²".into(),
+    })
 }
 
 /// The label of encounter `j` of `planet`: its initial and the node index (`E0`, `M1`, …).
@@ -93,6 +142,35 @@ fn encounter_markers(planets: &[Planet], epochs: &[f64]) -> Vec<Marker> {
             }
         })
         .collect()
+}
+
+/// The note of each encounter of `planets` at the node `epochs`: the body and the date, as in
+/// `solution.json` — the TDB calendar date where `system` has a calendar ("Earth,
+/// 2001-09-03"), else the day since its epoch ("Eden, day 612").
+fn encounter_notes(system: &StarSystem, planets: &[Planet], epochs: &[f64]) -> Vec<String> {
+    let u = system.units();
+    planets
+        .iter()
+        .zip(epochs)
+        .map(|(pl, &t)| match system.calendar_date(t) {
+            Some(date) => format!("{}, {}", pl.name, calendar_day(&date)),
+            None => format!("{}, day {:.0}", pl.name, u.nd_to_days(t)),
+        })
+        .collect()
+}
+
+/// The day of a calendar date "YYYY-MM-DDThh:mm:ss… TDB": "YYYY-MM-DD".
+fn calendar_day(date: &str) -> &str {
+    date.split('T').next().unwrap_or(date)
+}
+
+/// The unit of the r(t) time axis: days since the system's epoch, named by its calendar date
+/// where it has one.
+fn time_unit(system: &StarSystem) -> String {
+    match system.calendar_date(0.0) {
+        Some(epoch) => format!("days since {} TDB", calendar_day(&epoch)),
+        None => "days since the epoch".into(),
+    }
 }
 
 /// The x–y orbits of the distinct planets of `planets` (240 points a revolution), in order of
@@ -131,8 +209,8 @@ pub fn sample_arc(
     Ok(z)
 }
 
-/// The MIT trajectory figure: legs, encounters, impulses (labelled with |Δv| in m/s when
-/// above 1 m/s).
+/// The MIT trajectory figure: legs, encounters (listed with their body and date), impulses
+/// (labelled with |Δv| in m/s when above 1 m/s).
 pub fn mit_figure(p: &MitProblem, x: &[f64], stem: &Path, title: &str) -> Result<()> {
     let u = p.chain.system.units();
     let t = p.node_epochs(x);
@@ -162,14 +240,15 @@ pub fn mit_figure(p: &MitProblem, x: &[f64], stem: &Path, title: &str) -> Result
         }
         legs.push(pts);
     }
-    let encounters = encounter_markers(&p.chain.planets, &t);
     let fig = TrajectoryFigure {
         title: title.to_string(),
-        size: (900, 800),
+        size: (1100, 850),
         star_name: "star".into(),
         planet_orbits: planet_orbits(&p.chain.planets),
         legs,
-        encounters,
+        sail: None,
+        encounters: encounter_markers(&p.chain.planets, &t),
+        encounter_notes: encounter_notes(&p.chain.system, &p.chain.planets, &t),
         impulses,
     };
     figure::trajectory_xy(stem, &fig)?;

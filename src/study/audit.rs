@@ -328,12 +328,16 @@ fn replace_by_resolve(r: &mut CellResult, cell: &CellSpec, trial: TrialOutcome) 
     Ok(())
 }
 
+/// The cells to audit: (cells of the study, cells with a stored solution, the cells picked
+/// with their stored results).
+struct Selection {
+    cells: usize,
+    with_solution: usize,
+    picked: Vec<(CellSpec, CellResult)>,
+}
+
 /// The cells of `cfg` with a stored solution in `dir`, or the seeded sample of them.
-fn cells_to_audit(
-    cfg: &StudyConfig,
-    dir: &Path,
-    opts: &AuditOptions,
-) -> Result<(usize, usize, Vec<(CellSpec, CellResult)>)> {
+fn cells_to_audit(cfg: &StudyConfig, dir: &Path, opts: &AuditOptions) -> Result<Selection> {
     let cells = cfg.cells()?;
     let total = cells.len();
     let mut stored: Vec<(CellSpec, CellResult)> = Vec::new();
@@ -353,7 +357,11 @@ fn cells_to_audit(
         let mut all: Vec<Option<(CellSpec, CellResult)>> = stored.into_iter().map(Some).collect();
         stored = picked.into_iter().filter_map(|i| all[i].take()).collect();
     }
-    Ok((total, with_solution, stored))
+    Ok(Selection {
+        cells: total,
+        with_solution,
+        picked: stored,
+    })
 }
 
 /// Audit the results folder `dir` of the study `cfg` (the folder's own `study.toml`);
@@ -365,7 +373,11 @@ pub fn audit_study(
     progress: impl Fn(usize, usize, &CellAudit) + Sync,
 ) -> Result<AuditReport> {
     opts.validate()?;
-    let (cells, with_solution, todo) = cells_to_audit(cfg, dir, opts)?;
+    let Selection {
+        cells,
+        with_solution,
+        picked: todo,
+    } = cells_to_audit(cfg, dir, opts)?;
     let n = todo.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()

@@ -1,8 +1,11 @@
-//! The figures of a study: β heatmap (S1, S3; failed cells marked), β vs n_pairs (S2),
-//! β vs departure date (`t0_sweep`), trajectories and r(t) of chosen cells.
+//! The figures of a study: β heatmap (S1, S3; axes as in the source paper, a labelled colour
+//! bar, cells without a feasible solution crossed and explained), β vs n_pairs (S2), β vs
+//! departure date (`t0_sweep`), trajectories (sail push and cone angle) and r(t) of chosen
+//! cells.
 
 use super::outputs::Departure;
 use super::{CellResult, CellSpec, StudyConfig, StudyKind};
+use crate::config::{SailMode, SailsConfig};
 use crate::error::{Error, Result};
 use crate::report::figure::{self, CellFormat, HeatmapAxis, HeatmapFigure, LinePlotFigure, Series};
 use crate::report::plots::write_solution_figures;
@@ -25,17 +28,16 @@ pub(super) fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult
     // the two axes of a grid study's heatmap (none for the extension's line of cells)
     let grid = match &s.kind {
         StudyKind::SelfCycler {
-            planet,
             n_legs,
             vinf_lower_km_s,
             ..
         } => Some((
-            vinf_lower_km_s.clone(),
-            n_legs.iter().map(|&n| n as f64).collect::<Vec<_>>(),
-            format!("v∞ lower bound at {planet}"),
-            "km/s",
-            "revisits per period Nℓ".to_string(),
-            "",
+            heatmap_axis("v∞ lower bound", "km/s", vinf_lower_km_s.clone()),
+            heatmap_axis(
+                "number of legs Nℓ",
+                "",
+                n_legs.iter().map(|&n| n as f64).collect(),
+            ),
         )),
         StudyKind::Continuation {
             planets: [a, b],
@@ -43,43 +45,32 @@ pub(super) fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult
             vinf_upper_b_km_s,
             ..
         } => Some((
-            vinf_upper_a_km_s.clone(),
-            vinf_upper_b_km_s.clone(),
-            format!("v∞ upper bound at {a}"),
-            "km/s",
-            format!("v∞ upper bound at {b}"),
-            "km/s",
+            heatmap_axis(&format!("v∞ cap at {a}"), "km/s", vinf_upper_a_km_s.clone()),
+            heatmap_axis(&format!("v∞ cap at {b}"), "km/s", vinf_upper_b_km_s.clone()),
         )),
         StudyKind::Extension { .. } | StudyKind::T0Sweep { .. } => None,
     };
     match grid {
-        Some((xs, ys, xname, xunit, yname, yunit)) => {
+        Some((x, y)) => {
             // heatmap values[row j][col i]: self-cycler rows = n_legs (index.0), cols = v (index.1)
             let value = |col: usize, row: usize| {
                 let idx = if self_cycler { (row, col) } else { (col, row) };
                 results.iter().find(|r| r.index == idx).and_then(|r| r.beta)
             };
-            let values = (0..ys.len())
-                .map(|row| (0..xs.len()).map(|col| value(col, row)).collect())
+            let values = (0..y.values.len())
+                .map(|row| (0..x.values.len()).map(|col| value(col, row)).collect())
                 .collect();
             let hm = HeatmapFigure {
                 title: format!("{}: minimum {}", s.name, objective),
-                size: (900, 700),
-                x: HeatmapAxis {
-                    name: xname,
-                    unit: xunit.into(),
-                    values: xs,
-                },
-                y: HeatmapAxis {
-                    name: yname,
-                    unit: yunit.into(),
-                    values: ys,
-                },
+                size: (950, 760),
+                x,
+                y,
                 values,
-                colorbar_label: objective.into(),
+                colorbar_label: colorbar_label(&cfg.problem.sails),
                 value_range: None,
                 annotate: Some(CellFormat::Fixed(4)),
-                missing_label: "no feasible solution".into(),
+                missing_label: "no feasible solution (no trial passed the independent validation)"
+                    .into(),
             };
             figure::heatmap(fig_dir.join("beta_heatmap"), &hm)?;
             // example trajectories: the lowest and the highest feasible β
@@ -128,6 +119,24 @@ pub(super) fn write_figures(cfg: &StudyConfig, out: &Path, results: &[CellResult
         }
     }
     Ok(())
+}
+
+/// A heatmap axis over the grid `values` of the quantity `name` in `unit`.
+fn heatmap_axis(name: &str, unit: &str, values: Vec<f64>) -> HeatmapAxis {
+    HeatmapAxis {
+        name: name.into(),
+        unit: unit.into(),
+        values,
+    }
+}
+
+/// The colour-bar label of what `sails` minimise: the one sail's "β (lightness number)", or
+/// the objective of separate sails ("max(β_out, β_in)", …).
+fn colorbar_label(sails: &SailsConfig) -> String {
+    match sails.mode {
+        SailMode::Single => "β (lightness number)".into(),
+        SailMode::PerClass => sails.objective_label().into(),
+    }
 }
 
 /// The trajectory figures of the cell result `r` (nothing for a cell without a solution).

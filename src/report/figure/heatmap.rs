@@ -1,14 +1,20 @@
-//! A value over a two-parameter grid, coloured by viridis, with a colour bar.
+//! A value over a two-parameter grid, coloured by viridis, with a colour bar; every grid
+//! value ticked at its cell's centre, missing cells crossed and explained under the plot.
 
+use std::ops::Range;
 use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::colorbar::ColorBar;
 use super::colormap::{viridis, wants_dark_text};
 use super::render::{render_both, Draw, DrawResult};
-use super::style::{draw_frame, style_mesh, tick_labeler, titled, Layout, Theme};
+use super::style::{
+    axis_label, draw_frame, nice_ticks, style_mesh, titled, with_minus_sign, Layout, Theme,
+    TICKS_PER_AXIS,
+};
 use super::FigureError;
 
 /// One axis of a [`HeatmapFigure`]: the grid values and how the axis is labelled.
@@ -16,7 +22,7 @@ use super::FigureError;
 pub struct HeatmapAxis {
     /// Quantity, e.g. "v∞ upper Earth".
     pub name: String,
-    /// Unit, e.g. "km/s"; the axis reads "name [unit]", or just "name" if empty.
+    /// Unit, e.g. "km/s"; the axis reads "name (unit)", or just "name" if empty.
     pub unit: String,
     /// Grid values at the cell centres, strictly increasing; need not be evenly spaced
     /// (cell edges lie halfway between neighbours).
@@ -25,11 +31,24 @@ pub struct HeatmapAxis {
 
 impl HeatmapAxis {
     fn description(&self) -> String {
-        if self.unit.is_empty() {
-            self.name.clone()
-        } else {
-            format!("{} [{}]", self.name, self.unit)
-        }
+        axis_label(&self.name, &self.unit)
+    }
+
+    /// The grid values to tick, each with its label: every value, or every k-th so that at
+    /// most [`MAX_GRID_TICKS`] remain; labels with the fewest decimals (at most 3) that show
+    /// every value exactly, the same for all.
+    fn ticks(&self) -> Vec<(f64, String)> {
+        let exact = |d: usize| {
+            let scale = 10f64.powi(d as i32);
+            self.values
+                .iter()
+                .all(|v| ((v * scale).round() - v * scale).abs() < 1e-6)
+        };
+        let decimals = (0..3).find(|&d| exact(d)).unwrap_or(3);
+        let every = self.values.len().div_ceil(MAX_GRID_TICKS);
+        (self.values.iter().step_by(every))
+            .map(|&v| (v, with_minus_sign(format!("{v:.decimals$}"))))
+            .collect()
     }
 
     /// Cell edges: midpoints between neighbours, mirrored at both ends.
@@ -107,10 +126,16 @@ pub struct HeatmapFigure {
     pub value_range: Option<(f64, f64)>,
     /// Print each cell's value inside it, in this format; `None` for no annotation.
     pub annotate: Option<CellFormat>,
-    /// Legend text for the grey crossed cells, e.g. "no solution"; shown under the
-    /// colour bar when some cell is `None`.
+    /// Legend text for the grey crossed cells, e.g. "no feasible solution"; shown under
+    /// the plot when some cell is `None`.
     pub missing_label: String,
 }
+
+/// The absolute pixel columns and rows of a plotting area.
+type PixelRanges = (Range<i32>, Range<i32>);
+
+/// Most grid values ticked on a heatmap axis.
+const MAX_GRID_TICKS: usize = 16;
 
 /// Writes `<stem>.png` and `<stem>.svg`: a heatmap with colour bar.
 ///
@@ -196,29 +221,46 @@ impl HeatmapFigure {
         }
     }
 
+    /// The colour bar of the cell values.
+    fn colorbar(&self) -> ColorBar<'_> {
+        let range = self.color_range();
+        ColorBar {
+            range,
+            ticks: nice_ticks(range, TICKS_PER_AXIS),
+            label: &self.colorbar_label,
+            colormap: &viridis,
+        }
+    }
+
+    /// The cells, their axes and annotations on `area`, leaving `right_space` pixels free
+    /// right of the plot; returns the plot's absolute pixel ranges.
     fn draw_cells<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
         area: &DrawingArea<DB, Shift>,
+        right_space: u32,
         theme: &Theme,
-    ) -> DrawResult<DB> {
+    ) -> Result<PixelRanges, DrawingAreaErrorKind<DB::ErrorType>> {
         let layout = Layout::new(theme);
         let (xe, ye) = (self.x.edges(), self.y.edges());
         let mut chart = ChartBuilder::on(area)
             .margin(layout.margin)
+            .margin_right(layout.margin + right_space)
             .x_label_area_size(layout.x_label_area)
             .y_label_area_size(layout.y_label_area)
             .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])?;
         let (x_desc, y_desc) = (self.x.description(), self.y.description());
-        let x_ticks = tick_labeler((xe[0], xe[xe.len() - 1]));
-        let y_ticks = tick_labeler((ye[0], ye[ye.len() - 1]));
+        let none = |_: &f64| String::new();
+        // no ticks of plotters' own: the grid values are ticked at the cell centres below
         style_mesh(
             &mut chart.configure_mesh(),
             theme,
             (&x_desc, &y_desc),
-            &x_ticks,
-            &y_ticks,
+            &none,
+            &none,
         )
+        .x_labels(0)
+        .y_labels(0)
         .disable_mesh()
         .draw()?;
 
@@ -255,76 +297,75 @@ impl HeatmapFigure {
                 }
             }
         }
-        draw_frame(root, chart.plotting_area().get_pixel_range(), theme)
+        let (x_range, y_range) = chart.plotting_area().get_pixel_range();
+        let to_pixel = |x: f64, y: f64| chart.backend_coord(&(x, y));
+        self.draw_grid_ticks(root, (&x_range, &y_range), to_pixel, theme)?;
+        draw_frame(root, (x_range.clone(), y_range.clone()), theme)?;
+        Ok((x_range, y_range))
     }
 
-    /// The colour bar in `area`, and under it the key of the crossed cells if any.
-    fn draw_colorbar<DB: DrawingBackend>(
+    /// Tick marks and labels of the grid values at the cell centres, below and left of the
+    /// plot whose absolute pixel ranges are `(x, y)`; `to_pixel` maps grid values to pixels.
+    /// A label that would overlap the one before it is left out (its tick mark stays).
+    fn draw_grid_ticks<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
-        area: &DrawingArea<DB, Shift>,
+        (x, y): (&Range<i32>, &Range<i32>),
+        to_pixel: impl Fn(f64, f64) -> (i32, i32),
         theme: &Theme,
     ) -> DrawResult<DB> {
-        let layout = Layout::new(theme);
-        let key_height = if self.has_missing() {
-            theme.px(40.0)
-        } else {
-            0
-        };
-        let (lo, hi) = self.color_range();
-        let mut bar = ChartBuilder::on(area)
-            .margin_top(layout.margin)
-            .margin_bottom(layout.margin + layout.x_label_area + key_height)
-            .margin_left(theme.px(6.0))
-            .margin_right(layout.margin)
-            .right_y_label_area_size(layout.y_label_area)
-            .build_cartesian_2d(0.0..1.0, lo..hi)?;
-        const STEPS: usize = 128;
-        let step = (hi - lo) / STEPS as f64;
-        bar.draw_series((0..STEPS).map(|k| {
-            let v = lo + step * k as f64;
-            Rectangle::new(
-                [(0.0, v), (1.0, v + step)],
-                viridis((k as f64 + 0.5) / STEPS as f64).filled(),
-            )
-        }))?;
-        bar.draw_series([Rectangle::new(
-            [(0.0, lo), (1.0, hi)],
-            BLACK.stroke_width(theme.px(1.0)),
-        )])?;
-        let ticks = tick_labeler((lo, hi));
-        style_mesh(
-            &mut bar.configure_mesh(),
-            theme,
-            ("", &self.colorbar_label),
-            &ticks,
-            &ticks,
-        )
-        .disable_mesh()
-        .disable_x_axis()
-        .draw()?;
-
-        if key_height > 0 {
-            let (x_range, y_range) = bar.plotting_area().get_pixel_range();
-            let s = theme.px(9.0) as i32;
-            let (cx, cy) = (
-                x_range.start + s,
-                y_range.end + layout.x_label_area as i32 + s,
-            );
-            root.draw(&Rectangle::new(
-                [(cx - s, cy - s), (cx + s, cy + s)],
-                MISSING_FILL.filled(),
+        let (tick, gap) = (theme.px(5.0) as i32, theme.px(3.0) as i32);
+        let style = BLACK.stroke_width(theme.px(1.0));
+        let (left, bottom) = (x.start, y.end - 1);
+        let below = theme.tick_font().pos(Pos::new(HPos::Center, VPos::Top));
+        let mut free_from = i32::MIN;
+        for (v, text) in self.x.ticks() {
+            let px = to_pixel(v, self.y.values[0]).0;
+            root.draw(&PathElement::new(
+                [(px, bottom), (px, bottom + tick)],
+                style,
             ))?;
-            let cross = MISSING_CROSS.stroke_width(theme.px(1.5));
-            draw_cross(root, (cx, cy), s * 6 / 10, cross)?;
-            let font = theme.legend_font().pos(Pos::new(HPos::Left, VPos::Center));
-            root.draw_text(
-                &self.missing_label,
-                &font,
-                (cx + s + theme.px(6.0) as i32, cy),
-            )?;
+            let half = root.estimate_text_size(&text, &below)?.0 as i32 / 2;
+            if px - half >= free_from {
+                root.draw_text(&text, &below, (px, bottom + tick + gap))?;
+                free_from = px + half + gap;
+            }
+        }
+        let beside = theme.tick_font().pos(Pos::new(HPos::Right, VPos::Center));
+        let mut free_above = i32::MAX;
+        for (v, text) in self.y.ticks() {
+            let py = to_pixel(self.x.values[0], v).1;
+            root.draw(&PathElement::new([(left - tick, py), (left, py)], style))?;
+            let half = root.estimate_text_size(&text, &beside)?.1 as i32 / 2;
+            if py + half <= free_above {
+                root.draw_text(&text, &beside, (left - tick - gap, py))?;
+                free_above = py - half - gap;
+            }
         }
         Ok(())
+    }
+
+    /// The key of the crossed cells, left-aligned at pixel column `x` and centred on row `y`.
+    fn draw_missing_key<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        (x, y): (i32, i32),
+        theme: &Theme,
+    ) -> DrawResult<DB> {
+        let s = theme.px(9.0) as i32;
+        let cx = x + s;
+        root.draw(&Rectangle::new(
+            [(cx - s, y - s), (cx + s, y + s)],
+            MISSING_FILL.filled(),
+        ))?;
+        let cross = MISSING_CROSS.stroke_width(theme.px(1.5));
+        draw_cross(root, (cx, y), s * 6 / 10, cross)?;
+        let font = theme.legend_font().pos(Pos::new(HPos::Left, VPos::Center));
+        root.draw_text(
+            &self.missing_label,
+            &font,
+            (cx + s + theme.px(6.0) as i32, y),
+        )
     }
 }
 
@@ -349,11 +390,26 @@ fn fitted_font<DB: DrawingBackend>(
 impl Draw for HeatmapFigure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let theme = Theme::new(root.dim_in_pixel());
+        let layout = Layout::new(&theme);
         let body = titled(root, &self.title, &theme)?;
-        let (w, _) = body.dim_in_pixel();
-        let (cells, bar) = body.split_horizontally(w.saturating_sub(theme.px(150.0)));
-        self.draw_cells(root, &cells, &theme)?;
-        self.draw_colorbar(root, &bar, &theme)
+        let colorbar = self.colorbar();
+        let bar_space = colorbar.width(root, &theme)? + layout.margin;
+        // a row under the plot for the key of the crossed cells
+        let key_height = if self.has_missing() {
+            theme.px(30.0)
+        } else {
+            0
+        };
+        let (_, h) = body.dim_in_pixel();
+        let (cells, key) = body.split_vertically(h.saturating_sub(key_height));
+        let (x, y) = self.draw_cells(root, &cells, bar_space, &theme)?;
+        colorbar.draw(root, x.end + layout.margin as i32, y, &theme)?;
+        if key_height > 0 {
+            let (_, top) = key.get_base_pixel();
+            let row = top + key_height as i32 / 2 - theme.px(4.0) as i32;
+            self.draw_missing_key(root, (x.start, row), &theme)?;
+        }
+        Ok(())
     }
 }
 

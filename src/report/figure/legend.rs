@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::render::DrawResult;
-use super::style::{draw_marker, series_color, Shape, Theme, MAX_LEG_ENTRIES};
+use super::style::{draw_arrow, draw_marker, series_color, Shape, Theme, MAX_LEG_ENTRIES};
 
 /// The sample drawn left of a legend label.
 #[derive(Debug, Clone)]
@@ -22,6 +22,13 @@ pub(super) enum Swatch {
     Palette(usize),
     /// A lone marker.
     Point { shape: Shape, color: RGBColor },
+    /// A line coloured along its length by a colormap of `t ∈ [0, 1]` (a path coloured by
+    /// a quantity shown on a colour bar).
+    Gradient(fn(f64) -> RGBColor),
+    /// An arrow pointing right.
+    Arrow(RGBColor),
+    /// A short text in place of the sample, e.g. the tag "E0" of a listed encounter.
+    Tag(String),
 }
 
 /// One legend row.
@@ -111,23 +118,45 @@ pub(super) fn draw<DB: DrawingBackend>(
     entries: &[Entry],
     theme: &Theme,
 ) -> DrawResult<DB> {
-    if entries.is_empty() {
-        return Ok(());
-    }
+    draw_stacked(root, origin, &[entries], i32::MAX, theme)
+}
+
+/// Draws one legend box per non-empty group of entries, stacked downwards from the absolute
+/// pixel `origin` with a gap between them, all as wide as the widest. Rows are drawn closer
+/// (down to the text height) where needed for the boxes to end above the pixel row `bottom`.
+pub(super) fn draw_stacked<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    origin: (i32, i32),
+    groups: &[&[Entry]],
+    bottom: i32,
+    theme: &Theme,
+) -> DrawResult<DB> {
     let m = Metrics::new(theme);
-    let w = width(root, entries, theme)? as i32;
-    let h = 2 * m.pad + m.row * entries.len() as i32;
-    let (x0, y0) = origin;
-    root.draw(&Rectangle::new(
-        [(x0, y0), (x0 + w, y0 + h)],
-        ShapeStyle::from(&RGBColor(0xb0, 0xb0, 0xb0)).stroke_width(theme.px(1.0)),
-    ))?;
-    let font = theme.legend_font().pos(Pos::new(HPos::Left, VPos::Center));
-    for (i, entry) in entries.iter().enumerate() {
-        let y = y0 + m.pad + m.row * i as i32 + m.row / 2;
-        let x = x0 + m.pad;
-        draw_swatch(root, &entry.swatch, (x, y), m.sample, theme)?;
-        root.draw_text(&entry.label, &font, (x + m.sample + m.gap, y))?;
+    let mut w = 0;
+    for group in groups {
+        w = w.max(width(root, group, theme)? as i32);
+    }
+    let groups: Vec<&[Entry]> = groups.iter().copied().filter(|g| !g.is_empty()).collect();
+    let rows: i32 = groups.iter().map(|g| g.len() as i32).sum();
+    let boxes = groups.len() as i32;
+    let fitting = (bottom.saturating_sub(origin.1) - boxes * 4 * m.pad) / rows.max(1);
+    let text_height = root.estimate_text_size("Ég", &theme.legend_font())?.1 as i32;
+    let row = m.row.min(fitting).max(text_height);
+    let (x0, mut y0) = origin;
+    for entries in groups {
+        let h = 2 * m.pad + row * entries.len() as i32;
+        root.draw(&Rectangle::new(
+            [(x0, y0), (x0 + w, y0 + h)],
+            ShapeStyle::from(&RGBColor(0xb0, 0xb0, 0xb0)).stroke_width(theme.px(1.0)),
+        ))?;
+        let font = theme.legend_font().pos(Pos::new(HPos::Left, VPos::Center));
+        for (i, entry) in entries.iter().enumerate() {
+            let y = y0 + m.pad + row * i as i32 + row / 2;
+            let x = x0 + m.pad;
+            draw_swatch(root, &entry.swatch, (x, y), m.sample, theme)?;
+            root.draw_text(&entry.label, &font, (x + m.sample + m.gap, y))?;
+        }
+        y0 += h + 2 * m.pad;
     }
     Ok(())
 }
@@ -178,6 +207,30 @@ fn draw_swatch<DB: DrawingBackend>(
         }
         Swatch::Point { shape, color } => {
             draw_marker(root, *shape, (x + length / 2, y), marker_radius, *color)
+        }
+        Swatch::Gradient(colormap) => {
+            const PIECES: i32 = 12;
+            for k in 0..PIECES {
+                let (a, b) = (x + length * k / PIECES, x + length * (k + 1) / PIECES);
+                let t = (f64::from(k) + 0.5) / f64::from(PIECES);
+                root.draw(&PathElement::new(
+                    [(a, y), (b, y)],
+                    colormap(t).stroke_width(theme.px(3.0)),
+                ))?;
+            }
+            Ok(())
+        }
+        Swatch::Arrow(color) => draw_arrow(
+            root,
+            (x, y),
+            (x + length, y),
+            theme.px(1.6),
+            theme.px(8.0),
+            *color,
+        ),
+        Swatch::Tag(text) => {
+            let font = theme.small_font().pos(Pos::new(HPos::Center, VPos::Center));
+            root.draw_text(text, &font, (x + length / 2, y))
         }
     }
 }

@@ -9,7 +9,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::legend::{self, Entry, Swatch};
 use super::render::{render_both, Draw, DrawResult};
 use super::style::{
-    draw_frame, draw_marker, draw_marker_label, padded_range, series_color, style_mesh,
+    axis_label, draw_frame, draw_marker, draw_marker_label, padded_range, series_color, style_mesh,
     tick_labeler, titled, Layout, Shape, Theme, ENCOUNTER_COLOR, REFERENCE_GREY,
 };
 use super::{check_markers, check_polyline, FigureError, Marker, NamedValue};
@@ -21,8 +21,8 @@ pub struct RadiusFigure {
     pub title: String,
     /// Canvas size in pixels (width, height).
     pub size: (u32, u32),
-    /// Unit of the time axis as shown, e.g. "days" or "years"; the axis reads
-    /// "t \[`<unit>`\]".
+    /// Unit of the time axis as shown, e.g. "days" or "days since 2000-01-01 TDB"; the
+    /// axis reads "t (`<unit>`)".
     pub time_unit: String,
     /// One curve per leg: points `[t, r]`, t in `time_unit`, r in AU.
     pub legs: Vec<Vec<[f64; 2]>>,
@@ -68,6 +68,21 @@ impl RadiusFigure {
             .chain(self.encounters.iter().map(|m| &m.position))
     }
 
+    /// The time axis: the data's range padded by 4 %, its right end moved out as far as needed
+    /// for every encounter's label, `label_widths[i]` pixels right of encounter `i`, to fit in
+    /// a plot `width` pixels wide.
+    fn time_range(&self, width: f64, label_widths: &[f64]) -> (f64, f64) {
+        let (lo, mut hi) = padded_range(self.points().map(|p| p[0]), 0.04);
+        for (marker, &room) in self.encounters.iter().zip(label_widths) {
+            // (hi − t) / (hi − lo) · width ≥ room
+            if room < width {
+                let t = marker.position[0];
+                hi = hi.max((t * width - room * lo) / (width - room));
+            }
+        }
+        (lo, hi)
+    }
+
     fn legend_entries(&self, theme: &Theme) -> Vec<Entry> {
         let mut entries = legend::leg_entries(self.legs.len(), theme.px(2.2));
         if !self.encounters.is_empty() {
@@ -101,7 +116,18 @@ impl Draw for RadiusFigure {
             label_space =
                 label_space.max(root.estimate_text_size(&planet.name, &label_font)?.0 + pad);
         }
-        let t = padded_range(self.points().map(|p| p[0]), 0.04);
+        let plot_width = body
+            .dim_in_pixel()
+            .0
+            .saturating_sub(2 * layout.margin + label_space + legend_space + layout.y_label_area);
+        let font = theme.small_font();
+        let offset = theme.px(6.0) as i32;
+        let mut label_widths = Vec::with_capacity(self.encounters.len());
+        for marker in &self.encounters {
+            let width = root.estimate_text_size(&marker.label, &font)?.0;
+            label_widths.push(f64::from(width) + f64::from(offset));
+        }
+        let t = self.time_range(f64::from(plot_width), &label_widths);
         let r = padded_range(
             self.points()
                 .map(|p| p[1])
@@ -114,12 +140,12 @@ impl Draw for RadiusFigure {
             .x_label_area_size(layout.x_label_area)
             .y_label_area_size(layout.y_label_area)
             .build_cartesian_2d(t.0..t.1, r.0..r.1)?;
-        let x_desc = format!("t [{}]", self.time_unit);
+        let (x_desc, y_desc) = (axis_label("t", &self.time_unit), axis_label("r", "AU"));
         let (t_ticks, r_ticks) = (tick_labeler(t), tick_labeler(r));
         style_mesh(
             &mut chart.configure_mesh(),
             &theme,
-            (&x_desc, "r [AU]"),
+            (&x_desc, &y_desc),
             &t_ticks,
             &r_ticks,
         )
@@ -142,11 +168,10 @@ impl Draw for RadiusFigure {
                 series_color(i).stroke_width(theme.px(2.2)),
             ))?;
         }
-        let font = theme.small_font();
         for marker in &self.encounters {
             let pixel = chart.backend_coord(&(marker.position[0], marker.position[1]));
             draw_marker(root, Shape::Circle, pixel, theme.px(4.5), ENCOUNTER_COLOR)?;
-            draw_marker_label(root, &marker.label, pixel, theme.px(6.0) as i32, &font)?;
+            draw_marker_label(root, &marker.label, pixel, offset, &font, right_edge)?;
         }
 
         let (x_range, y_range) = chart.plotting_area().get_pixel_range();

@@ -39,7 +39,7 @@ impl Theme {
         self.font(23.0 * factor)
     }
 
-    /// Axis descriptions ("x [AU]").
+    /// Axis descriptions ("x (AU)").
     pub(super) fn label_font(&self) -> TextStyle<'static> {
         self.font(20.0)
     }
@@ -87,8 +87,12 @@ pub(super) const STAR_COLOR: RGBColor = RGBColor(0xf5, 0xa3, 0x00);
 pub(super) const ENCOUNTER_COLOR: RGBColor = BLACK;
 /// Impulse markers.
 pub(super) const IMPULSE_COLOR: RGBColor = RGBColor(0xc0, 0x00, 0x00);
-/// Planet orbits and reference lines.
+/// Reference lines (planet orbit radii in r(t)).
 pub(super) const REFERENCE_GREY: RGBColor = RGBColor(0x80, 0x80, 0x80);
+/// Planet orbits in the x–y plane: lighter than the reference lines, behind the trajectory.
+pub(super) const ORBIT_GREY: RGBColor = RGBColor(0xa8, 0xa8, 0xa8);
+/// Sail-push arrows: a red that the viridis colours of the path never take.
+pub(super) const SAIL_PUSH_COLOR: RGBColor = RGBColor(0xc6, 0x28, 0x28);
 /// Grid lines.
 pub(super) const GRID_GREY: RGBColor = RGBColor(0xe0, 0xe0, 0xe0);
 
@@ -157,19 +161,64 @@ pub(super) fn draw_marker<DB: DrawingBackend>(
     }
 }
 
-/// Draws `text` with its left end just up and right of the pixel `anchor`.
+/// Draws an arrow from the absolute pixel `tail` to `tip` on `area` (the root area): a shaft
+/// of `width` pixels and a filled head (one polygon) whose length is a third of the arrow's,
+/// at most `max_head` pixels, so that a short arrow stays an arrow.
+pub(super) fn draw_arrow<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    tail: (i32, i32),
+    tip: (i32, i32),
+    width: u32,
+    max_head: u32,
+    color: RGBColor,
+) -> DrawResult<DB> {
+    let (dx, dy) = (f64::from(tip.0 - tail.0), f64::from(tip.1 - tail.1));
+    let length = dx.hypot(dy);
+    if length == 0.0 {
+        return Ok(());
+    }
+    let (ux, uy) = (dx / length, dy / length);
+    let head = (length / 3.0).min(f64::from(max_head));
+    let half = 0.5 * head;
+    let base = (f64::from(tip.0) - ux * head, f64::from(tip.1) - uy * head);
+    let pixel = |x: f64, y: f64| (x.round() as i32, y.round() as i32);
+    area.draw(&PathElement::new(
+        [tail, pixel(base.0, base.1)],
+        color.stroke_width(width),
+    ))?;
+    area.draw(&Polygon::new(
+        vec![
+            tip,
+            pixel(base.0 - uy * half, base.1 + ux * half),
+            pixel(base.0 + uy * half, base.1 - ux * half),
+        ],
+        color.filled(),
+    ))
+}
+
+/// Draws `text` with its left end just up and right of the pixel `anchor`, or with its right
+/// end just up and left of it where it would otherwise reach past the pixel column
+/// `right_edge` (the plot's frame).
 pub(super) fn draw_marker_label<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     text: &str,
     anchor: (i32, i32),
     offset: i32,
     font: &TextStyle,
+    right_edge: i32,
 ) -> DrawResult<DB> {
     if text.is_empty() {
         return Ok(());
     }
-    let style = font.pos(Pos::new(HPos::Left, VPos::Bottom));
-    area.draw_text(text, &style, (anchor.0 + offset, anchor.1 - offset / 2))
+    let width = area.estimate_text_size(text, font)?.0 as i32;
+    let y = anchor.1 - offset / 2;
+    if anchor.0 + offset + width > right_edge {
+        let style = font.pos(Pos::new(HPos::Right, VPos::Bottom));
+        area.draw_text(text, &style, (anchor.0 - offset, y))
+    } else {
+        let style = font.pos(Pos::new(HPos::Left, VPos::Bottom));
+        area.draw_text(text, &style, (anchor.0 + offset, y))
+    }
 }
 
 /// Chart area and plotting geometry shared by the x–y type figures.
@@ -190,6 +239,15 @@ impl Layout {
             x_label_area: theme.px(56.0),
             y_label_area: theme.px(76.0),
         }
+    }
+}
+
+/// An axis description: `"name (unit)"`, or just `name` without a unit.
+pub(super) fn axis_label(name: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        name.to_string()
+    } else {
+        format!("{name} ({unit})")
     }
 }
 
@@ -282,6 +340,16 @@ pub(super) fn tick_labeler(range: (f64, f64)) -> impl Fn(&f64) -> String {
     move |v: &f64| with_minus_sign(format!("{v:.decimals$}"))
 }
 
+/// The values plotters would tick on `range` with at most `max_points` ticks: the multiples
+/// of its tick step inside the range (an end within 1e-9 steps of a multiple counts as on it).
+pub(super) fn nice_ticks(range: (f64, f64), max_points: usize) -> Vec<f64> {
+    let (lo, hi) = (range.0.min(range.1), range.0.max(range.1));
+    let step = tick_step((lo, hi), max_points);
+    let first = (lo / step - 1e-9).ceil() as i64;
+    let last = (hi / step + 1e-9).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
 /// The tick spacing plotters chooses for at most `max_points` ticks on `range`
 /// (the search of its `compute_f64_key_points`: steps of 1, 2 or 5 × 10^k).
 fn tick_step(range: (f64, f64), max_points: usize) -> f64 {
@@ -328,6 +396,18 @@ mod tests {
         assert_eq!(tick_step((-1.69, 1.69), 8), 0.5);
         assert!((tick_step((0.0314, 0.0457), 8) - 0.002).abs() < 1e-12);
         assert_eq!(tick_step((-10.0, 530.0), 8), 100.0);
+    }
+
+    #[test]
+    fn nice_ticks_are_the_step_multiples_in_range() {
+        let ticks = nice_ticks((0.0, 0.3), 8);
+        let expected = [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3];
+        assert_eq!(ticks.len(), expected.len());
+        assert!(ticks
+            .iter()
+            .zip(expected)
+            .all(|(t, e)| (t - e).abs() < 1e-12));
+        assert_eq!(nice_ticks((1.5, 5.5), 8), [2.0, 3.0, 4.0, 5.0]);
     }
 
     #[test]
