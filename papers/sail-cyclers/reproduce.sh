@@ -9,7 +9,8 @@
 #   s2-simple-earth-mars s2-solar-earth-mars s2-altaira-eden-yavin   S2 stop-over extensions
 #   s3-simple-earth-mars s3-solar-earth-mars s3-altaira-eden-yavin   S3 v∞ continuation grids
 #   s4-mit                                         S4 multi-impulse comparator
-#   s5-aldrin                                      S5 ballistic Aldrin-type reference
+#   s5-aldrin                                      S5 ballistic Aldrin-type reference and
+#                                                  the Lambert chain searches of the S3 chains
 #   real-dates                                     the real-date sweeps and comparisons
 #                                                  (papers/real-dates)
 # A grid study is run as N shards sharing the output folder (--jobs N, default 1; the
@@ -32,7 +33,7 @@ others=(s4-mit s5-aldrin real-dates)
 real_dates=(aldrin-2000-2007 eme-2030-2045 cycler7-2030-2045 eme-open eme-closed eme-sails-sum)
 
 usage() {
-  sed -n '2,23p' "$script" | sed 's/^# \{0,1\}//'
+  sed -n '2,24p' "$script" | sed 's/^# \{0,1\}//'
   exit "${1:-0}"
 }
 
@@ -111,6 +112,13 @@ reproduce() {
       mkdir -p "$out"
       "$bin" ballistic --out "$out"
       python3 papers/sail-cyclers/diff_cells.py --json papers/sail-cyclers/results/s5-aldrin/ballistic.json "$out/ballistic.json" || rc=1
+      for c in papers/sail-cyclers/configs/s5-chain-search/*.toml; do
+        local n
+        n="$(basename "$c" .toml)"
+        "$bin" ballistic "$c" --out "$out/chain-search/$n" > /dev/null
+        python3 papers/sail-cyclers/diff_cells.py --json \
+          "papers/sail-cyclers/results/s5-aldrin/chain-search/$n/seeds.json" "$out/chain-search/$n/seeds.json" || rc=1
+      done
       ;;
     real-dates)
       for r in "${real_dates[@]}"; do
