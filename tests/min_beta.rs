@@ -119,15 +119,12 @@ fn committed_cell(dir: &str, key: &str) -> (ProblemConfig, sailcycler::study::Ce
 
 /// A stop test that holds in a worse minimum than the point returned is not convergence: the
 /// S3 simple cell a6_b10 of the earlier angle-coordinate grid (v∞ ≤ 6/10 km/s, β = 0.005452,
-/// `papers/sail-cyclers/inputs/s3-simple-earth-mars-angles`), re-solved from itself in angles,
+/// `tests/data/s3-simple-angles-grid`), re-solved from itself in angles,
 /// settles at β ≈ 0.0213 in two confirming rounds; the start is kept (it is lower) and the
 /// trial reports `settled_higher`, not `converged` (nor a round cap: no cap was hit).
 #[test]
 fn settling_in_a_higher_minimum_is_not_convergence() {
-    let (p, r) = committed_cell(
-        "papers/sail-cyclers/inputs/s3-simple-earth-mars-angles",
-        "a6_b10",
-    );
+    let (p, r) = committed_cell("tests/data/s3-simple-angles-grid", "a6_b10");
     let (beta, x) = (r.beta.unwrap(), r.x.unwrap());
     let chain = p.to_chain().unwrap();
     let t = solve_from(&chain, x, 0, &p.solver, &p.integrator).unwrap();
