@@ -72,10 +72,17 @@ resolve() { # a study name or unique prefix -> the canonical name
   echo "${hits[0]}"
 }
 
+# TARGET_CPU=x86-64-v3 builds for the CPU (same results bit for bit, docs/nlp.md) in its own
+# target folder; it is recorded in each manifest.json
+target_dir=target
+if [ -n "${TARGET_CPU:-}" ]; then
+  target_dir="target/cpu-$TARGET_CPU"
+  export RUSTFLAGS="-C target-cpu=$TARGET_CPU" CARGO_TARGET_DIR="$target_dir"
+fi
 cargo build --release --quiet --bin sailcycler
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD -- src Cargo.toml Cargo.lock 2>/dev/null || echo +changes)"
 bin="$(mktemp -d)/sailcycler"
-cp target/release/sailcycler "$bin" # a rebuild during a long run must not touch it
+cp "$target_dir/release/sailcycler" "$bin" # a rebuild during a long run must not touch it
 
 # run_grid CONFIG COMMITTED OUT: the study in $jobs shards, unsharded, audited, compared
 run_grid() {
