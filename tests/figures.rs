@@ -3,6 +3,9 @@
 //!
 //! Set `SAILCYCLER_FIGURE_DIR=/some/dir` to keep copies of the figures for looking at.
 
+#[path = "common/circle.rs"]
+mod circle;
+use circle::circle;
 use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 
@@ -14,15 +17,6 @@ use sailcycler::report::figure::{
 
 const EARTH_AU: f64 = 1.0;
 const MARS_AU: f64 = 1.52;
-
-fn circle(radius: f64, n: usize) -> Vec<[f64; 2]> {
-    (0..n)
-        .map(|k| {
-            let a = TAU * k as f64 / n as f64;
-            [radius * a.cos(), radius * a.sin()]
-        })
-        .collect()
-}
 
 /// Earth–Mars transfer ellipse (perihelion 1 AU, aphelion 1.52 AU), one revolution
 /// sampled in eccentric anomaly: `[t_days, r, x, y]`.

@@ -6,6 +6,9 @@
 //! Set `SAILCYCLER_FIGURE_DIR=/some/dir` to keep copies of the figures for looking at.
 #![cfg(feature = "plots")]
 
+#[path = "common/circle.rs"]
+mod circle;
+use circle::circle;
 use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 
@@ -48,16 +51,6 @@ fn read_svg(stem: &Path) -> String {
         }
     }
     std::fs::read_to_string(stem.with_extension("svg")).expect("SVG written")
-}
-
-/// A circle of `radius` AU in `n` points.
-fn circle(radius: f64, n: usize) -> Vec<[f64; 2]> {
-    (0..n)
-        .map(|k| {
-            let a = TAU * k as f64 / n as f64;
-            [radius * a.cos(), radius * a.sin()]
-        })
-        .collect()
 }
 
 /// Half a transfer ellipse from 1 AU to 1.52 AU cut into `n` segments, each pushing radially
