@@ -98,7 +98,15 @@ run_grid() {
   fi
   "$bin" study "$config" --out "$out" --quiet
   local studied=$((SECONDS - started))
-  "$bin" audit "$out" --update --jobs "$jobs" --quiet || true
+  # carry a continuation grid forward and audit; an audit that lowers a cell can leave it
+  # below a looser neighbour, so repeat until the carry changes nothing (at most 3 rounds)
+  local round
+  for round in 1 2 3; do
+    if python3 papers/sail-cyclers/monotone.py "$out" | grep -q ": 0 cells carried" && [ "$round" -gt 1 ]; then
+      break
+    fi
+    "$bin" audit "$out" --update --jobs "$jobs" --quiet || true
+  done
   local audited=$((SECONDS - started - studied))
   python3 papers/sail-cyclers/manifest.py "$out" --config "$config" --commit "$commit" \
     --cores "$jobs" --step "sailcycler study $config (--jobs $jobs)=$studied" \
