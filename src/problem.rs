@@ -93,7 +93,7 @@ impl Problem {
             cfg.guess.warm_start = w.clone();
         }
         // the options pass the same checks as the file's fields
-        cfg = ProblemConfig::from_toml(&toml::to_string(&cfg)?)?;
+        cfg.to_chain()?;
         let warm = warm_start::start(&self.chain, &cfg.guess.warm_start)?;
         let ms = multi_start_on(&opts.executor, &self.chain, &cfg, warm.as_deref())?;
         let Some(best) = ms.best else {
