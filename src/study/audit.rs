@@ -28,6 +28,7 @@ use super::multistart::{self, TrialPlan};
 use super::spec::StudyConfig;
 use super::storage::{cell_path, read_cell, CellResult, TrialSummary};
 use super::CellSpec;
+use crate::chain::Chain;
 use crate::error::{Error, Result};
 use crate::mit::compare::CrossModel;
 use crate::nlp::solve::TrialOutcome;
@@ -221,14 +222,15 @@ impl AuditReport {
     }
 }
 
-/// Audit one cell's stored solution `x`; also returns the re-solve's trial.
+/// Audit one cell's stored solution `x` (`chain` is the cell's chain); also returns the
+/// re-solve's trial.
 pub fn audit_cell(
     cfg: &StudyConfig,
     cell: &CellSpec,
+    chain: &Chain,
     x: &[f64],
     tolerance: f64,
 ) -> Result<(CellAudit, TrialOutcome)> {
-    let chain = cell.problem.to_chain()?;
     if x.len() != chain.layout().len() {
         return Err(Error::invalid(
             format!("cells/{}.json: x", cell.key),
@@ -237,10 +239,10 @@ pub fn audit_cell(
         ));
     }
     let integ = &cell.problem.integrator;
-    let check = validate(&chain, x, integ.validation_tol, integ.feasibility_tol)?;
+    let check = validate(chain, x, integ.validation_tol, integ.feasibility_tol)?;
     let stored = chain.objective(x);
     let run = multistart::run_cell(
-        &chain,
+        chain,
         &cell.problem,
         &format!("{}#audit", cell.key),
         &[x.to_vec()],
@@ -290,25 +292,26 @@ fn audit_and_update(
     dir: &Path,
     opts: &AuditOptions,
 ) -> Result<CellAudit> {
+    let chain = cell.problem.to_chain()?;
     let mut core_seconds = 0.0;
     let mut updates = 0;
     loop {
         let x = r.x.as_deref().expect("cells with a stored solution");
-        let (mut audit, trial) = audit_cell(cfg, cell, x, opts.tolerance)?;
+        let (mut audit, trial) = audit_cell(cfg, cell, &chain, x, opts.tolerance)?;
         core_seconds += audit.wall_time_s;
         if !opts.update || audit.verdict != Verdict::Falls || updates == MAX_UPDATES {
             audit.updates = updates;
             audit.wall_time_s = core_seconds;
             return Ok(audit);
         }
-        replace_by_resolve(&mut r, cell, trial)?;
+        replace_by_resolve(&mut r, &chain, trial)?;
         write_json(&cell_path(dir, &cell.key), &r)?;
         updates += 1;
     }
 }
 
 /// Make the re-solve `trial` (validated feasible and lower) the cell's reported solution.
-fn replace_by_resolve(r: &mut CellResult, cell: &CellSpec, trial: TrialOutcome) -> Result<()> {
+fn replace_by_resolve(r: &mut CellResult, chain: &Chain, trial: TrialOutcome) -> Result<()> {
     let mut summary = TrialSummary::from(&trial);
     summary.trial = r.trials.len();
     r.trials.push(summary);
@@ -320,9 +323,8 @@ fn replace_by_resolve(r: &mut CellResult, cell: &CellSpec, trial: TrialOutcome) 
     r.feasible_trials += 1;
     r.wall_time_s += trial.wall_time_s;
     if let Some(cm) = &r.cross_model {
-        let chain = cell.problem.to_chain()?;
         let mit_dv = chain.system.units().kms_to_nd(cm.mit_dv_m_s / 1000.0);
-        r.cross_model = Some(CrossModel::new(&chain, &trial.x, mit_dv)?);
+        r.cross_model = Some(CrossModel::new(chain, &trial.x, mit_dv)?);
     }
     r.x = Some(trial.x);
     Ok(())
