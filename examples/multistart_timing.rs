@@ -36,16 +36,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         modes.push(("processes", cores));
     }
     for (mode, threads) in modes {
-        if mode == "processes" {
-            multistart::use_processes(exe.expect("checked").into());
-        }
+        let executor = if mode == "processes" {
+            sailcycler::Executor::ChildProcesses(exe.expect("checked").into())
+        } else {
+            sailcycler::Executor::Threads
+        };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()?;
         let t = Instant::now();
         let ms = pool
             .install(|| {
-                multistart::run_cell(
+                multistart::run_cell_on(
+                    &executor,
                     &chain,
                     &spec.problem,
                     &spec.key,

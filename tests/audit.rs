@@ -4,6 +4,7 @@
 
 use sailcycler::study::audit::{audit_study, AuditOptions, Verdict};
 use sailcycler::study::{read_cell, CellResult, StudyConfig};
+use sailcycler::Executor;
 use std::path::{Path, PathBuf};
 
 /// A results folder in a temporary directory holding cells n3_v0.5 and n3_v1 of the canonical
@@ -39,7 +40,14 @@ fn a_non_minimum_falls_and_an_update_replaces_it() {
     let (tmp, cfg, optimum) = folder_with_a_non_minimum();
     let dir: PathBuf = tmp.path().into();
     let stored = beta_of(&dir, "n3_v1");
-    let report = audit_study(&cfg, &dir, &AuditOptions::default(), |_, _, _| {}).unwrap();
+    let report = audit_study(
+        &cfg,
+        &dir,
+        &AuditOptions::default(),
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap();
     assert_eq!(report.audited.len(), 2);
     let by_key = |k: &str| report.audited.iter().find(|a| a.key == k).unwrap().clone();
     assert_eq!(by_key("n3_v0.5").verdict, Verdict::Pass);
@@ -59,7 +67,7 @@ fn a_non_minimum_falls_and_an_update_replaces_it() {
         update: true,
         ..AuditOptions::default()
     };
-    let report = audit_study(&cfg, &dir, &opts, |_, _, _| {}).unwrap();
+    let report = audit_study(&cfg, &dir, &opts, &Executor::Threads, |_, _, _| {}).unwrap();
     assert!(report.all_pass(), "{}", report.to_markdown());
     assert_eq!(report.updated, 1);
     let updated = read_cell(&dir, "n3_v1").unwrap();
@@ -69,7 +77,14 @@ fn a_non_minimum_falls_and_an_update_replaces_it() {
         "{} vs the grid's {optimum}",
         updated.beta.unwrap()
     );
-    let again = audit_study(&cfg, &dir, &AuditOptions::default(), |_, _, _| {}).unwrap();
+    let again = audit_study(
+        &cfg,
+        &dir,
+        &AuditOptions::default(),
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap();
     assert!(again.all_pass(), "the updated folder audits clean");
 }
 
@@ -94,7 +109,7 @@ fn a_point_off_its_constraints_is_infeasible() {
     let report = (0..20)
         .map(|seed| {
             let o = AuditOptions { seed, ..opts };
-            audit_study(&cfg, &dir, &o, |_, _, _| {}).unwrap()
+            audit_study(&cfg, &dir, &o, &Executor::Threads, |_, _, _| {}).unwrap()
         })
         .find(|r| r.audited[0].key == "n3_v0.5")
         .expect("a seed that samples n3_v0.5");
@@ -110,6 +125,7 @@ fn a_point_off_its_constraints_is_infeasible() {
             seed: report.seed,
             ..opts
         },
+        &Executor::Threads,
         |_, _, _| {},
     )
     .unwrap();

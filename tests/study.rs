@@ -1,6 +1,7 @@
 //! Study engine: continuation monotonicity, resume, shards + merge, reproducibility.
 
 use sailcycler::study::{multistart, outputs, read_cell, run_study, Shard, StudyConfig};
+use sailcycler::Executor;
 use std::path::Path;
 
 const SELF_CYCLER: &str = r#"
@@ -42,7 +43,7 @@ fn one_cell_study() -> String {
 }
 
 fn run(cfg: &StudyConfig, dir: &Path, shard: Shard) {
-    run_study(cfg, dir, shard, |_, _, _| {}).unwrap();
+    run_study(cfg, dir, shard, &Executor::Threads, |_, _, _| {}).unwrap();
 }
 
 #[test]
@@ -112,9 +113,13 @@ fn resume_reruns_only_unfinished_cells() {
     std::fs::write(cells.join(".n3_v1.json.tmp999"), "{ half-written").unwrap();
     std::thread::sleep(std::time::Duration::from_millis(20));
     let mut solved = Vec::new();
-    run_study(&cfg, dir.path(), Shard::ALL, |_, _, r| {
-        solved.push(r.key.clone())
-    })
+    run_study(
+        &cfg,
+        dir.path(),
+        Shard::ALL,
+        &Executor::Threads,
+        |_, _, r| solved.push(r.key.clone()),
+    )
     .unwrap();
     assert_eq!(solved.len(), 3);
     for (k, t) in before {
@@ -253,7 +258,8 @@ fn a_batch_that_does_not_improve_stops_the_cell() {
         screen: None,
     };
     let run = |warm: &[Vec<f64>], p| {
-        multistart::run_cell(
+        multistart::run_cell_on(
+            &Executor::Threads,
             &chain,
             &cell.problem,
             &cell.key,
@@ -296,9 +302,17 @@ fn solve_and_a_study_cell_draw_the_same_trials() {
         stale: 0,
         screen: None,
     };
-    let cell_run = multistart::run_cell(&chain, &problem, "", &[], plan, &cfg.study.perturbation)
-        .unwrap()
-        .multi_start;
+    let cell_run = multistart::run_cell_on(
+        &Executor::Threads,
+        &chain,
+        &problem,
+        "",
+        &[],
+        plan,
+        &cfg.study.perturbation,
+    )
+    .unwrap()
+    .multi_start;
     assert_eq!(solved.trials.len(), 2);
     for (a, b) in solved.trials.iter().zip(&cell_run.trials) {
         assert_eq!(a.x, b.x);
@@ -312,7 +326,8 @@ fn multistart_with_a_fixed_seed_is_reproducible() {
     let cell = &cfg.cells().unwrap()[1];
     let chain = cell.problem.to_chain().unwrap();
     let run = || {
-        multistart::run_cell(
+        multistart::run_cell_on(
+            &Executor::Threads,
             &chain,
             &cell.problem,
             &cell.key,

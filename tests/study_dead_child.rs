@@ -1,8 +1,7 @@
 //! A `trial` child process that dies is run once more, then recorded as a failed trial
-//! naming the cell and trial; the cell (and the study) goes on. Its own test binary:
-//! `use_processes` is process-wide.
+//! naming the cell and trial; the cell (and the study) goes on.
 
-use sailcycler::study::multistart;
+use sailcycler::Executor;
 
 #[path = "common/one_cell.rs"]
 mod one_cell;
@@ -10,8 +9,8 @@ mod one_cell;
 #[test]
 fn dead_trial_children_are_recorded_not_fatal() {
     // a "sailcycler" that always dies at once: every attempt fails
-    multistart::use_processes("/bin/false".into());
-    let ms = one_cell::run_cell().expect("a dead child does not stop the cell");
+    let dying = Executor::ChildProcesses("/bin/false".into());
+    let ms = one_cell::run_cell(&dying).expect("a dead child does not stop the cell");
     assert_eq!(ms.trials.len(), 2);
     assert!(ms.best.is_none());
     for t in &ms.trials {

@@ -1,17 +1,16 @@
 //! Trials run as child processes (`sailcycler trial`) give exactly the results of trials run
-//! as threads. Its own test binary: `use_processes` is process-wide.
+//! as threads.
 
-use sailcycler::study::multistart;
+use sailcycler::Executor;
 
 #[path = "common/one_cell.rs"]
 mod one_cell;
 
 #[test]
 fn process_trials_equal_thread_trials() {
-    let run = || one_cell::run_cell().unwrap();
-    let threads = run();
-    multistart::use_processes(env!("CARGO_BIN_EXE_sailcycler").into());
-    let processes = run();
+    let threads = one_cell::run_cell(&Executor::Threads).unwrap();
+    let children = Executor::ChildProcesses(env!("CARGO_BIN_EXE_sailcycler").into());
+    let processes = one_cell::run_cell(&children).unwrap();
     assert_eq!(threads.best, processes.best);
     for (a, b) in threads.trials.iter().zip(&processes.trials) {
         assert_eq!(a.x, b.x);

@@ -6,6 +6,7 @@ use sailcycler::study::sweep::run_sweeps;
 use sailcycler::study::{
     cell_fingerprint, cell_path, map_warm_start, outputs, read_cell, run_study, Shard, StudyConfig,
 };
+use sailcycler::Executor;
 
 /// A 1-pair simple Earth–Mars continuation (2 × 2 bounds, 4 segments per leg).
 const GRID: &str = r#"
@@ -30,7 +31,14 @@ proximal_rounds = 8
 fn seeds_sweeps_cross_model_and_fingerprint() {
     let cfg = StudyConfig::from_toml(GRID).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    run_study(&cfg, dir.path(), Shard::ALL, |_, _, _| {}).unwrap();
+    run_study(
+        &cfg,
+        dir.path(),
+        Shard::ALL,
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap();
     // one trial per seed even with trials = 1; the ballistic cycler (v∞ 6.5 km/s at Earth,
     // 9.7 km/s at Mars) seeds only the cell whose bounds it nearly fits (6 / 10 km/s)
     let trials = |k: &str| read_cell(dir.path(), k).unwrap().trials.len();
@@ -58,11 +66,11 @@ fn seeds_sweeps_cross_model_and_fingerprint() {
         .iter()
         .map(|k| read_cell(dir.path(), k).unwrap().beta.unwrap())
         .collect();
-    let records = run_sweeps(&cfg, dir.path(), |_, _, _, _, _| {}).unwrap();
+    let records = run_sweeps(&cfg, dir.path(), &Executor::Threads, |_, _, _, _, _| {}).unwrap();
     assert_eq!(records.len(), 1, "{records:?}");
     assert_eq!(records[0].direction, "backward");
     assert_eq!(records[0].cells, 4);
-    let again = run_sweeps(&cfg, dir.path(), |_, _, _, _, _| {}).unwrap();
+    let again = run_sweeps(&cfg, dir.path(), &Executor::Threads, |_, _, _, _, _| {}).unwrap();
     assert_eq!(records, again);
     for (k, b) in ["a0_b0", "a0_b1", "a1_b0", "a1_b1"].iter().zip(&before) {
         let r = read_cell(dir.path(), k).unwrap();
@@ -87,7 +95,14 @@ fn seeds_sweeps_cross_model_and_fingerprint() {
     )
     .unwrap();
     let dir2 = tempfile::tempdir().unwrap();
-    run_study(&rerun, dir2.path(), Shard::ALL, |_, _, _| {}).unwrap();
+    run_study(
+        &rerun,
+        dir2.path(),
+        Shard::ALL,
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap();
     for k in ["a0_b0", "a0_b1", "a1_b0", "a1_b1"] {
         let (a, b) = (
             read_cell(dir.path(), k).unwrap().beta.unwrap(),
@@ -102,9 +117,15 @@ fn seeds_sweeps_cross_model_and_fingerprint() {
     // the same folder for a study of another system is refused, naming the cell file
     let other =
         StudyConfig::from_toml(&GRID.replace("system = \"simple\"", "system = \"solar\"")).unwrap();
-    let err = run_study(&other, dir.path(), Shard::ALL, |_, _, _| {})
-        .unwrap_err()
-        .to_string();
+    let err = run_study(
+        &other,
+        dir.path(),
+        Shard::ALL,
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         err.contains("a0_b0.json") && err.contains("different study"),
         "{err}"
@@ -113,7 +134,14 @@ fn seeds_sweeps_cross_model_and_fingerprint() {
     let mut same = cfg.clone();
     same.study.trials = 3;
     same.problem.solver.proximal_rounds = 7;
-    run_study(&same, dir.path(), Shard::ALL, |_, _, _| {}).unwrap();
+    run_study(
+        &same,
+        dir.path(),
+        Shard::ALL,
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap();
 
     // a cell file of an older result format (its fingerprint cannot be recomputed) is
     // accepted when the folder's study.toml is this study, and upgraded; in a folder whose
@@ -133,14 +161,28 @@ fn seeds_sweeps_cross_model_and_fingerprint() {
     assert!(r.fingerprint.as_ref().unwrap().starts_with("v3:"));
     r.fingerprint = Some("dac847cfd3e1aae1".into());
     std::fs::write(&path, serde_json::to_string(&r).unwrap()).unwrap();
-    run_study(&cfg, dir.path(), Shard::ALL, |_, _, _| {}).unwrap();
+    run_study(
+        &cfg,
+        dir.path(),
+        Shard::ALL,
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap();
     let upgraded = read_cell(dir.path(), "a0_b0").unwrap();
     assert_eq!(upgraded.fingerprint, Some(cell_fingerprint(&cell)));
     assert_eq!(upgraded.beta, r.beta, "the upgrade keeps the result");
     std::fs::write(&path, serde_json::to_string(&r).unwrap()).unwrap();
     let other_toml = toml::to_string(&other).unwrap();
     std::fs::write(dir.path().join("study.toml"), other_toml).unwrap();
-    let err = run_study(&cfg, dir.path(), Shard::ALL, |_, _, _| {}).unwrap_err();
+    let err = run_study(
+        &cfg,
+        dir.path(),
+        Shard::ALL,
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("different study"), "{err}");
 }
 
@@ -153,9 +195,15 @@ fn a_results_folder_takes_one_run_per_shard() {
     let lock = dir.path().join(".lock-shard-1-of-1");
     // pid 1 is always alive (init) and is not this process
     std::fs::write(&lock, "1").unwrap();
-    let err = run_study(&cfg, dir.path(), Shard::ALL, |_, _, _| {})
-        .unwrap_err()
-        .to_string();
+    let err = run_study(
+        &cfg,
+        dir.path(),
+        Shard::ALL,
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         err.contains(".lock-shard-1-of-1") && err.contains("process 1"),
         "{err}"

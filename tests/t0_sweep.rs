@@ -3,6 +3,7 @@
 
 use sailcycler::study::{outputs, run_study, Shard, StudyConfig, StudyKind};
 use sailcycler::system::StarSystem;
+use sailcycler::Executor;
 
 const SWEEP: &str = r#"
 [study]
@@ -258,7 +259,14 @@ fn a_two_slice_sweep_writes_its_grid_and_figure() {
     let cells = cfg.cells().unwrap();
     assert_eq!(cells.len(), 2);
     let dir = tempfile::tempdir().unwrap();
-    let results = run_study(&cfg, dir.path(), Shard::ALL, |_, _, _| {}).unwrap();
+    let results = run_study(
+        &cfg,
+        dir.path(),
+        Shard::ALL,
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap();
     assert_eq!(results.len(), 2);
     // the second slice started from the first one's solution too: one trial from it moved
     // by the slice offset, one from it clamped, one from the ballistic search if it fits

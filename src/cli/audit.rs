@@ -18,8 +18,8 @@ pub fn run(
     let cfg = super::read_study(&dir.join("study.toml"))?;
     let out = out.unwrap_or_else(|| dir.clone());
     sailcycler::report::output::ensure_writable_dir(&out)?;
-    super::trials_in_child_processes()?;
-    let report = audit_study(&cfg, &dir, &opts, |done, total, a| {
+    let executor = super::child_process_executor()?;
+    let report = audit_study(&cfg, &dir, &opts, &executor, |done, total, a| {
         if !quiet {
             eprintln!(
                 "[{done}/{total}] {}: stored {:.8}, re-solved {} ({:?}, {:.0} s)",

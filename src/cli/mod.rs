@@ -15,17 +15,6 @@ use sailcycler::study::StudyConfig;
 use sailcycler::Error;
 use std::path::Path;
 
-/// Run multi-start trials as `sailcycler trial` child processes of this executable
-/// (`nlp::multistart::use_processes`), not as threads of this process.
-fn trials_in_child_processes() -> sailcycler::Result<()> {
-    let exe = std::env::current_exe().map_err(|source| Error::Io {
-        path: "current executable".into(),
-        source,
-    })?;
-    sailcycler::nlp::multistart::use_processes(exe);
-    Ok(())
-}
-
 /// The executor that runs every trial in a child process of this executable.
 fn child_process_executor() -> sailcycler::Result<sailcycler::Executor> {
     let exe = std::env::current_exe().map_err(|source| Error::Io {

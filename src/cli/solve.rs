@@ -3,7 +3,7 @@
 use sailcycler::nlp::solve::StopReason;
 use sailcycler::nlp::warm_start::WarmStart;
 use sailcycler::report::{output, plots};
-use sailcycler::{Executor, Problem, SolveOptions};
+use sailcycler::{Executor, Problem, Solution, SolveOptions};
 use std::path::{Path, PathBuf};
 
 /// The arguments of `sailcycler solve`.
@@ -67,7 +67,6 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
         super::child_process_executor()?
     };
     let prob = Problem::from_config(cfg)?;
-    let chain = prob.chain();
     let out =
         out.unwrap_or_else(|| output::default_out_dir(Path::new("results"), &problem, "problem"));
     output::ensure_writable_dir(&out)?;
@@ -78,79 +77,14 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
         executor,
     };
     if !quiet {
-        eprintln!(
-            "solving {} ({} legs × {} segments, {} trials, {} at a time{})…",
-            problem.display(),
-            chain.n_legs(),
-            chain.shape.n_seg,
-            trials.unwrap_or(prob.config().guess.trials),
-            rayon::current_num_threads(),
-            if in_process {
-                " in this process"
-            } else {
-                " in child processes"
-            }
-        );
-        let w = opts
-            .warm_start
-            .as_ref()
-            .unwrap_or(&prob.config().guess.warm_start);
-        if *w != WarmStart::Default {
-            eprintln!("  warm start: {w}");
-        }
+        print_plan(&problem, &prob, &opts, in_process);
     }
     let solution = prob.solve(&opts)?;
-    let (ms, best) = (&solution.multi_start, solution.best);
     if !quiet {
-        for t in &ms.trials {
-            let v = t
-                .validation
-                .as_ref()
-                .map_or("validation failed".to_string(), |v| {
-                    format!("max violation {:.1e}", v.max_violation)
-                });
-            let sails = t.class_betas.map_or(String::new(), |[o, i]| {
-                format!(" (beta_out = {o:.6}, beta_in = {i:.6})")
-            });
-            eprintln!(
-                "  trial {:>2}: {:<14} {} = {:.6}{sails}  {:>2} rounds  {:>5} iterations  {:>6.1} s  {}",
-                t.trial,
-                t.stop.name(),
-                if sails.is_empty() { "beta" } else { "objective" },
-                t.beta,
-                t.rounds,
-                t.iterations,
-                t.wall_time_s,
-                v
-            );
-        }
+        print_trials(&solution);
+        print_stop_note(&solution);
     }
     let report = &solution.report;
-    if !quiet && !ms.trials[best].converged {
-        let hint = match ms.trials[best].stop {
-            StopReason::SolverFailure => {
-                "IPOPT failed repeatedly at the largest proximal weight; more trials or another \
-                 warm start may converge"
-            }
-            StopReason::Screened => "it was screened out; raise guess.screen.keep",
-            StopReason::SettledHigher => {
-                "its rounds settled in a higher-β minimum and this lower point was kept; more \
-                 trials or another warm start may find the minimum here"
-            }
-            StopReason::RoundCap | StopReason::Converged => "raise solver.proximal_rounds",
-        };
-        eprintln!(
-            "note: the best trial did not pass the minimum-β stop test (stop: {}): {} = {:.6} \
-             is a validated cycler, not a proven minimum ({hint})",
-            ms.trials[best].stop.name(),
-            if report.sails.is_some() {
-                "the objective"
-            } else {
-                "β"
-            },
-            ms.trials[best].beta
-        );
-    }
     output::write_json(&out.join("solution.json"), report)?;
     let strength = match &report.sails {
         None => format!("β = {:.5}", report.beta),
@@ -159,6 +93,7 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
             s.sails[0].beta, s.sails[1].beta
         ),
     };
+    let chain = prob.chain();
     let title = format!(
         "{}: {}  ({strength})",
         chain.system.name,
@@ -166,33 +101,7 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
     );
     plots::write_solution_figures(chain, solution.x(), &out, "trajectory", &title)?;
     if !quiet {
-        match &report.sails {
-            None => eprintln!(
-                "best: trial {best}, beta = {:.6} (A/m = {:.2} m^2/kg, a_c = {:.4} mm/s^2); wrote {}",
-                report.beta,
-                report.area_to_mass_m2_kg,
-                report.characteristic_acceleration_mm_s2,
-                out.join("solution.json").display()
-            ),
-            Some(s) => {
-                eprintln!(
-                    "best: trial {best}, objective ({}) = {:.6}; wrote {}",
-                    s.objective,
-                    s.objective_value,
-                    out.join("solution.json").display()
-                );
-                for sail in &s.sails {
-                    eprintln!(
-                        "  {} sail (legs {:?}): beta = {:.6} (A/m = {:.2} m^2/kg, a_c = {:.4} mm/s^2)",
-                        sail.class.name(),
-                        sail.legs,
-                        sail.beta,
-                        sail.area_to_mass_m2_kg,
-                        sail.characteristic_acceleration_mm_s2
-                    );
-                }
-            }
-        }
+        print_best(&solution, &out);
     }
     // stdout: β; with separate sails the objective, β_out and β_in
     match &report.sails {
@@ -205,4 +114,123 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
         ),
     }
     Ok(())
+}
+
+/// The first lines on stderr: the problem's size, the trials and where they run, the warm
+/// start.
+fn print_plan(path: &Path, prob: &Problem, opts: &SolveOptions, in_process: bool) {
+    let chain = prob.chain();
+    eprintln!(
+        "solving {} ({} legs × {} segments, {} trials, {} at a time{})…",
+        path.display(),
+        chain.n_legs(),
+        chain.shape.n_seg,
+        opts.trials.unwrap_or(prob.config().guess.trials),
+        rayon::current_num_threads(),
+        if in_process {
+            " in this process"
+        } else {
+            " in child processes"
+        }
+    );
+    let w = opts
+        .warm_start
+        .as_ref()
+        .unwrap_or(&prob.config().guess.warm_start);
+    if *w != WarmStart::Default {
+        eprintln!("  warm start: {w}");
+    }
+}
+
+/// One line per trial on stderr: its stop, β (or the objective and both sails' β), rounds,
+/// iterations, wall time and the independent validation's largest violation.
+fn print_trials(solution: &Solution) {
+    for t in &solution.multi_start.trials {
+        let v = t
+            .validation
+            .as_ref()
+            .map_or("validation failed".to_string(), |v| {
+                format!("max violation {:.1e}", v.max_violation)
+            });
+        let sails = t.class_betas.map_or(String::new(), |[o, i]| {
+            format!(" (beta_out = {o:.6}, beta_in = {i:.6})")
+        });
+        eprintln!(
+            "  trial {:>2}: {:<14} {} = {:.6}{sails}  {:>2} rounds  {:>5} iterations  {:>6.1} s  {}",
+            t.trial,
+            t.stop.name(),
+            if sails.is_empty() { "beta" } else { "objective" },
+            t.beta,
+            t.rounds,
+            t.iterations,
+            t.wall_time_s,
+            v
+        );
+    }
+}
+
+/// A note on stderr when the best trial did not pass the minimum-β stop test: what it is
+/// (a validated cycler, not a proven minimum) and what may help.
+fn print_stop_note(solution: &Solution) {
+    let best = &solution.multi_start.trials[solution.best];
+    if best.converged {
+        return;
+    }
+    let hint = match best.stop {
+        StopReason::SolverFailure => {
+            "IPOPT failed repeatedly at the largest proximal weight; more trials or another \
+             warm start may converge"
+        }
+        StopReason::Screened => "it was screened out; raise guess.screen.keep",
+        StopReason::SettledHigher => {
+            "its rounds settled in a higher-β minimum and this lower point was kept; more \
+             trials or another warm start may find the minimum here"
+        }
+        StopReason::RoundCap | StopReason::Converged => "raise solver.proximal_rounds",
+    };
+    eprintln!(
+        "note: the best trial did not pass the minimum-β stop test (stop: {}): {} = {:.6} \
+         is a validated cycler, not a proven minimum ({hint})",
+        best.stop.name(),
+        if solution.report.sails.is_some() {
+            "the objective"
+        } else {
+            "β"
+        },
+        best.beta
+    );
+}
+
+/// The best trial on stderr: β with the sail's area-to-mass ratio and characteristic
+/// acceleration (with separate sails the objective and each sail), and the file written.
+fn print_best(solution: &Solution, out: &Path) {
+    let (report, best) = (&solution.report, solution.best);
+    let written = out.join("solution.json");
+    match &report.sails {
+        None => eprintln!(
+            "best: trial {best}, beta = {:.6} (A/m = {:.2} m^2/kg, a_c = {:.4} mm/s^2); wrote {}",
+            report.beta,
+            report.area_to_mass_m2_kg,
+            report.characteristic_acceleration_mm_s2,
+            written.display()
+        ),
+        Some(s) => {
+            eprintln!(
+                "best: trial {best}, objective ({}) = {:.6}; wrote {}",
+                s.objective,
+                s.objective_value,
+                written.display()
+            );
+            for sail in &s.sails {
+                eprintln!(
+                    "  {} sail (legs {:?}): beta = {:.6} (A/m = {:.2} m^2/kg, a_c = {:.4} mm/s^2)",
+                    sail.class.name(),
+                    sail.legs,
+                    sail.beta,
+                    sail.area_to_mass_m2_kg,
+                    sail.characteristic_acceleration_mm_s2
+                );
+            }
+        }
+    }
 }

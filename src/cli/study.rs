@@ -15,9 +15,11 @@ pub fn study(
     in_process: bool,
     fresh: bool,
 ) -> sailcycler::Result<()> {
-    if !in_process {
-        super::trials_in_child_processes()?;
-    }
+    let executor = if in_process {
+        sailcycler::Executor::Threads
+    } else {
+        super::child_process_executor()?
+    };
     use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
     use std::io::IsTerminal;
     let cfg = super::read_study(&config)?;
@@ -51,7 +53,7 @@ pub fn study(
         .progress_chars("=> "),
     );
     let started = std::time::Instant::now();
-    let results = sailcycler::study::run_study(&cfg, &out, shard, |done, total, r| {
+    let results = sailcycler::study::run_study(&cfg, &out, shard, &executor, |done, total, r| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
         let beta = r
@@ -64,8 +66,11 @@ pub fn study(
     })?;
     bar.finish_and_clear();
     if cfg.study.sweeps() > 0 && shard.count == 1 {
-        let records =
-            sailcycler::study::sweep::run_sweeps(&cfg, &out, |s, n, total, r, better| {
+        let records = sailcycler::study::sweep::run_sweeps(
+            &cfg,
+            &out,
+            &executor,
+            |s, n, total, r, better| {
                 if !quiet && better {
                     eprintln!(
                         "sweep {s} [{n}/{total}] {}: beta = {:.6} ({})",
@@ -74,7 +79,8 @@ pub fn study(
                         r.source
                     );
                 }
-            })?;
+            },
+        )?;
         if !quiet {
             for r in &records {
                 eprintln!(

@@ -24,7 +24,7 @@
 //! Re-solves are deterministic for a given build, so the report of such a run is what a
 //! plain audit of the updated folder finds.
 
-use super::multistart::{self, TrialPlan};
+use super::multistart::{self, Executor, TrialPlan};
 use super::spec::StudyConfig;
 use super::storage::{cell_path, read_cell, CellResult, TrialSummary};
 use super::CellSpec;
@@ -222,14 +222,15 @@ impl AuditReport {
     }
 }
 
-/// Audit one cell's stored solution `x` (`chain` is the cell's chain); also returns the
-/// re-solve's trial.
+/// Audit one cell's stored solution `x` (`chain` is the cell's chain; the re-solve run by
+/// `executor`); also returns the re-solve's trial.
 pub fn audit_cell(
     cfg: &StudyConfig,
     cell: &CellSpec,
     chain: &Chain,
     x: &[f64],
     tolerance: f64,
+    executor: &Executor,
 ) -> Result<(CellAudit, TrialOutcome)> {
     if x.len() != chain.layout().len() {
         return Err(Error::invalid(
@@ -241,7 +242,8 @@ pub fn audit_cell(
     let integ = &cell.problem.integrator;
     let check = validate(chain, x, integ.validation_tol, integ.feasibility_tol)?;
     let stored = chain.objective(x);
-    let run = multistart::run_cell(
+    let run = multistart::run_cell_on(
+        executor,
         chain,
         &cell.problem,
         &format!("{}#audit", cell.key),
@@ -291,13 +293,14 @@ fn audit_and_update(
     mut r: CellResult,
     dir: &Path,
     opts: &AuditOptions,
+    executor: &Executor,
 ) -> Result<CellAudit> {
     let chain = cell.problem.to_chain()?;
     let mut core_seconds = 0.0;
     let mut updates = 0;
     loop {
         let x = r.x.as_deref().expect("cells with a stored solution");
-        let (mut audit, trial) = audit_cell(cfg, cell, &chain, x, opts.tolerance)?;
+        let (mut audit, trial) = audit_cell(cfg, cell, &chain, x, opts.tolerance, executor)?;
         core_seconds += audit.wall_time_s;
         if !opts.update || audit.verdict != Verdict::Falls || updates == MAX_UPDATES {
             audit.updates = updates;
@@ -366,12 +369,14 @@ fn cells_to_audit(cfg: &StudyConfig, dir: &Path, opts: &AuditOptions) -> Result<
     })
 }
 
-/// Audit the results folder `dir` of the study `cfg` (the folder's own `study.toml`);
-/// `progress` is called after each cell with (cells done, cells to audit, the audit).
+/// Audit the results folder `dir` of the study `cfg` (the folder's own `study.toml`), the
+/// re-solves run by `executor`; `progress` is called after each cell with (cells done,
+/// cells to audit, the audit).
 pub fn audit_study(
     cfg: &StudyConfig,
     dir: &Path,
     opts: &AuditOptions,
+    executor: &Executor,
     progress: impl Fn(usize, usize, &CellAudit) + Sync,
 ) -> Result<AuditReport> {
     opts.validate()?;
@@ -389,7 +394,7 @@ pub fn audit_study(
     let audited: Vec<CellAudit> = pool.install(|| {
         todo.par_iter()
             .map(|(cell, r)| {
-                let a = audit_and_update(cfg, cell, r.clone(), dir, opts)?;
+                let a = audit_and_update(cfg, cell, r.clone(), dir, opts, executor)?;
                 let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
                 progress(k, n, &a);
                 Ok(a)

@@ -4,7 +4,6 @@ use super::multistart;
 use super::spec::{StudyConfig, StudyKind};
 use crate::config::{ProblemConfig, TimeSpec, VinfBounds};
 use crate::error::{Error, Result};
-use crate::system::StarSystem;
 
 /// One cell of a study.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,105 +95,6 @@ pub fn cell_fingerprint(cell: &CellSpec) -> String {
     format!("v{RESULT_FORMAT}:{:016x}", multistart::key_hash(&text))
 }
 
-/// One departure slice of a `t0_sweep` study: the t0 window of one cell.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DepartureSlice {
-    /// First departure date of the slice (TDB, `YYYY-MM-DDThh:mm:ss`).
-    pub from: String,
-    /// Last departure date of the slice (TDB, `YYYY-MM-DDThh:mm:ss`).
-    pub to: String,
-    /// `from` in days since the system epoch (2000-01-01 00:00:00 TDB).
-    pub from_days: f64,
-}
-
-impl DepartureSlice {
-    /// The cell key `t0_YYYYMMDD` of the slice's first date (`t0_mYYYYMMDD` before year 0).
-    pub fn key(&self) -> String {
-        let (sign, date) = match self.from.strip_prefix('-') {
-            Some(rest) => ("m", rest),
-            None => ("", self.from.as_str()),
-        };
-        let day = date.split('T').next().unwrap_or(date);
-        format!("t0_{sign}{}", day.replace('-', ""))
-    }
-}
-
-/// Largest number of departure slices of a `t0_sweep`.
-pub const MAX_SLICES: usize = 1000;
-
-/// The departure range `[from, to]` (TDB dates) of a `t0_sweep` cut into `n = ⌈(to −
-/// from)/w⌉` consecutive slices of `w = slice_days` whole days: slice k is
-/// `[from + k w, min(from + (k + 1) w, to)]`, so the slices tile the range, neighbours share
-/// their boundary date and only the last one may be shorter. Refused (errors naming the
-/// field, value and allowed range): a system without a calendar, malformed dates,
-/// `to ≤ from`, `w < 1` or `w` longer than the range, more than [`MAX_SLICES`] slices.
-pub fn departure_slices(
-    system: &StarSystem,
-    from: &str,
-    to: &str,
-    slice_days: i64,
-) -> Result<Vec<DepartureSlice>> {
-    if !system.has_calendar() {
-        return Err(Error::invalid(
-            "problem.system",
-            system.name,
-            "a system with a calendar for kind = \"t0_sweep\" (simple, solar, solar-jpl, \
-             solar-jpl-long)",
-        ));
-    }
-    let u = system.units();
-    let lo = u.nd_to_days(system.time_of_date("study.departure_from", from)?);
-    let hi = u.nd_to_days(system.time_of_date("study.departure_to", to)?);
-    if hi <= lo {
-        return Err(Error::invalid(
-            "study.departure_to",
-            format!("\"{to}\""),
-            format!("a date after study.departure_from = \"{from}\""),
-        ));
-    }
-    let range = hi - lo;
-    if slice_days < 1 || slice_days as f64 > range {
-        return Err(Error::invalid(
-            "study.slice_days",
-            slice_days,
-            format!(
-                "a whole number of days in [1, {}] (the departure range)",
-                range.floor()
-            ),
-        ));
-    }
-    let w = slice_days as f64;
-    // the slice count, robust to the round-off of a range that is a whole number of slices
-    let n = ((range / w) - 1e-9).ceil().max(1.0) as usize;
-    if n > MAX_SLICES {
-        return Err(Error::invalid(
-            "study.slice_days",
-            slice_days,
-            format!(
-                "at least {} days ({MAX_SLICES} slices at most over the range)",
-                (range / MAX_SLICES as f64).ceil()
-            ),
-        ));
-    }
-    let last = system.date_plus_days("study.departure_to", to, 0)?;
-    (0..n)
-        .map(|k| {
-            let start =
-                system.date_plus_days("study.departure_from", from, k as i64 * slice_days)?;
-            let end = if k + 1 == n {
-                last.clone()
-            } else {
-                system.date_plus_days("study.departure_from", from, (k as i64 + 1) * slice_days)?
-            };
-            Ok(DepartureSlice {
-                from_days: u.nd_to_days(system.time_of_date("study.departure_from", &start)?),
-                from: start,
-                to: end,
-            })
-        })
-        .collect()
-}
-
 fn pair_sequence(a: &str, b: &str, n: usize) -> Vec<String> {
     let mut s = Vec::with_capacity(2 * n + 1);
     for _ in 0..n {
@@ -215,169 +115,200 @@ impl StudyConfig {
     /// is validated first ([`StudyConfig::validate`]) and every cell's problem after.
     pub fn cells(&self) -> Result<Vec<CellSpec>> {
         self.validate()?;
-        let base = |seq: Vec<String>, t_max: TimeSpec| {
-            let mut p = self.problem.clone();
-            p.sequence = seq;
-            p.t_max = Some(t_max);
-            p.vinf.clear();
-            p
-        };
-        let mut cells = Vec::new();
-        match &self.study.kind {
+        let cells = match &self.study.kind {
             StudyKind::SelfCycler {
                 planet,
                 n_legs,
                 vinf_lower_km_s,
                 warm_from_neighbours,
-            } => {
-                if n_legs.is_empty() || vinf_lower_km_s.is_empty() || n_legs.contains(&0) {
-                    return Err(Error::invalid(
-                        "study.n_legs / study.vinf_lower_km_s",
-                        "empty or 0",
-                        "non-empty lists, n_legs ≥ 1",
-                    ));
-                }
-                let warm = *warm_from_neighbours;
-                let key = |n: usize, v: f64| format!("n{n}_v{}", fmt_v(v));
-                // column-major: the rows (Nℓ) are independent chains along v∞, so round-robin
-                // shards work on different rows at once
-                for (j, &v) in vinf_lower_km_s.iter().enumerate() {
-                    for (i, &n) in n_legs.iter().enumerate() {
-                        let mut p =
-                            base(vec![planet.clone(); n + 1], TimeSpec::OrbitalPeriods(1.0));
-                        p.vinf.insert(
-                            planet.clone(),
-                            VinfBounds {
-                                lower_km_s: v,
-                                upper_km_s: None,
-                            },
-                        );
-                        let deps = if warm && j > 0 {
-                            vec![key(n, vinf_lower_km_s[j - 1])]
-                        } else {
-                            vec![]
-                        };
-                        cells.push(CellSpec {
-                            key: key(n, v),
-                            index: (i, j),
-                            axes: (n as f64, v),
-                            problem: p,
-                            deps,
-                        });
-                    }
-                }
-            }
+            } => self.self_cycler_cells(planet, n_legs, vinf_lower_km_s, *warm_from_neighbours)?,
             StudyKind::Extension {
                 planets: [a, b],
                 n_pairs_max,
-            } => {
-                if *n_pairs_max < 2 {
-                    return Err(Error::invalid(
-                        "study.n_pairs_max",
-                        n_pairs_max,
-                        "an integer ≥ 2",
-                    ));
-                }
-                for n in 2..=*n_pairs_max {
-                    let mut p = base(pair_sequence(a, b, n), TimeSpec::SynodicPeriods(n as f64));
-                    for planet in [a, b] {
-                        p.vinf.insert(
-                            planet.to_string(),
-                            VinfBounds {
-                                lower_km_s: 0.0,
-                                upper_km_s: Some(0.0),
-                            },
-                        );
-                    }
-                    let deps = if n > 2 {
-                        vec![format!("p{}", n - 1)]
-                    } else {
-                        vec![]
-                    };
-                    cells.push(CellSpec {
-                        key: format!("p{n}"),
-                        index: (n - 2, 0),
-                        axes: (n as f64, 0.0),
-                        problem: p,
-                        deps,
-                    });
-                }
-            }
+            } => self.extension_cells(a, b, *n_pairs_max)?,
             StudyKind::Continuation {
                 planets: [a, b],
                 n_pairs,
                 vinf_upper_a_km_s: va,
                 vinf_upper_b_km_s: vb,
                 ..
-            } => {
-                let n = *n_pairs;
-                let increasing =
-                    |v: &[f64]| !v.is_empty() && v.windows(2).all(|w| w[0] < w[1]) && v[0] >= 0.0;
-                if !increasing(va) || !increasing(vb) {
-                    return Err(Error::invalid(
-                        "study.vinf_upper_a_km_s / vinf_upper_b_km_s",
-                        "",
-                        "non-empty, strictly increasing lists of bounds ≥ 0 km/s",
-                    ));
-                }
-                let mut order: Vec<(usize, usize)> = (0..va.len())
-                    .flat_map(|i| (0..vb.len()).map(move |j| (i, j)))
-                    .collect();
-                order.sort_by_key(|&(i, j)| (i + j, i));
-                for (i, j) in order {
-                    let mut p = base(pair_sequence(a, b, n), TimeSpec::SynodicPeriods(n as f64));
-                    p.vinf.insert(
-                        a.to_string(),
-                        VinfBounds {
-                            lower_km_s: 0.0,
-                            upper_km_s: Some(va[i]),
-                        },
-                    );
-                    p.vinf.insert(
-                        b.to_string(),
-                        VinfBounds {
-                            lower_km_s: 0.0,
-                            upper_km_s: Some(vb[j]),
-                        },
-                    );
-                    let mut deps = vec![];
-                    if i > 0 {
-                        deps.push(format!("a{}_b{j}", i - 1));
-                    }
-                    if j > 0 {
-                        deps.push(format!("a{i}_b{}", j - 1));
-                    }
-                    cells.push(CellSpec {
-                        key: format!("a{i}_b{j}"),
-                        index: (i, j),
-                        axes: (va[i], vb[j]),
-                        problem: p,
-                        deps,
-                    });
-                }
-            }
-            StudyKind::T0Sweep { .. } => {
-                let slices = self.departure_slices()?.expect("a t0_sweep has slices");
-                let mut previous: Option<String> = None;
-                for (k, slice) in slices.iter().enumerate() {
-                    let mut p = self.problem.clone();
-                    p.t0_window = Some([slice.from.clone(), slice.to.clone()]);
-                    p.t0_window_days = None;
-                    cells.push(CellSpec {
-                        key: slice.key(),
-                        index: (k, 0),
-                        axes: (slice.from_days, 0.0),
-                        problem: p,
-                        deps: previous.iter().cloned().collect(),
-                    });
-                    previous = Some(slice.key());
-                }
-            }
-        }
+            } => self.continuation_cells(a, b, *n_pairs, va, vb)?,
+            StudyKind::T0Sweep { .. } => self.t0_sweep_cells()?,
+        };
         for c in &cells {
             c.problem
                 .to_chain()
                 .map_err(|e| Error::invalid(format!("cell {}", c.key), e, "a valid problem"))?;
+        }
+        Ok(cells)
+    }
+
+    /// The `[problem]` template with the cell's planet sequence and `t_max`, its v∞ bounds
+    /// cleared (each kind sets its own).
+    fn cell_problem(&self, sequence: Vec<String>, t_max: TimeSpec) -> ProblemConfig {
+        let mut p = self.problem.clone();
+        p.sequence = sequence;
+        p.t_max = Some(t_max);
+        p.vinf.clear();
+        p
+    }
+
+    /// S1: one cell per (N_legs, v∞ lower bound), key `n{N}_v{v}`, flight time one orbital
+    /// period; with neighbour warm starts cell (n, v_j) depends on (n, v_{j−1}).
+    fn self_cycler_cells(
+        &self,
+        planet: &str,
+        n_legs: &[usize],
+        vinf_lower_km_s: &[f64],
+        warm: bool,
+    ) -> Result<Vec<CellSpec>> {
+        if n_legs.is_empty() || vinf_lower_km_s.is_empty() || n_legs.contains(&0) {
+            return Err(Error::invalid(
+                "study.n_legs / study.vinf_lower_km_s",
+                "empty or 0",
+                "non-empty lists, n_legs ≥ 1",
+            ));
+        }
+        let key = |n: usize, v: f64| format!("n{n}_v{}", fmt_v(v));
+        let mut cells = Vec::new();
+        // column-major: the rows (Nℓ) are independent chains along v∞, so round-robin
+        // shards work on different rows at once
+        for (j, &v) in vinf_lower_km_s.iter().enumerate() {
+            for (i, &n) in n_legs.iter().enumerate() {
+                let sequence = vec![planet.to_string(); n + 1];
+                let mut p = self.cell_problem(sequence, TimeSpec::OrbitalPeriods(1.0));
+                p.vinf.insert(
+                    planet.to_string(),
+                    VinfBounds {
+                        lower_km_s: v,
+                        upper_km_s: None,
+                    },
+                );
+                let deps = if warm && j > 0 {
+                    vec![key(n, vinf_lower_km_s[j - 1])]
+                } else {
+                    vec![]
+                };
+                cells.push(CellSpec {
+                    key: key(n, v),
+                    index: (i, j),
+                    axes: (n as f64, v),
+                    problem: p,
+                    deps,
+                });
+            }
+        }
+        Ok(cells)
+    }
+
+    /// S2: the ballistic A–B cycler extended to n = 2…n_pairs_max pairs (key `p{n}`, v∞ = 0
+    /// at both planets, n synodic periods); level n depends on level n − 1.
+    fn extension_cells(&self, a: &str, b: &str, n_pairs_max: usize) -> Result<Vec<CellSpec>> {
+        if n_pairs_max < 2 {
+            return Err(Error::invalid(
+                "study.n_pairs_max",
+                n_pairs_max,
+                "an integer ≥ 2",
+            ));
+        }
+        let mut cells = Vec::new();
+        for n in 2..=n_pairs_max {
+            let mut p =
+                self.cell_problem(pair_sequence(a, b, n), TimeSpec::SynodicPeriods(n as f64));
+            for planet in [a, b] {
+                p.vinf.insert(
+                    planet.to_string(),
+                    VinfBounds {
+                        lower_km_s: 0.0,
+                        upper_km_s: Some(0.0),
+                    },
+                );
+            }
+            let deps = if n > 2 {
+                vec![format!("p{}", n - 1)]
+            } else {
+                vec![]
+            };
+            cells.push(CellSpec {
+                key: format!("p{n}"),
+                index: (n - 2, 0),
+                axes: (n as f64, 0.0),
+                problem: p,
+                deps,
+            });
+        }
+        Ok(cells)
+    }
+
+    /// S3: one cell per pair of v∞ caps (v_a\[i\], v_b\[j\]), key `a{i}_b{j}`, ordered by
+    /// anti-diagonal i + j; cell (i, j) depends on (i − 1, j) and (i, j − 1).
+    fn continuation_cells(
+        &self,
+        a: &str,
+        b: &str,
+        n: usize,
+        va: &[f64],
+        vb: &[f64],
+    ) -> Result<Vec<CellSpec>> {
+        let increasing =
+            |v: &[f64]| !v.is_empty() && v.windows(2).all(|w| w[0] < w[1]) && v[0] >= 0.0;
+        if !increasing(va) || !increasing(vb) {
+            return Err(Error::invalid(
+                "study.vinf_upper_a_km_s / vinf_upper_b_km_s",
+                "",
+                "non-empty, strictly increasing lists of bounds ≥ 0 km/s",
+            ));
+        }
+        let mut order: Vec<(usize, usize)> = (0..va.len())
+            .flat_map(|i| (0..vb.len()).map(move |j| (i, j)))
+            .collect();
+        order.sort_by_key(|&(i, j)| (i + j, i));
+        let cap = |upper: f64| VinfBounds {
+            lower_km_s: 0.0,
+            upper_km_s: Some(upper),
+        };
+        let mut cells = Vec::new();
+        for (i, j) in order {
+            let mut p =
+                self.cell_problem(pair_sequence(a, b, n), TimeSpec::SynodicPeriods(n as f64));
+            p.vinf.insert(a.to_string(), cap(va[i]));
+            p.vinf.insert(b.to_string(), cap(vb[j]));
+            let mut deps = vec![];
+            if i > 0 {
+                deps.push(format!("a{}_b{j}", i - 1));
+            }
+            if j > 0 {
+                deps.push(format!("a{i}_b{}", j - 1));
+            }
+            cells.push(CellSpec {
+                key: format!("a{i}_b{j}"),
+                index: (i, j),
+                axes: (va[i], vb[j]),
+                problem: p,
+                deps,
+            });
+        }
+        Ok(cells)
+    }
+
+    /// Departure sweep: one cell per departure slice (the `[problem]` chain with the slice
+    /// as its t0 window), each depending on the slice before it.
+    fn t0_sweep_cells(&self) -> Result<Vec<CellSpec>> {
+        let slices = self.departure_slices()?.expect("a t0_sweep has slices");
+        let mut previous: Option<String> = None;
+        let mut cells = Vec::new();
+        for (k, slice) in slices.iter().enumerate() {
+            let mut p = self.problem.clone();
+            p.t0_window = Some([slice.from.clone(), slice.to.clone()]);
+            p.t0_window_days = None;
+            cells.push(CellSpec {
+                key: slice.key(),
+                index: (k, 0),
+                axes: (slice.from_days, 0.0),
+                problem: p,
+                deps: previous.iter().cloned().collect(),
+            });
+            previous = Some(slice.key());
         }
         Ok(cells)
     }

@@ -3,7 +3,7 @@
 //! departure date (`t0_sweep`), trajectories (sail push and cone angle) and r(t) of chosen
 //! cells.
 
-use super::outputs::Departure;
+use super::departure::Departure;
 use super::{CellResult, CellSpec, StudyConfig, StudyKind};
 use crate::config::{SailMode, SailsConfig};
 use crate::error::{Error, Result};

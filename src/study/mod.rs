@@ -27,12 +27,14 @@
 pub mod audit;
 pub mod cells;
 pub mod compare;
+pub mod departure;
 #[cfg(feature = "plots")]
 mod figures;
 pub use crate::nlp::multistart;
 pub mod outputs;
 pub mod run;
 pub mod shard;
+pub mod slices;
 pub mod spec;
 pub mod storage;
 pub mod sweep;

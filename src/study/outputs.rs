@@ -3,6 +3,7 @@
 //! `solutions/<cell>.json` (each feasible cell's best solution in named units) and the
 //! figures (`study/figures.rs`, feature `plots`); the merge of shard directories.
 
+use super::departure::Departure;
 use super::{cell_path, check_fingerprint, read_cell, CellResult, StudyConfig, StudyKind};
 use crate::error::{Error, Result};
 use crate::nlp::validate::validate;
@@ -59,52 +60,6 @@ pub struct SliceMinimum {
     pub departure: Departure,
 }
 
-/// The departure of a cell's reported solution: its epoch t0 and where it lies in the
-/// cell's t0 window (a departure on the window's edge means the slice's optimum is cut
-/// off by the slice: the unconstrained optimum lies beyond it).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Departure {
-    /// TDB date `YYYY-MM-DDThh:mm:ss` (truncated to the second).
-    pub date: String,
-    /// Days since the system epoch (2000-01-01 00:00:00 TDB).
-    pub days: f64,
-    /// Julian epoch `2000 + (JD − 2451545.0)/365.25` (decimal year; JD on TDB, so J2000.0
-    /// is 2000-01-01 12:00 TDB, half a day after the system epoch).
-    pub julian_year: f64,
-    /// `start`, `end` (within [`EDGE_TOL_DAYS`] of the window's first or last date) or `no`.
-    pub at_edge: &'static str,
-}
-
-/// A departure within this many days of a window end counts as on the edge.
-pub const EDGE_TOL_DAYS: f64 = 1e-3;
-
-impl Departure {
-    /// The departure of the decision vector `x` of the chain of `cell`; `None` for a system
-    /// without a calendar.
-    pub fn of(cell: &super::CellSpec, x: &[f64]) -> Result<Option<Departure>> {
-        let chain = cell.problem.to_chain()?;
-        let t0 = x[chain.layout().t0()];
-        let u = chain.system.units();
-        let Some(date) = chain.system.calendar_date(t0) else {
-            return Ok(None);
-        };
-        let days = u.nd_to_days(t0);
-        let near = |w: f64| (u.nd_to_days(w) - days).abs() <= EDGE_TOL_DAYS;
-        Ok(Some(Departure {
-            date: date.split(['.', ' ']).next().unwrap_or(&date).to_string(),
-            days,
-            julian_year: 2000.0 + (days - 0.5) / 365.25,
-            at_edge: if near(chain.t0_window.0) {
-                "start"
-            } else if near(chain.t0_window.1) {
-                "end"
-            } else {
-                "no"
-            },
-        }))
-    }
-}
-
 fn machine() -> String {
     let model = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
@@ -145,101 +100,16 @@ pub fn axis_names(kind: &StudyKind) -> (&'static str, &'static str) {
 pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<StudySummary> {
     let cells = cfg.cells()?;
     let results = load_results(cfg, out)?;
-    let (xn, yn) = axis_names(&cfg.study.kind);
+    write_atomic(
+        &out.join("grid.csv"),
+        grid_csv(cfg, &cells, &results)?.as_bytes(),
+    )?;
     let sweep = matches!(cfg.study.kind, StudyKind::T0Sweep { .. });
-    // With separate sails the minimised value is the objective (max, sum or weighted sum of
-    // the two β), not a lightness number: the columns say so, and each sail's β follows.
-    let per_class = cfg.problem.sails.mode == crate::config::SailMode::PerClass;
-    let (obj, solver_obj) = if per_class {
-        ("objective", "solver_objective")
+    let violations = if matches!(cfg.study.kind, StudyKind::Continuation { .. }) {
+        monotonicity_violations(&results)
     } else {
-        ("beta", "solver_beta")
+        0
     };
-    let mut csv = format!("key,i,j,{xn},{yn},{obj},{solver_obj},converged,status,source,max_violation,feasible_trials,trials,wall_time_s,mit_dv_m_s,sail_dv_m_s,dv_ratio");
-    if sweep {
-        csv.push_str(",slice_from,slice_to,departure,departure_days,departure_at_edge");
-    }
-    if per_class {
-        csv.push_str(",beta_out,beta_in");
-    }
-    csv.push('\n');
-    for r in &results {
-        let opt = |v: Option<f64>| v.map_or(String::new(), |b| format!("{b:.10}"));
-        csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2},{},{},{}",
-            r.key,
-            r.index.0,
-            r.index.1,
-            r.axes.0,
-            r.axes.1,
-            opt(r.beta),
-            opt(r.solver_beta),
-            r.converged
-                .map_or("unknown", |c| if c { "yes" } else { "no" }),
-            r.status,
-            r.source,
-            r.max_violation
-                .map_or(String::new(), |v| format!("{v:.2e}")),
-            r.feasible_trials,
-            r.trials.len(),
-            r.wall_time_s,
-            r.cross_model
-                .map_or(String::new(), |c| format!("{:.1}", c.mit_dv_m_s)),
-            r.cross_model
-                .map_or(String::new(), |c| format!("{:.1}", c.sail_dv_m_s)),
-            r.cross_model
-                .map_or(String::new(), |c| format!("{:.3}", c.ratio)),
-        ));
-        if sweep {
-            let spec = cells.iter().find(|c| c.key == r.key);
-            let [from, to] = spec
-                .and_then(|c| c.problem.t0_window.clone())
-                .unwrap_or_default();
-            let departure = match (spec, &r.x) {
-                (Some(c), Some(x)) => Departure::of(c, x)?,
-                _ => None,
-            };
-            csv.push_str(&format!(
-                ",{from},{to},{},{},{}",
-                departure.as_ref().map_or("", |d| d.date.as_str()),
-                departure
-                    .as_ref()
-                    .map_or(String::new(), |d| format!("{:.4}", d.days)),
-                departure.as_ref().map_or("", |d| d.at_edge),
-            ));
-        }
-        if per_class {
-            let betas = match (cells.iter().find(|c| c.key == r.key), &r.x) {
-                (Some(c), Some(x)) => c.class_betas(x)?,
-                _ => None,
-            };
-            csv.push_str(&match betas {
-                Some([o, i]) => format!(",{o:.10},{i:.10}"),
-                None => ",,".to_string(),
-            });
-        }
-        csv.push('\n');
-    }
-    write_atomic(&out.join("grid.csv"), csv.as_bytes())?;
-    let beta_at = |i: usize, j: usize| {
-        results
-            .iter()
-            .find(|r| r.index == (i, j))
-            .and_then(|r| r.beta)
-    };
-    let mut violations = 0;
-    if matches!(cfg.study.kind, StudyKind::Continuation { .. }) {
-        for r in &results {
-            let (i, j) = r.index;
-            for nb in [(i.wrapping_sub(1), j), (i, j.wrapping_sub(1))] {
-                if let (Some(b), Some(bn)) = (r.beta, beta_at(nb.0, nb.1)) {
-                    if b > bn * (1.0 + 1e-9) + 1e-12 {
-                        violations += 1;
-                    }
-                }
-            }
-        }
-    }
     let summary = StudySummary {
         name: cfg.study.name.clone(),
         kind: cfg.study.kind.name(),
@@ -272,6 +142,127 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
         ));
     }
     Ok(summary)
+}
+
+/// The text of `grid.csv`: one row per finished cell (key, indices, axes, β or the
+/// objective, stop status, MIT cross-model Δv, …); a departure sweep adds the slice and the
+/// departure found, separate sails add each sail's β.
+fn grid_csv(
+    cfg: &StudyConfig,
+    cells: &[super::CellSpec],
+    results: &[CellResult],
+) -> Result<String> {
+    let (xn, yn) = axis_names(&cfg.study.kind);
+    let sweep = matches!(cfg.study.kind, StudyKind::T0Sweep { .. });
+    // With separate sails the minimised value is the objective (max, sum or weighted sum of
+    // the two β), not a lightness number: the columns say so, and each sail's β follows.
+    let per_class = cfg.problem.sails.mode == crate::config::SailMode::PerClass;
+    let (obj, solver_obj) = if per_class {
+        ("objective", "solver_objective")
+    } else {
+        ("beta", "solver_beta")
+    };
+    let mut csv = format!("key,i,j,{xn},{yn},{obj},{solver_obj},converged,status,source,max_violation,feasible_trials,trials,wall_time_s,mit_dv_m_s,sail_dv_m_s,dv_ratio");
+    if sweep {
+        csv.push_str(",slice_from,slice_to,departure,departure_days,departure_at_edge");
+    }
+    if per_class {
+        csv.push_str(",beta_out,beta_in");
+    }
+    csv.push('\n');
+    for r in results {
+        let spec = cells.iter().find(|c| c.key == r.key);
+        csv.push_str(&grid_row(r));
+        if sweep {
+            csv.push_str(&departure_columns(spec, r)?);
+        }
+        if per_class {
+            let betas = match (spec, &r.x) {
+                (Some(c), Some(x)) => c.class_betas(x)?,
+                _ => None,
+            };
+            csv.push_str(&match betas {
+                Some([o, i]) => format!(",{o:.10},{i:.10}"),
+                None => ",,".to_string(),
+            });
+        }
+        csv.push('\n');
+    }
+    Ok(csv)
+}
+
+/// The columns of `grid.csv` every study has, for the cell result `r`.
+fn grid_row(r: &CellResult) -> String {
+    let opt = |v: Option<f64>| v.map_or(String::new(), |b| format!("{b:.10}"));
+    format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2},{},{},{}",
+        r.key,
+        r.index.0,
+        r.index.1,
+        r.axes.0,
+        r.axes.1,
+        opt(r.beta),
+        opt(r.solver_beta),
+        r.converged
+            .map_or("unknown", |c| if c { "yes" } else { "no" }),
+        r.status,
+        r.source,
+        r.max_violation
+            .map_or(String::new(), |v| format!("{v:.2e}")),
+        r.feasible_trials,
+        r.trials.len(),
+        r.wall_time_s,
+        r.cross_model
+            .map_or(String::new(), |c| format!("{:.1}", c.mit_dv_m_s)),
+        r.cross_model
+            .map_or(String::new(), |c| format!("{:.1}", c.sail_dv_m_s)),
+        r.cross_model
+            .map_or(String::new(), |c| format!("{:.3}", c.ratio)),
+    )
+}
+
+/// The departure-sweep columns of `grid.csv`: the slice and the departure of its solution.
+fn departure_columns(spec: Option<&super::CellSpec>, r: &CellResult) -> Result<String> {
+    let [from, to] = spec
+        .and_then(|c| c.problem.t0_window.clone())
+        .unwrap_or_default();
+    let departure = match (spec, &r.x) {
+        (Some(c), Some(x)) => Departure::of(c, x)?,
+        _ => None,
+    };
+    Ok(format!(
+        ",{from},{to},{},{},{}",
+        departure.as_ref().map_or("", |d| d.date.as_str()),
+        departure
+            .as_ref()
+            .map_or(String::new(), |d| format!("{:.4}", d.days)),
+        departure.as_ref().map_or("", |d| d.at_edge),
+    ))
+}
+
+/// Continuation cells above a tighter neighbour: a cell (i, j) whose β exceeds that of
+/// (i − 1, j) or (i, j − 1) by more than a relative 1e-9 (each such pair counts once). Every
+/// point feasible at the tighter caps is feasible at the looser ones, so the true minimum
+/// is monotone; a violation marks a cell that is not at its minimum.
+fn monotonicity_violations(results: &[CellResult]) -> usize {
+    let beta_at = |i: usize, j: usize| {
+        results
+            .iter()
+            .find(|r| r.index == (i, j))
+            .and_then(|r| r.beta)
+    };
+    let mut violations = 0;
+    for r in results {
+        let (i, j) = r.index;
+        for nb in [(i.wrapping_sub(1), j), (i, j.wrapping_sub(1))] {
+            if let (Some(b), Some(bn)) = (r.beta, beta_at(nb.0, nb.1)) {
+                if b > bn * (1.0 + 1e-9) + 1e-12 {
+                    violations += 1;
+                }
+            }
+        }
+    }
+    violations
 }
 
 /// The converged slices and the lowest-β feasible slice of a `t0_sweep`.

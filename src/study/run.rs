@@ -2,7 +2,7 @@
 //! of a shard of cells in dependency order.
 
 use super::cells::{cell_fingerprint, CellSpec};
-use super::multistart;
+use super::multistart::{self, Executor};
 use super::shard::Shard;
 use super::spec::{SeedKind, StudyConfig, BALLISTIC_SEED_SLACK_KM_S};
 use super::storage::{
@@ -115,121 +115,42 @@ pub fn shift_departure(chain: &Chain, x: &[f64], dt: f64) -> Vec<f64> {
     y
 }
 
-/// Solve one cell: multi-start from its dependencies' solutions (or default guesses), then
-/// keep feasible dependency solutions as candidates.
+/// Solve one cell: multi-start (trials run by `executor`) from its seeds — the study's
+/// initial solution, the ballistic chain, the MIT optimum, an earlier run's solution, the
+/// dependencies' solutions (as [`StudySpec::seeds`](super::StudySpec) selects) — then keep
+/// feasible dependency solutions and the earlier run's solution as candidates.
 pub fn solve_cell(
     cfg: &StudyConfig,
     cell: &CellSpec,
     out: &Path,
     all: &[CellSpec],
+    executor: &Executor,
 ) -> Result<CellResult> {
     let started = std::time::Instant::now();
     let chain = cell.problem.to_chain()?;
-    let mut warm = Vec::new();
-    let mut neighbours = Vec::new();
-    if let (true, Some(path)) = (cell.deps.is_empty(), &cfg.study.initial_solution) {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.into(),
-            source,
-        })?;
-        let r: CellResult = serde_json::from_str(&text)
-            .map_err(|e| Error::invalid("study.initial_solution", e, "a cell result file"))?;
-        match r.x {
-            Some(x) if x.len() == chain.layout().len() => {
-                warm.push(map_warm_start(&chain, &x, &chain, &cell.problem, &cell.key))
-            }
-            _ => {
-                return Err(Error::invalid(
-                    "study.initial_solution",
-                    path.display(),
-                    "a feasible cell of the same chain structure",
-                ))
-            }
-        }
-    }
     let seeds = &cfg.study.seeds;
-    if !seeds.contains(&SeedKind::Continuation) {
-        warm.clear();
+    let mut warm = Vec::new();
+    if seeds.contains(&SeedKind::Continuation) {
+        warm.extend(initial_solution_seed(cfg, cell, &chain)?);
     }
-    let ballistic = (seeds.contains(&SeedKind::Ballistic)
-        && warm_start::has_ballistic_reference(&chain))
-    .then(|| warm_start::ballistic_chain(&chain))
-    .transpose()?;
-    if let Some((p, xm)) = &ballistic {
-        // a ballistic chain far outside the cell's v∞ bounds, clamped into them, is no
-        // longer near any cycler: its trial would only climb to β_max
-        let slack = chain.system.units().kms_to_nd(BALLISTIC_SEED_SLACK_KM_S);
-        if warm_start::speed_bound_excess(&chain, p, xm) <= slack {
-            warm.push(warm_start::from_mit(&chain, p, xm)?);
-        }
-    }
-    let mut mit_dv = None;
-    if seeds.contains(&SeedKind::Mit) {
-        // the ballistic chain, when searched above, also starts the MIT (not searched again)
-        let mit = match ballistic {
-            Some((_, xm)) => warm_start::solve_mit_from(&chain, Ok(xm)),
-            None => warm_start::solve_mit(&chain),
-        };
-        // an MIT failure (e.g. no Lambert chain) leaves the other seeds
-        if let Ok((p, xm, dv, converged)) = mit {
-            warm.push(warm_start::from_mit(&chain, &p, &xm)?);
-            mit_dv = converged.then_some(dv);
-        }
-    }
-    let previous = cfg
-        .study
-        .previous_run
-        .as_ref()
-        .and_then(|dir| read_cell_at(dir, cell.axes))
-        .and_then(|r| r.x)
-        .and_then(|x| {
-            // the same layout, or a single-sail run seeding separate sails (both sails take
-            // its β: still feasible, so it also bounds the new cell's objective)
-            if x.len() == chain.layout().len() {
-                Some(x)
-            } else {
-                chain.from_single_sail(&x)
-            }
-        });
+    let (model_seeds, mit_dv) = model_seeds(seeds, &chain)?;
+    warm.extend(model_seeds);
+    let previous = previous_solution(cfg, cell, &chain);
     if let (true, Some(x)) = (seeds.contains(&SeedKind::Previous), &previous) {
         warm.push(x.clone());
     }
-    for dep in &cell.deps {
-        if let (Some(r), Some(spec)) = (read_cell(out, dep), all.iter().find(|c| &c.key == dep)) {
-            if let Some(x) = &r.x {
-                let from = spec.problem.to_chain()?;
-                let y = map_warm_start(&from, x, &chain, &cell.problem, &cell.key);
-                if from.layout() == chain.layout() {
-                    neighbours.push((dep.clone(), x.clone()));
-                }
-                if seeds.contains(&SeedKind::Continuation) {
-                    // a dependency in another t0 window (the earlier slice of a t0_sweep):
-                    // first its solution moved by the window offset (every epoch t0 + Σ T_q
-                    // shifts with t0), then the solution itself clamped into this window
-                    // (the continuation across a shared boundary where it departs)
-                    let offset = chain.t0_window.0 - from.t0_window.0;
-                    if offset != 0.0 {
-                        let shifted = shift_departure(&from, x, offset);
-                        warm.push(map_warm_start(
-                            &from,
-                            &shifted,
-                            &chain,
-                            &cell.problem,
-                            &cell.key,
-                        ));
-                    }
-                    warm.push(y);
-                }
-            }
-        }
-    }
+    let DependencySeeds { starts, neighbours } = dependency_seeds(
+        cell,
+        out,
+        all,
+        &chain,
+        seeds.contains(&SeedKind::Continuation),
+    )?;
+    warm.extend(starts);
     // a seed at which the constraints cannot be evaluated would fail at once: not a trial
     warm.retain(|x| warm_start::usable_start(&chain, x));
-    let multistart::CellRun {
-        multi_start: ms,
-        skipped: skipped_trials,
-        screened_out: screened_out_trials,
-    } = multistart::run_cell(
+    let run = multistart::run_cell_on(
+        executor,
         &chain,
         &cell.problem,
         &cell.key,
@@ -242,31 +163,7 @@ pub fn solve_cell(
         },
         &cfg.study.perturbation,
     )?;
-    let trials: Vec<TrialSummary> = ms.trials.iter().map(TrialSummary::from).collect();
-    let feasible_trials = trials.iter().filter(|t| t.feasible).count();
-    let solver_beta = ms.best_trial().map(|t| t.beta);
-    let mut result = CellResult {
-        key: cell.key.clone(),
-        index: cell.index,
-        axes: cell.axes,
-        beta: solver_beta,
-        solver_beta,
-        source: ms.best.map_or("none".into(), |b| format!("trial {b}")),
-        status: ms.best_trial().unwrap_or(&ms.trials[0]).status.clone(),
-        max_violation: ms
-            .best_trial()
-            .and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
-        converged: ms.best_trial().map(|t| t.converged),
-        feasible_trials,
-        skipped_trials,
-        screened_out_trials,
-        fingerprint: Some(cell_fingerprint(cell)),
-        sweep: 0,
-        cross_model: None,
-        wall_time_s: 0.0,
-        trials,
-        x: ms.best_trial().map(|t| t.x.clone()),
-    };
+    let mut result = cell_result(cell, run);
     // neighbours' solutions are feasible for the relaxed bounds: keep them as candidates
     for (key, x) in neighbours {
         let source = format!("neighbour {key}");
@@ -281,6 +178,177 @@ pub fn solve_cell(
     }
     result.wall_time_s = started.elapsed().as_secs_f64();
     Ok(result)
+}
+
+/// The study's `initial_solution` (a cell result file) as the seed of a cell without
+/// dependencies; `None` for other cells or without one. Refused unless it is a feasible
+/// cell of the same chain structure.
+fn initial_solution_seed(
+    cfg: &StudyConfig,
+    cell: &CellSpec,
+    chain: &Chain,
+) -> Result<Option<Vec<f64>>> {
+    let (true, Some(path)) = (cell.deps.is_empty(), &cfg.study.initial_solution) else {
+        return Ok(None);
+    };
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.into(),
+        source,
+    })?;
+    let r: CellResult = serde_json::from_str(&text)
+        .map_err(|e| Error::invalid("study.initial_solution", e, "a cell result file"))?;
+    match r.x {
+        Some(x) if x.len() == chain.layout().len() => Ok(Some(map_warm_start(
+            chain,
+            &x,
+            chain,
+            &cell.problem,
+            &cell.key,
+        ))),
+        _ => Err(Error::invalid(
+            "study.initial_solution",
+            path.display(),
+            "a feasible cell of the same chain structure",
+        )),
+    }
+}
+
+/// The seeds from the model solutions: the ballistic Aldrin-type chain (when the chain
+/// has a ballistic reference and it lies within [`BALLISTIC_SEED_SLACK_KM_S`] of the cell's
+/// v∞ bounds) and the MIT optimum, with the MIT Δv when it converged (for the cross-model
+/// comparison). An MIT failure (e.g. no Lambert chain) leaves the other seeds.
+fn model_seeds(seeds: &[SeedKind], chain: &Chain) -> Result<(Vec<Vec<f64>>, Option<f64>)> {
+    let mut warm = Vec::new();
+    let ballistic = (seeds.contains(&SeedKind::Ballistic)
+        && warm_start::has_ballistic_reference(chain))
+    .then(|| warm_start::ballistic_chain(chain))
+    .transpose()?;
+    if let Some((p, xm)) = &ballistic {
+        // a ballistic chain far outside the cell's v∞ bounds, clamped into them, is no
+        // longer near any cycler: its trial would only climb to β_max
+        let slack = chain.system.units().kms_to_nd(BALLISTIC_SEED_SLACK_KM_S);
+        if warm_start::speed_bound_excess(chain, p, xm) <= slack {
+            warm.push(warm_start::from_mit(chain, p, xm)?);
+        }
+    }
+    let mut mit_dv = None;
+    if seeds.contains(&SeedKind::Mit) {
+        // the ballistic chain, when searched above, also starts the MIT (not searched again)
+        let mit = match ballistic {
+            Some((_, xm)) => warm_start::solve_mit_from(chain, Ok(xm)),
+            None => warm_start::solve_mit(chain),
+        };
+        if let Ok((p, xm, dv, converged)) = mit {
+            warm.push(warm_start::from_mit(chain, &p, &xm)?);
+            mit_dv = converged.then_some(dv);
+        }
+    }
+    Ok((warm, mit_dv))
+}
+
+/// The solution an earlier run (`study.previous_run`) found for the cell at the same axes:
+/// the same layout, or a single-sail solution seeding separate sails (both sails take its
+/// β: still feasible, so it also bounds the new cell's objective).
+fn previous_solution(cfg: &StudyConfig, cell: &CellSpec, chain: &Chain) -> Option<Vec<f64>> {
+    let dir = cfg.study.previous_run.as_ref()?;
+    let x = read_cell_at(dir, cell.axes)?.x?;
+    if x.len() == chain.layout().len() {
+        Some(x)
+    } else {
+        chain.from_single_sail(&x)
+    }
+}
+
+/// What a cell's finished dependencies give it.
+struct DependencySeeds {
+    /// Starting points (with continuation seeds): each dependency's solution mapped into the
+    /// cell's layout and bounds, and for a dependency in another t0 window first moved by
+    /// the window offset.
+    starts: Vec<Vec<f64>>,
+    /// The dependencies of the same layout with their solutions, candidates for the cell.
+    neighbours: Vec<(String, Vec<f64>)>,
+}
+
+/// The seeds and candidates from the finished dependencies of `cell` in `out`.
+fn dependency_seeds(
+    cell: &CellSpec,
+    out: &Path,
+    all: &[CellSpec],
+    chain: &Chain,
+    continuation: bool,
+) -> Result<DependencySeeds> {
+    let mut seeds = DependencySeeds {
+        starts: Vec::new(),
+        neighbours: Vec::new(),
+    };
+    for dep in &cell.deps {
+        let (Some(r), Some(spec)) = (read_cell(out, dep), all.iter().find(|c| &c.key == dep))
+        else {
+            continue;
+        };
+        let Some(x) = &r.x else {
+            continue;
+        };
+        let from = spec.problem.to_chain()?;
+        if from.layout() == chain.layout() {
+            seeds.neighbours.push((dep.clone(), x.clone()));
+        }
+        if continuation {
+            // a dependency in another t0 window (the earlier slice of a t0_sweep): first its
+            // solution moved by the window offset (every epoch t0 + Σ T_q shifts with t0),
+            // then the solution itself clamped into this window (the continuation across a
+            // shared boundary where it departs)
+            let offset = chain.t0_window.0 - from.t0_window.0;
+            if offset != 0.0 {
+                let shifted = shift_departure(&from, x, offset);
+                seeds.starts.push(map_warm_start(
+                    &from,
+                    &shifted,
+                    chain,
+                    &cell.problem,
+                    &cell.key,
+                ));
+            }
+            seeds
+                .starts
+                .push(map_warm_start(&from, x, chain, &cell.problem, &cell.key));
+        }
+    }
+    Ok(seeds)
+}
+
+/// The cell result of a multi-start: the best validated-feasible trial (β, status,
+/// violation, decision vector) and every trial's summary.
+fn cell_result(cell: &CellSpec, run: multistart::CellRun) -> CellResult {
+    let multistart::CellRun {
+        multi_start: ms,
+        skipped: skipped_trials,
+        screened_out: screened_out_trials,
+    } = run;
+    let trials: Vec<TrialSummary> = ms.trials.iter().map(TrialSummary::from).collect();
+    let feasible_trials = trials.iter().filter(|t| t.feasible).count();
+    let best = ms.best_trial();
+    let solver_beta = best.map(|t| t.beta);
+    CellResult {
+        key: cell.key.clone(),
+        index: cell.index,
+        axes: cell.axes,
+        beta: solver_beta,
+        solver_beta,
+        source: ms.best.map_or("none".into(), |b| format!("trial {b}")),
+        status: best.unwrap_or(&ms.trials[0]).status.clone(),
+        max_violation: best.and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
+        converged: best.map(|t| t.converged),
+        feasible_trials,
+        skipped_trials,
+        screened_out_trials,
+        fingerprint: Some(cell_fingerprint(cell)),
+        sweep: 0,
+        cross_model: None,
+        wall_time_s: 0.0,
+        trials,
+        x: best.map(|t| t.x.clone()),
+    }
 }
 
 /// Report the candidate solution `x` (a neighbour's, an earlier run's) for the cell if it is
@@ -309,7 +377,8 @@ fn keep_if_better(
 }
 
 /// Run (or resume) a study into `out`: cells of this shard without a result file are
-/// solved in dependency order and written atomically as they finish; `progress` is called
+/// solved in dependency order (their trials run by `executor`) and written atomically as
+/// they finish; `progress` is called
 /// after each cell with (cells done in this shard, cells in this shard, the result).
 ///
 /// A cell whose dependency belongs to another shard waits until that cell's file appears
@@ -321,6 +390,7 @@ pub fn run_study(
     cfg: &StudyConfig,
     out: &Path,
     shard: Shard,
+    executor: &Executor,
     mut progress: impl FnMut(usize, usize, &CellResult),
 ) -> Result<Vec<CellResult>> {
     let cells = cfg.cells()?;
@@ -369,7 +439,7 @@ pub fn run_study(
                         wait_for_cell(out, dep, shard);
                     }
                 }
-                let r = solve_cell(cfg, cell, out, &cells)?;
+                let r = solve_cell(cfg, cell, out, &cells, executor)?;
                 write_json(&cell_path(out, &cell.key), &r)?;
                 r
             }

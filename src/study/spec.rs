@@ -5,7 +5,7 @@
 //! TOML errors keep their line and field) and then typed ([`StudySpec`] with a [`StudyKind`]
 //! that holds exactly the fields of its kind); a field of another kind is refused by name.
 
-use super::cells::{departure_slices, DepartureSlice};
+use super::slices::{departure_slices, DepartureSlice};
 use crate::config::ProblemConfig;
 use crate::error::{Error, Result};
 use crate::nlp::guess::PerturbationSizes;

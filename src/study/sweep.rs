@@ -14,7 +14,8 @@
 //! recorded in `sweeps.json` (cells visited, cells improved, largest and total relative
 //! gain of β, wall time).
 
-use super::{cell_path, multistart, read_cell, CellResult, CellSpec, StudyConfig, TrialSummary};
+use super::multistart::{self, Executor};
+use super::{cell_path, read_cell, CellResult, CellSpec, StudyConfig, TrialSummary};
 use crate::error::{Error, Result};
 use crate::mit::compare::CrossModel;
 use crate::report::output::write_json;
@@ -50,12 +51,26 @@ fn read_records(out: &Path) -> Vec<SweepRecord> {
         .unwrap_or_default()
 }
 
-/// Run (or resume) the sweeps of `cfg` on the finished forward pass in `out`; `progress`
-/// is called after each visited cell with (sweep, cells visited, cells in the sweep, the
-/// cell's result, whether it improved). Returns every finished sweep's record.
+/// One sweep over a study's cells: what visiting a cell needs.
+struct SweepPass<'a> {
+    cfg: &'a StudyConfig,
+    cells: &'a [CellSpec],
+    out: &'a Path,
+    executor: &'a Executor,
+    /// Sweep number, 1-based.
+    sweep: usize,
+    /// From the looser neighbours (i + 1, j), (i, j + 1) (odd sweeps) or the tighter ones.
+    backward: bool,
+}
+
+/// Run (or resume) the sweeps of `cfg` on the finished forward pass in `out`, the trials
+/// run by `executor`; `progress` is called after each visited cell with (sweep, cells
+/// visited, cells in the sweep, the cell's result, whether it improved). Returns every
+/// finished sweep's record.
 pub fn run_sweeps(
     cfg: &StudyConfig,
     out: &Path,
+    executor: &Executor,
     mut progress: impl FnMut(usize, usize, usize, &CellResult, bool),
 ) -> Result<Vec<SweepRecord>> {
     let cells = cfg.cells()?;
@@ -82,6 +97,14 @@ pub fn run_sweeps(
         } else {
             cells.iter().collect()
         };
+        let pass = SweepPass {
+            cfg,
+            cells: &cells,
+            out,
+            executor,
+            sweep,
+            backward,
+        };
         let (mut improved, mut max_gain, mut total_gain) = (0, 0.0_f64, 0.0);
         for (n, cell) in order.iter().enumerate() {
             let mut result = read_cell(out, &cell.key).expect("checked above");
@@ -89,7 +112,7 @@ pub fn run_sweeps(
                 progress(sweep, n + 1, order.len(), &result, false);
                 continue;
             }
-            let gain = visit(cfg, cell, &cells, out, sweep, backward, &mut result)?;
+            let gain = pass.visit(cell, &mut result)?;
             result.sweep = sweep;
             write_json(&cell_path(out, &cell.key), &result)?;
             if gain > MIN_GAIN {
@@ -124,93 +147,90 @@ fn count_improved(cells: &[CellSpec], out: &Path, sweep: usize) -> usize {
         .count()
 }
 
-/// Re-solve one cell from its sweep neighbours; returns the relative gain of β (0 if none).
-fn visit(
-    cfg: &StudyConfig,
-    cell: &CellSpec,
-    cells: &[CellSpec],
-    out: &Path,
-    sweep: usize,
-    backward: bool,
-    result: &mut CellResult,
-) -> Result<f64> {
-    let (i, j) = cell.index;
-    let step = |d: usize| {
-        if backward {
-            d.checked_add(1)
-        } else {
-            d.checked_sub(1)
-        }
-    };
-    let neighbours = [step(i).map(|a| (a, j)), step(j).map(|b| (i, b))];
-    let chain = cell.problem.to_chain()?;
-    let mut warm = Vec::new();
-    let mut from = Vec::new();
-    for index in neighbours.into_iter().flatten() {
-        let Some(spec) = cells.iter().find(|c| c.index == index) else {
-            continue;
+impl SweepPass<'_> {
+    /// Re-solve one cell from its sweep neighbours; returns the relative gain of β (0 if none).
+    fn visit(&self, cell: &CellSpec, result: &mut CellResult) -> Result<f64> {
+        let (cfg, cells, out, sweep, backward) =
+            (self.cfg, self.cells, self.out, self.sweep, self.backward);
+        let (i, j) = cell.index;
+        let step = |d: usize| {
+            if backward {
+                d.checked_add(1)
+            } else {
+                d.checked_sub(1)
+            }
         };
-        if let Some(x) = read_cell(out, &spec.key).and_then(|r| r.x) {
-            let other = spec.problem.to_chain()?;
-            if other.layout() == chain.layout() {
-                warm.push(super::map_warm_start(
-                    &other,
-                    &x,
-                    &chain,
-                    &cell.problem,
-                    &cell.key,
-                ));
-                from.push(spec.key.clone());
+        let neighbours = [step(i).map(|a| (a, j)), step(j).map(|b| (i, b))];
+        let chain = cell.problem.to_chain()?;
+        let mut warm = Vec::new();
+        let mut from = Vec::new();
+        for index in neighbours.into_iter().flatten() {
+            let Some(spec) = cells.iter().find(|c| c.index == index) else {
+                continue;
+            };
+            if let Some(x) = read_cell(out, &spec.key).and_then(|r| r.x) {
+                let other = spec.problem.to_chain()?;
+                if other.layout() == chain.layout() {
+                    warm.push(super::map_warm_start(
+                        &other,
+                        &x,
+                        &chain,
+                        &cell.problem,
+                        &cell.key,
+                    ));
+                    from.push(spec.key.clone());
+                }
             }
         }
-    }
-    if warm.is_empty() {
-        return Ok(0.0);
-    }
-    let key = format!("{}#sweep{sweep}", cell.key);
-    let ms = multistart::run_cell(
-        &chain,
-        &cell.problem,
-        &key,
-        &warm,
-        multistart::TrialPlan {
-            trials: warm.len(),
-            fresh: 0,
-            stale: 0,
-            screen: None,
-        },
-        &cfg.study.perturbation,
-    )?
-    .multi_start;
-    let offset = result.trials.len();
-    for t in &ms.trials {
-        let mut s = TrialSummary::from(t);
-        s.trial += offset;
-        result.trials.push(s);
-    }
-    result.feasible_trials += ms.trials.iter().filter(|t| t.is_feasible()).count();
-    let Some(best) = ms.best_trial() else {
-        return Ok(0.0);
-    };
-    match result.beta {
-        Some(b) if best.beta >= b * (1.0 - MIN_GAIN) => Ok(0.0),
-        old => {
-            let gain = old.map_or(1.0, |b| (b - best.beta) / b);
-            result.beta = Some(best.beta);
-            result.source = format!(
-                "sweep {sweep} ({}) from {}",
-                if backward { "backward" } else { "forward" },
-                from[best.trial]
-            );
-            result.status = best.status.clone();
-            result.converged = Some(best.converged);
-            result.max_violation = best.validation.as_ref().map(|v| v.max_violation);
-            result.x = Some(best.x.clone());
-            if let Some(c) = result.cross_model {
-                let mit_dv = chain.system.units().kms_to_nd(c.mit_dv_m_s / 1000.0);
-                result.cross_model = Some(CrossModel::new(&chain, &best.x, mit_dv)?);
+        if warm.is_empty() {
+            return Ok(0.0);
+        }
+        let key = format!("{}#sweep{sweep}", cell.key);
+        let ms = multistart::run_cell_on(
+            self.executor,
+            &chain,
+            &cell.problem,
+            &key,
+            &warm,
+            multistart::TrialPlan {
+                trials: warm.len(),
+                fresh: 0,
+                stale: 0,
+                screen: None,
+            },
+            &cfg.study.perturbation,
+        )?
+        .multi_start;
+        let offset = result.trials.len();
+        for t in &ms.trials {
+            let mut s = TrialSummary::from(t);
+            s.trial += offset;
+            result.trials.push(s);
+        }
+        result.feasible_trials += ms.trials.iter().filter(|t| t.is_feasible()).count();
+        let Some(best) = ms.best_trial() else {
+            return Ok(0.0);
+        };
+        match result.beta {
+            Some(b) if best.beta >= b * (1.0 - MIN_GAIN) => Ok(0.0),
+            old => {
+                let gain = old.map_or(1.0, |b| (b - best.beta) / b);
+                result.beta = Some(best.beta);
+                result.source = format!(
+                    "sweep {sweep} ({}) from {}",
+                    if backward { "backward" } else { "forward" },
+                    from[best.trial]
+                );
+                result.status = best.status.clone();
+                result.converged = Some(best.converged);
+                result.max_violation = best.validation.as_ref().map(|v| v.max_violation);
+                result.x = Some(best.x.clone());
+                if let Some(c) = result.cross_model {
+                    let mit_dv = chain.system.units().kms_to_nd(c.mit_dv_m_s / 1000.0);
+                    result.cross_model = Some(CrossModel::new(&chain, &best.x, mit_dv)?);
+                }
+                Ok(gain)
             }
-            Ok(gain)
         }
     }
 }

@@ -15,8 +15,11 @@ system = "simple"
 n_seg = 3
 "#;
 
-/// Run the multi-start of the study's only cell: 2 trials from seeded default guesses.
-pub fn run_cell() -> sailcycler::Result<sailcycler::nlp::solve::MultiStart> {
+/// Run the multi-start of the study's only cell: 2 trials from seeded default guesses, run
+/// by `executor`.
+pub fn run_cell(
+    executor: &sailcycler::Executor,
+) -> sailcycler::Result<sailcycler::nlp::solve::MultiStart> {
     use sailcycler::study::{multistart, StudyConfig};
     let cfg = StudyConfig::from_toml(ONE_CELL)?;
     let cell = &cfg.cells()?[0];
@@ -27,7 +30,8 @@ pub fn run_cell() -> sailcycler::Result<sailcycler::nlp::solve::MultiStart> {
         stale: 0,
         screen: None,
     };
-    let run = multistart::run_cell(
+    let run = multistart::run_cell_on(
+        executor,
         &chain,
         &cell.problem,
         &cell.key,
