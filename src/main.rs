@@ -158,6 +158,25 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// Write a study's Slurm job array and merge job, and submit them.
+    ///
+    /// Writes OUT/slurm/array.sbatch (array tasks 1 … N, task I running `sailcycler study
+    /// CONFIG --out OUT --shard I/N --quiet --no-figures` into the one shared folder OUT) and
+    /// OUT/slurm/merge.sbatch (after the array succeeded, `--dependency=afterok`: checks that
+    /// every cell is done and runs the unsharded study on the complete folder — sweeps,
+    /// grid.csv, summary.json, figures), submits both with `sbatch --parsable` and records
+    /// their ids in OUT/slurm/jobs.json. Running the same command again after a failed or
+    /// cancelled slice submits only the slices that still have missing cells, and the merge;
+    /// with every cell done, only the merge. Refused while a job of the previous submission
+    /// is still queued or running. See docs/cluster.md.
+    Slurm(cli::slurm::SlurmArgs),
+    /// Cells done and missing per slice of a results folder, and its Slurm jobs.
+    ///
+    /// Reads DIR/slurm/study.toml (or DIR/study.toml), DIR/cells/ and DIR/slurm/jobs.json;
+    /// prints per slice the cells done and missing, the recorded jobs and, where `sacct` or
+    /// `scontrol` answers, their states. Exit code 0 when every cell is done, 3 when some are
+    /// missing, 1 on an error.
+    Status(cli::status::StatusArgs),
     /// Run one multi-start trial given as JSON on stdin (used internally by `study`).
     #[command(hide = true)]
     Trial,
@@ -282,6 +301,12 @@ fn main() -> ExitCode {
             partial,
         } => cli::study::merge(config, out, shards, no_figures, partial),
         Command::Solve(args) => cli::solve::solve(args),
+        Command::Slurm(args) => cli::slurm::run(args),
+        Command::Status(args) => match cli::status::run(args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::from(sailcycler::study::slurm::EXIT_INCOMPLETE),
+            Err(e) => Err(e),
+        },
         Command::Mit {
             problem,
             out,

@@ -6,7 +6,9 @@ pub mod ballistic;
 pub mod compare;
 pub mod info;
 pub mod mit;
+pub mod slurm;
 pub mod solve;
+pub mod status;
 pub mod study;
 pub mod trial;
 

@@ -33,6 +33,7 @@ pub use crate::nlp::multistart;
 pub mod outputs;
 pub mod run;
 pub mod shard;
+pub mod slurm;
 pub mod spec;
 pub mod storage;
 pub mod sweep;
