@@ -164,10 +164,11 @@ n_seg = 4
         assert_eq!(p.slices[1].missing, ["a1_b1"]);
         assert_eq!((p.slices[1].cells, p.slices[1].done), (2, 1));
         assert!(p.slices[0].complete() && p.slices[2].complete());
-        // the same folder in 2 slices: slice 2 owns cells 1, 3, 5
+        // the same folder in 2 slices: slice 1 owns cells 0, 2, 4, the missing a1_b1 among them
         let p2 = slice_status(&cells, 2, dir.path()).unwrap();
-        assert_eq!(p2.incomplete_slices(), [2]);
-        assert_eq!(p2.slices[1].cells, 3);
+        assert_eq!(p2.incomplete_slices(), [1]);
+        assert_eq!((p2.slices[0].cells, p2.slices[0].done), (3, 2));
+        assert!(p2.slices[1].complete());
         // an unparsable file is not a done cell
         std::fs::write(cell_path(dir.path(), "a1_b1"), "{").unwrap();
         assert_eq!(slice_status(&cells, 3, dir.path()).unwrap().done, 5);
