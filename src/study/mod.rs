@@ -35,6 +35,7 @@ pub mod outputs;
 pub mod run;
 pub mod shard;
 pub mod slices;
+pub mod slurm;
 pub mod spec;
 pub mod storage;
 pub mod sweep;
