@@ -39,8 +39,9 @@ use sailcycler::config::ProblemConfig;
 use sailcycler::mit::scp::{self, ScpSettings};
 use sailcycler::nlp::guess::default_guess;
 use sailcycler::nlp::hessian::ColouredHessian;
+use sailcycler::nlp::multistart::multi_start_default;
 use sailcycler::nlp::problem::variable_scales;
-use sailcycler::nlp::solve::{multi_start_default, solve_from};
+use sailcycler::nlp::solve::solve_from;
 use std::hint::black_box;
 use std::time::Duration;
 

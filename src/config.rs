@@ -46,12 +46,11 @@ use crate::chain::flyby::{FlybyBody, PeriapsisRule};
 use crate::chain::{Chain, ClassObjective, Closure, Sails, SpeedBounds};
 use crate::error::{Error, Result};
 use crate::leg::LegShape;
-use crate::nlp::multistart::Screening;
-use crate::nlp::warm_start::WarmStart;
 use crate::propagate::Tolerances;
 use crate::system::StarSystem;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 
 /// Maximum total flight time: `t_max = { days = 730 }`, `{ synodic_periods = 2 }` or
 /// `{ orbital_periods = 1 }` (exactly one).
@@ -272,6 +271,116 @@ pub(crate) fn count(field: &str, v: u64, lo: u64, hi: u64) -> Result<()> {
 
 /// Largest weight of the weighted objective of separate sails.
 pub const MAX_WEIGHT: f64 = 1e6;
+
+/// Where the starting point of a solve comes from (`guess.warm_start`, `--warm-start`;
+/// written and read as its name or the file's path).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum WarmStart {
+    /// The seeded default guess (`guess` section of the problem).
+    #[default]
+    Default,
+    /// A ballistic Aldrin-type chain (alternating A, B, …, A chains), sail edge-on.
+    Ballistic,
+    /// The multi-impulse (MIT) optimum of the same chain, impulses mapped to steering.
+    Mit,
+    /// The decision vector of an earlier `solution.json` or study cell file.
+    File(PathBuf),
+}
+
+impl std::str::FromStr for WarmStart {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Ok(match s {
+            "default" => WarmStart::Default,
+            "ballistic" => WarmStart::Ballistic,
+            "mit" => WarmStart::Mit,
+            "" => {
+                return Err(Error::invalid(
+                    "guess.warm_start (--warm-start)",
+                    "\"\"",
+                    "default | ballistic | mit | path of a solution file",
+                ))
+            }
+            path => WarmStart::File(PathBuf::from(path)),
+        })
+    }
+}
+
+impl TryFrom<String> for WarmStart {
+    type Error = Error;
+    fn try_from(s: String) -> Result<Self> {
+        s.parse()
+    }
+}
+
+impl From<WarmStart> for String {
+    fn from(w: WarmStart) -> Self {
+        w.to_string()
+    }
+}
+
+impl std::fmt::Display for WarmStart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WarmStart::Default => f.write_str("default"),
+            WarmStart::Ballistic => f.write_str("ballistic"),
+            WarmStart::Mit => f.write_str("mit"),
+            WarmStart::File(p) => write!(f, "{}", p.display()),
+        }
+    }
+}
+
+/// Screening of a cell's trials (`screen = { iterations, keep }` in `[guess]` or `[study]`):
+/// every trial first runs one minimum-β round cut at `iterations` IPOPT iterations, from its
+/// own start; only the first `keep` trials in [`crate::nlp::multistart::screening_rank`] order (validated-feasible
+/// screens by β, then the others by violation) are then solved in full, **from their
+/// original starts**, so a kept trial's outcome is exactly the one it has without
+/// screening. A kept trial whose screening solve ended before the cap (IPOPT stopped for a
+/// reason of its own) takes that solve over as its first round instead of repeating it — the
+/// same IPOPT run, only its cap differs ([`crate::nlp::solve::solve_from_round`]; the round is
+/// marked `from_screen` in the trial's history). The others keep their screening outcome
+/// (stop reason [`crate::nlp::solve::StopReason::Screened`]). Measured (with the earlier order by β alone) on the relaxed
+/// 7-pair Earth–Mars cells with 8 fresh trials and 100 iterations (benches/NLP.md): in the
+/// simple model the two lowest screened β were the two lowest final β (keep 2: same best β
+/// for ~1/6 of the trial time); in the solar model the best trial ranked 4th after screening
+/// (keep 2: best β 21 % higher; keep 4: same best β for ~3/4 of the time). Off by default.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Screening {
+    /// IPOPT iteration budget of a trial's screening solve (one round).
+    pub iterations: u32,
+    /// Trials solved in full after the screening.
+    pub keep: usize,
+}
+
+impl Screening {
+    /// Check the ranges (`field` names the table in the error).
+    pub fn validate(&self, field: &str) -> Result<()> {
+        count(
+            &format!("{field}.iterations"),
+            self.iterations.into(),
+            1,
+            100_000,
+        )?;
+        count(
+            &format!("{field}.keep"),
+            self.keep as u64,
+            1,
+            MAX_TRIALS as u64,
+        )
+    }
+
+    /// The problem of a screening solve: `cfg` with one proximal round of at most
+    /// `iterations` IPOPT iterations.
+    pub fn problem(&self, cfg: &ProblemConfig) -> ProblemConfig {
+        let mut p = cfg.clone();
+        p.solver.max_iter = self.iterations;
+        p.solver.round_max_iter = self.iterations;
+        p.solver.proximal_rounds = 1;
+        p
+    }
+}
 
 /// Initial guess and multi-start settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -30,12 +30,12 @@
 //! ```
 
 use crate::chain::Chain;
-use crate::config::ProblemConfig;
+use crate::config::{ProblemConfig, WarmStart};
 use crate::error::{Error, Result};
-use crate::nlp::multistart::Executor;
-use crate::nlp::solve::{multi_start_on, MultiStart, StopReason, TrialOutcome};
+use crate::nlp::multistart::{multi_start_on, Executor};
+use crate::nlp::solve::{MultiStart, StopReason, TrialOutcome};
 use crate::nlp::validate::Validation;
-use crate::nlp::warm_start::{self, WarmStart};
+use crate::nlp::warm_start;
 use crate::report::solution::SolutionReport;
 use std::path::Path;
 

@@ -5,9 +5,10 @@
 //! reported as screened out (never converged).
 
 use sailcycler::config::ProblemConfig;
+use sailcycler::config::Screening;
 use sailcycler::nlp::guess::PerturbationSizes;
-use sailcycler::nlp::multistart::{screening_rank, trial_starts, Screening};
-use sailcycler::nlp::solve::{multi_start_default, solve_from, StopReason, TrialOutcome};
+use sailcycler::nlp::multistart::{multi_start_default, screening_rank, trial_starts};
+use sailcycler::nlp::solve::{solve_from, StopReason, TrialOutcome};
 use sailcycler::nlp::validate::Validation;
 
 fn self_cycler(trials: usize) -> ProblemConfig {

@@ -1,5 +1,5 @@
 //! The example problems solved through the library, exactly as `sailcycler solve` does
-//! (`ProblemConfig::from_toml` → `to_chain` → `nlp::solve::multi_start_default`): a best
+//! (`ProblemConfig::from_toml` → `to_chain` → `nlp::multistart::multi_start_default`): a best
 //! trial exists and is validated feasible within the stated tolerance, it reports
 //! `converged` exactly when the minimum-β stop test held, T_max, the t0 window, the v∞ bounds
 //! and the flyby limits hold, β is sane. Wall and CPU time are printed, not asserted (timings
@@ -12,7 +12,8 @@
 use sailcycler::chain::flyby::max_turning_angle;
 use sailcycler::chain::Chain;
 use sailcycler::config::ProblemConfig;
-use sailcycler::nlp::solve::{multi_start_default, MultiStart, StopReason};
+use sailcycler::nlp::multistart::multi_start_default;
+use sailcycler::nlp::solve::{MultiStart, StopReason};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 

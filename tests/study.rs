@@ -289,7 +289,7 @@ fn solve_and_a_study_cell_draw_the_same_trials() {
     let chain = cell.problem.to_chain().unwrap();
     let mut problem = cell.problem.clone();
     problem.guess.trials = 2;
-    let solved = sailcycler::nlp::solve::multi_start(&chain, &problem, None).unwrap();
+    let solved = sailcycler::nlp::multistart::multi_start(&chain, &problem, None).unwrap();
     let plan = multistart::TrialPlan {
         trials: 2,
         fresh: 0,

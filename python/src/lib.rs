@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use sailcycler::chain::hessian::ChainHessian;
 use sailcycler::leg::hessian::{LegHessian, LegIndex};
 use sailcycler::leg::{mismatch, LegInput, LegJacobian, LegShape};
-use sailcycler::nlp::warm_start::WarmStart;
+use sailcycler::config::WarmStart;
 use sailcycler::propagate::Tolerances;
 use sailcycler::{Executor, SolveOptions};
 

@@ -1,7 +1,7 @@
 //! `sailcycler solve PROBLEM.toml`: the seeded multi-start of one minimum-β problem.
 
+use sailcycler::config::WarmStart;
 use sailcycler::nlp::solve::StopReason;
-use sailcycler::nlp::warm_start::WarmStart;
 use sailcycler::report::{output, plots};
 use sailcycler::{Executor, Problem, SolveOptions};
 use std::path::{Path, PathBuf};

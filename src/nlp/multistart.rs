@@ -15,12 +15,12 @@
 //!
 //! Seeds: trial `i` of the cell with key `k` draws from `ChaCha8(seed ⊕ fnv1a(k) ⊕ i·φ)`,
 //! so a cell's result does not depend on which shard or in which order it runs. `sailcycler
-//! solve` ([`crate::nlp::solve::multi_start`]) is the same engine with the key `""`: a
+//! solve` ([`multi_start`]) is the same engine with the key `""`: a
 //! problem solved on its own and as a study cell of key `k` draw the same trials when the
 //! keys agree.
 
 use crate::chain::Chain;
-use crate::config::ProblemConfig;
+use crate::config::{ProblemConfig, Screening};
 use crate::error::{Error, Result};
 use crate::nlp::guess::{default_guess, perturb, PerturbationSizes};
 use crate::nlp::solve::{
@@ -245,58 +245,6 @@ pub struct TrialPlan {
     pub screen: Option<Screening>,
 }
 
-/// Screening of a cell's trials (`screen = { iterations, keep }` in `[guess]` or `[study]`):
-/// every trial first runs one minimum-β round cut at `iterations` IPOPT iterations, from its
-/// own start; only the first `keep` trials in [`screening_rank`] order (validated-feasible
-/// screens by β, then the others by violation) are then solved in full, **from their
-/// original starts**, so a kept trial's outcome is exactly the one it has without
-/// screening. A kept trial whose screening solve ended before the cap (IPOPT stopped for a
-/// reason of its own) takes that solve over as its first round instead of repeating it — the
-/// same IPOPT run, only its cap differs ([`crate::nlp::solve::solve_from_round`]; the round is
-/// marked `from_screen` in the trial's history). The others keep their screening outcome
-/// (stop reason [`StopReason::Screened`]). Measured (with the earlier order by β alone) on the relaxed
-/// 7-pair Earth–Mars cells with 8 fresh trials and 100 iterations (benches/NLP.md): in the
-/// simple model the two lowest screened β were the two lowest final β (keep 2: same best β
-/// for ~1/6 of the trial time); in the solar model the best trial ranked 4th after screening
-/// (keep 2: best β 21 % higher; keep 4: same best β for ~3/4 of the time). Off by default.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Screening {
-    /// IPOPT iteration budget of a trial's screening solve (one round).
-    pub iterations: u32,
-    /// Trials solved in full after the screening.
-    pub keep: usize,
-}
-
-impl Screening {
-    /// Check the ranges (`field` names the table in the error).
-    pub fn validate(&self, field: &str) -> Result<()> {
-        use crate::config::{count, MAX_TRIALS};
-        count(
-            &format!("{field}.iterations"),
-            self.iterations.into(),
-            1,
-            100_000,
-        )?;
-        count(
-            &format!("{field}.keep"),
-            self.keep as u64,
-            1,
-            MAX_TRIALS as u64,
-        )
-    }
-
-    /// The problem of a screening solve: `cfg` with one proximal round of at most
-    /// `iterations` IPOPT iterations.
-    fn problem(&self, cfg: &ProblemConfig) -> ProblemConfig {
-        let mut p = cfg.clone();
-        p.solver.max_iter = self.iterations;
-        p.solver.round_max_iter = self.iterations;
-        p.solver.proximal_rounds = 1;
-        p
-    }
-}
-
 /// The order in which screened trials are kept (Deb's feasibility rules for constrained
 /// minimisation): every validated-feasible screening outcome before every other, the
 /// feasible ones by β, the others by their largest constraint violation (an outcome whose
@@ -469,3 +417,43 @@ pub fn run_cell_on(
 /// Relative decrease of the best β below which a batch of trials counts as no improvement
 /// (`study.stale_trials`).
 pub const STALE_IMPROVEMENT: f64 = 1e-6;
+
+/// Multi-start of `sailcycler solve`: [`run_cell`] with the key `""`
+/// and `guess.trials` trials. Without a warm start every trial starts from a seeded default
+/// guess; with one, trial 0 starts from it and the others from seeded perturbations of it
+/// (default [`PerturbationSizes`]). Trials run as threads (or as child processes after
+/// [`use_processes`]).
+pub fn multi_start(chain: &Chain, cfg: &ProblemConfig, warm: Option<&[f64]>) -> Result<MultiStart> {
+    multi_start_on(&Executor::process_default(), chain, cfg, warm)
+}
+
+/// [`multi_start`] with its trials run by `executor`.
+pub fn multi_start_on(
+    executor: &Executor,
+    chain: &Chain,
+    cfg: &ProblemConfig,
+    warm: Option<&[f64]>,
+) -> Result<MultiStart> {
+    let warm: Vec<Vec<f64>> = warm.map(|w| vec![w.to_vec()]).unwrap_or_default();
+    let plan = TrialPlan {
+        trials: cfg.guess.trials,
+        fresh: 0,
+        stale: 0,
+        screen: cfg.guess.screen,
+    };
+    let run = run_cell_on(
+        executor,
+        chain,
+        cfg,
+        "",
+        &warm,
+        plan,
+        &PerturbationSizes::default(),
+    )?;
+    Ok(run.multi_start)
+}
+
+/// Multi-start from seeded default guesses ([`multi_start`] without a warm start).
+pub fn multi_start_default(chain: &Chain, cfg: &ProblemConfig) -> Result<MultiStart> {
+    multi_start(chain, cfg, None)
+}

@@ -1,14 +1,11 @@
 //! Solving a chain: one IPOPT solve from a starting point, followed by the independent
-//! validation; and the multi-start of `sailcycler solve` (the engine is [`super::multistart`]).
+//! validation (the multi-start of `sailcycler solve` and the studies is [`super::multistart`]).
 
-use super::guess::PerturbationSizes;
 use super::ipopt::{self, IpoptOptions, OptionValue};
 use super::problem::{ChainNlp, Multipliers};
 use super::validate::{validate, Validation};
 use crate::chain::Chain;
-use crate::config::{
-    HessianMode, IntegratorConfig, ProblemConfig, SolverConfig, SteeringVariables,
-};
+use crate::config::{HessianMode, IntegratorConfig, SolverConfig, SteeringVariables};
 use crate::error::Result;
 use serde::Serialize;
 
@@ -29,7 +26,7 @@ pub enum StopReason {
     /// iteration settled in another, worse minimum, so the returned point is a validated
     /// cycler, **not** a proven minimum.
     SettledHigher,
-    /// A screening solve (`screen = { iterations, keep }`, [`crate::nlp::multistart::Screening`])
+    /// A screening solve (`screen = { iterations, keep }`, [`crate::config::Screening`])
     /// whose β was not among the lowest: the trial was not solved further. Its point is the
     /// screening solve's (validated, a cycler if feasible, never a proven minimum).
     Screened,
@@ -70,7 +67,7 @@ pub struct RoundRecord {
     pub clock_floor: f64,
     /// The round is the trial's screening solve, taken over instead of solved again (it
     /// ended before the screening's iteration cap, so the first round of the full solve is
-    /// the same IPOPT run: [`crate::nlp::multistart::Screening`]).
+    /// the same IPOPT run: [`crate::config::Screening`]).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub from_screen: bool,
 }
@@ -170,7 +167,7 @@ pub struct TrialOutcome {
 }
 
 /// A trial's screening solve as the multi-start records it
-/// ([`crate::nlp::multistart::Screening`]).
+/// ([`crate::config::Screening`]).
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct ScreenRecord {
     /// Place in the screening order ([`crate::nlp::multistart::screening_rank`]; 0 first,
@@ -630,49 +627,4 @@ impl MultiStart {
     pub fn best_trial(&self) -> Option<&TrialOutcome> {
         self.best.map(|i| &self.trials[i])
     }
-}
-
-/// Multi-start of `sailcycler solve`: [`super::multistart::run_cell`] with the key `""`
-/// and `guess.trials` trials. Without a warm start every trial starts from a seeded default
-/// guess; with one, trial 0 starts from it and the others from seeded perturbations of it
-/// (default [`PerturbationSizes`]). Trials run as threads (or as child processes after
-/// [`super::multistart::use_processes`]).
-pub fn multi_start(chain: &Chain, cfg: &ProblemConfig, warm: Option<&[f64]>) -> Result<MultiStart> {
-    multi_start_on(
-        &super::multistart::Executor::process_default(),
-        chain,
-        cfg,
-        warm,
-    )
-}
-
-/// [`multi_start`] with its trials run by `executor`.
-pub fn multi_start_on(
-    executor: &super::multistart::Executor,
-    chain: &Chain,
-    cfg: &ProblemConfig,
-    warm: Option<&[f64]>,
-) -> Result<MultiStart> {
-    let warm: Vec<Vec<f64>> = warm.map(|w| vec![w.to_vec()]).unwrap_or_default();
-    let plan = super::multistart::TrialPlan {
-        trials: cfg.guess.trials,
-        fresh: 0,
-        stale: 0,
-        screen: cfg.guess.screen,
-    };
-    let run = super::multistart::run_cell_on(
-        executor,
-        chain,
-        cfg,
-        "",
-        &warm,
-        plan,
-        &PerturbationSizes::default(),
-    )?;
-    Ok(run.multi_start)
-}
-
-/// Multi-start from seeded default guesses ([`multi_start`] without a warm start).
-pub fn multi_start_default(chain: &Chain, cfg: &ProblemConfig) -> Result<MultiStart> {
-    multi_start(chain, cfg, None)
 }

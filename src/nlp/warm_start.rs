@@ -25,73 +25,14 @@
 //! search of that chain ([`ballistic::search_chain`]).
 
 use crate::chain::Chain;
+use crate::config::WarmStart;
 use crate::error::{Error, Result};
 use crate::mit::scp::{self, ScpSettings};
 use crate::mit::warm_start::{ballistic_warm_start, lambert_warm_start, search_warm_start};
 use crate::mit::{ballistic, MitProblem};
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
-use std::path::{Path, PathBuf};
-
-/// Where the starting point of a solve comes from (`guess.warm_start`, `--warm-start`;
-/// written and read as its name or the file's path).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "String", into = "String")]
-pub enum WarmStart {
-    /// The seeded default guess (`guess` section of the problem).
-    #[default]
-    Default,
-    /// A ballistic Aldrin-type chain (alternating A, B, …, A chains), sail edge-on.
-    Ballistic,
-    /// The multi-impulse (MIT) optimum of the same chain, impulses mapped to steering.
-    Mit,
-    /// The decision vector of an earlier `solution.json` or study cell file.
-    File(PathBuf),
-}
-
-impl std::str::FromStr for WarmStart {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        Ok(match s {
-            "default" => WarmStart::Default,
-            "ballistic" => WarmStart::Ballistic,
-            "mit" => WarmStart::Mit,
-            "" => {
-                return Err(Error::invalid(
-                    "guess.warm_start (--warm-start)",
-                    "\"\"",
-                    "default | ballistic | mit | path of a solution file",
-                ))
-            }
-            path => WarmStart::File(PathBuf::from(path)),
-        })
-    }
-}
-
-impl TryFrom<String> for WarmStart {
-    type Error = Error;
-    fn try_from(s: String) -> Result<Self> {
-        s.parse()
-    }
-}
-
-impl From<WarmStart> for String {
-    fn from(w: WarmStart) -> Self {
-        w.to_string()
-    }
-}
-
-impl std::fmt::Display for WarmStart {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            WarmStart::Default => f.write_str("default"),
-            WarmStart::Ballistic => f.write_str("ballistic"),
-            WarmStart::Mit => f.write_str("mit"),
-            WarmStart::File(p) => write!(f, "{}", p.display()),
-        }
-    }
-}
+use std::path::Path;
 
 /// Whether `chain` is a simple-model Earth, Mars, …, Earth chain of whole pairs (≤ 7), the
 /// chains the ballistic Aldrin-type reference covers.

@@ -6,10 +6,9 @@
 //! that holds exactly the fields of its kind); a field of another kind is refused by name.
 
 use super::cells::{departure_slices, DepartureSlice};
-use crate::config::ProblemConfig;
+use crate::config::{ProblemConfig, Screening};
 use crate::error::{Error, Result};
 use crate::nlp::guess::PerturbationSizes;
-use crate::nlp::multistart::Screening;
 use crate::system::StarSystem;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
