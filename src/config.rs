@@ -47,7 +47,7 @@ use crate::chain::{Chain, ClassObjective, Closure, Sails, SpeedBounds};
 use crate::error::{Error, Result};
 use crate::leg::LegShape;
 use crate::propagate::Tolerances;
-use crate::system::StarSystem;
+use crate::system::{Planet, StarSystem};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -269,6 +269,16 @@ pub(crate) fn count(field: &str, v: u64, lo: u64, hi: u64) -> Result<()> {
     }
 }
 
+/// Check that the setting `field` is a finite number in `[lo, hi]`; the error names the
+/// field, the value and `allowed`.
+fn range(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, v, allowed))
+    }
+}
+
 /// Largest weight of the weighted objective of separate sails.
 pub const MAX_WEIGHT: f64 = 1e6;
 
@@ -417,6 +427,37 @@ impl Default for GuessConfig {
     }
 }
 
+impl GuessConfig {
+    /// The ranges of `[guess]`: the number of trials, `0 ≤ beta ≤ beta_max`, the cone
+    /// angle and the screening.
+    pub fn validate(&self, beta_max: f64) -> Result<()> {
+        let g = self;
+        count("guess.trials", g.trials as u64, 1, MAX_TRIALS as u64)?;
+        range(
+            "guess.beta",
+            g.beta,
+            0.0,
+            beta_max,
+            &format!(
+                "0 ≤ guess.beta ≤ beta_max = {} (guess.beta defaults to 0.05: set it with a \
+                 smaller beta_max)",
+                beta_max
+            ),
+        )?;
+        range(
+            "guess.cone",
+            g.cone,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            "0 ≤ cone ≤ π/2 rad",
+        )?;
+        if let Some(s) = &g.screen {
+            s.validate("guess.screen")?;
+        }
+        Ok(())
+    }
+}
+
 /// IPOPT settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -547,263 +588,11 @@ impl Backend {
 }
 
 impl SolverConfig {
-    /// The clock weight floor acts on clock angles: with the stereographic steering
-    /// coordinates it must be 0.
-    pub fn check_clock_floor(&self) -> Result<()> {
-        if self.clock_weight_floor > 0.0
-            && self.steering_variables == SteeringVariables::Stereographic
-        {
-            return Err(Error::invalid(
-                "solver.clock_weight_floor",
-                self.clock_weight_floor,
-                "0 with solver.steering_variables = \"stereographic\" (the floor acts on clock \
-                 angles; set solver.steering_variables = \"angles\" to use it)",
-            ));
-        }
-        Ok(())
-    }
-    /// `(ρ₀, ρ_min)`: the configured proximal weights, or the defaults of the Hessian mode.
-    pub fn proximal_weights(&self) -> (f64, f64) {
-        let (w0, wmin): (f64, f64) = match self.hessian {
-            HessianMode::Exact | HessianMode::FiniteDifference => (1e-9, 1e-9),
-            HessianMode::LimitedMemory => (1e-2, 1e-4),
-        };
-        let w0 = self.proximal_weight.unwrap_or(w0);
-        (w0, self.proximal_weight_min.unwrap_or(wmin.min(w0)))
-    }
-}
-
-/// Which Hessian of the Lagrangian IPOPT works with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum HessianMode {
-    /// IPOPT's limited-memory quasi-Newton (L-BFGS) approximation.
-    LimitedMemory,
-    /// Coloured central differences of the analytic constraint Jacobian (docs/nlp.md).
-    FiniteDifference,
-    /// Exact second-order sensitivities of the legs and of the node rows (docs/nlp.md).
-    #[default]
-    Exact,
-}
-
-impl Default for SolverConfig {
-    fn default() -> Self {
-        Self {
-            tol: 1e-6,
-            acceptable_tol: 1e-2,
-            acceptable_iter: 5,
-            acceptable_constr_viol_tol: 1e-8,
-            acceptable_obj_change_tol: 1e-5,
-            constr_viol_tol: 1e-9,
-            max_iter: 1500,
-            print_level: 0,
-            max_cpu_time: 600.0,
-            scaling: "gradient-based".into(),
-            lbfgs_history: 30,
-            mu_strategy: "adaptive".into(),
-            proximal_weight: None,
-            proximal_weight_min: None,
-            proximal_weight_factor: 10.0,
-            proximal_rounds: 40,
-            proximal_beta_tol: 1e-5,
-            round_max_iter: 500,
-            proximal_extrapolation: 0.9,
-            clock_weight_floor: 0.0,
-            steering_variables: SteeringVariables::Stereographic,
-            hessian: HessianMode::Exact,
-            hessian_tol: 1e-8,
-            backend: Backend::Ipopt,
-            warm_multipliers: false,
-        }
-    }
-}
-
-/// Integrator settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct IntegratorConfig {
-    /// Tolerance of the NLP evaluations.
-    pub tol: f64,
-    /// Tolerance of the independent validation re-propagation.
-    pub validation_tol: f64,
-    /// Largest constraint violation accepted as feasible (non-dimensional).
-    pub feasibility_tol: f64,
-}
-
-impl Default for IntegratorConfig {
-    fn default() -> Self {
-        Self {
-            tol: 1e-12,
-            validation_tol: 1e-13,
-            feasibility_tol: 1e-8,
-        }
-    }
-}
-
-/// A problem file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ProblemConfig {
-    /// Star system name.
-    pub system: String,
-    /// Planet sequence (a study template may leave it empty; the study fills it).
-    #[serde(default)]
-    pub sequence: Vec<String>,
-    /// Segments per leg.
-    pub n_seg: usize,
-    /// Cut parameter α_cut.
-    #[serde(default = "default_cut")]
-    pub cut: f64,
-    /// Maximum total flight time (a study template leaves it out: its cells set it).
-    #[serde(default, with = "t_max_table")]
-    pub t_max: Option<TimeSpec>,
-    /// Window of t0 \[days\]; default \[0, the period that defines T_max's reference\].
-    pub t0_window_days: Option<[f64; 2]>,
-    /// Window of t0 as TDB calendar dates (`"YYYY-MM-DD"` or `"YYYY-MM-DDThh:mm:ss"`), for
-    /// systems with a calendar; at most one of this and `t0_window_days`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub t0_window: Option<[String; 2]>,
-    /// Minimum periapsis rule (all planets).
-    #[serde(default)]
-    pub r_p_min: PeriapsisRule,
-    /// Excess-speed bounds per planet name.
-    #[serde(default)]
-    pub vinf: BTreeMap<String, VinfBounds>,
-    /// Minimum leg duration as a fraction of T_max.
-    #[serde(default = "default_min_leg")]
-    pub min_leg_fraction: f64,
-    /// Upper bound of β.
-    #[serde(default = "default_beta_max")]
-    pub beta_max: f64,
-    /// One sail or one per leg class.
-    #[serde(default, skip_serializing_if = "SailsConfig::is_default")]
-    pub sails: SailsConfig,
-    /// Open chain or periodic closure.
-    #[serde(default, skip_serializing_if = "ClosureConfig::is_default")]
-    pub closure: ClosureConfig,
-    /// Initial guess.
-    #[serde(default)]
-    pub guess: GuessConfig,
-    /// Solver.
-    #[serde(default)]
-    pub solver: SolverConfig,
-    /// Integrator.
-    #[serde(default)]
-    pub integrator: IntegratorConfig,
-}
-
-/// Largest number of segments per leg.
-pub const MAX_SEGMENTS: usize = 200;
-/// Largest number of legs of a chain.
-pub const MAX_LEGS: usize = 200;
-/// Largest number of multi-start trials.
-pub const MAX_TRIALS: usize = 10_000;
-/// Largest excess-speed bound [km/s].
-pub const MAX_VINF_KM_S: f64 = 100.0;
-/// Largest |time| in days (t0 window, T_max): 10⁵ years.
-pub const MAX_DAYS: f64 = 3.6525e7;
-
-fn default_cut() -> f64 {
-    0.5
-}
-fn default_min_leg() -> f64 {
-    0.01
-}
-fn default_beta_max() -> f64 {
-    1.0
-}
-
-impl ProblemConfig {
-    /// Parse a TOML document; syntax and type errors name the line and the field.
-    pub fn from_toml(text: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| {
-            Error::invalid(
-                "problem file",
-                e.message().to_string() + &span_hint(text, e.span()),
-                "a valid problem TOML (see `sailcycler solve --help`)",
-            )
-        })
-    }
-
-    /// Check the sizes and the `guess`, `solver` and `integrator` settings before any work:
-    /// every number finite and in its documented range (the chain's own fields are checked
-    /// by [`Self::to_chain`], which calls this first).
-    pub fn validate_settings(&self) -> Result<()> {
-        fn range(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<()> {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(Error::invalid(field, v, allowed))
-            }
-        }
-        count("n_seg", self.n_seg as u64, 1, MAX_SEGMENTS as u64)?;
-        if self.sequence.len() > MAX_LEGS + 1 {
-            return Err(Error::invalid(
-                "sequence",
-                format!("{} encounters", self.sequence.len()),
-                format!("at most {} encounters ({MAX_LEGS} legs)", MAX_LEGS + 1),
-            ));
-        }
-        let mut names: Vec<String> = self.vinf.keys().map(|k| k.to_lowercase()).collect();
-        names.sort();
-        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
-            return Err(Error::invalid(
-                format!("vinf.{}", w[0]),
-                "given twice (planet names are case-insensitive)",
-                "one [vinf.<planet>] table per planet",
-            ));
-        }
-        for (name, b) in &self.vinf {
-            range(
-                &format!("vinf.{name}.lower_km_s"),
-                b.lower_km_s,
-                0.0,
-                MAX_VINF_KM_S,
-                &format!("0 ≤ lower_km_s ≤ {MAX_VINF_KM_S} km/s"),
-            )?;
-            if let Some(up) = b.upper_km_s {
-                range(
-                    &format!("vinf.{name}.upper_km_s"),
-                    up,
-                    b.lower_km_s,
-                    MAX_VINF_KM_S,
-                    &format!("lower_km_s ≤ upper_km_s ≤ {MAX_VINF_KM_S} km/s"),
-                )?;
-            }
-        }
-        range("cut", self.cut, 0.0, 1.0, "0 ≤ cut ≤ 1")?;
-        range(
-            "beta_max",
-            self.beta_max,
-            f64::MIN_POSITIVE,
-            10.0,
-            "0 < beta_max ≤ 10",
-        )?;
-        self.sails.resolve()?;
-        let g = &self.guess;
-        count("guess.trials", g.trials as u64, 1, MAX_TRIALS as u64)?;
-        range(
-            "guess.beta",
-            g.beta,
-            0.0,
-            self.beta_max,
-            &format!(
-                "0 ≤ guess.beta ≤ beta_max = {} (guess.beta defaults to 0.05: set it with a \
-                 smaller beta_max)",
-                self.beta_max
-            ),
-        )?;
-        range(
-            "guess.cone",
-            g.cone,
-            0.0,
-            std::f64::consts::FRAC_PI_2,
-            "0 ≤ cone ≤ π/2 rad",
-        )?;
-        if let Some(s) = &g.screen {
-            s.validate("guess.screen")?;
-        }
-        let v = &self.solver;
+    /// The ranges of `[solver]`: tolerances, iteration and time caps, the proximal weights
+    /// and their schedule, the clock weight floor, the extrapolation and the IPOPT strategy
+    /// names; the backend must be built into this binary.
+    pub fn validate(&self) -> Result<()> {
+        let v = self;
         let positive =
             |field: &str, x: f64| range(field, x, f64::MIN_POSITIVE, 1.0, "0 < value ≤ 1");
         positive("solver.tol", v.tol)?;
@@ -907,7 +696,97 @@ impl ProblemConfig {
                 return Err(Error::invalid(field, value, allowed.join(" | ")));
             }
         }
-        let i = &self.integrator;
+        Ok(())
+    }
+
+    /// The clock weight floor acts on clock angles: with the stereographic steering
+    /// coordinates it must be 0.
+    pub fn check_clock_floor(&self) -> Result<()> {
+        if self.clock_weight_floor > 0.0
+            && self.steering_variables == SteeringVariables::Stereographic
+        {
+            return Err(Error::invalid(
+                "solver.clock_weight_floor",
+                self.clock_weight_floor,
+                "0 with solver.steering_variables = \"stereographic\" (the floor acts on clock \
+                 angles; set solver.steering_variables = \"angles\" to use it)",
+            ));
+        }
+        Ok(())
+    }
+    /// `(ρ₀, ρ_min)`: the configured proximal weights, or the defaults of the Hessian mode.
+    pub fn proximal_weights(&self) -> (f64, f64) {
+        let (w0, wmin): (f64, f64) = match self.hessian {
+            HessianMode::Exact | HessianMode::FiniteDifference => (1e-9, 1e-9),
+            HessianMode::LimitedMemory => (1e-2, 1e-4),
+        };
+        let w0 = self.proximal_weight.unwrap_or(w0);
+        (w0, self.proximal_weight_min.unwrap_or(wmin.min(w0)))
+    }
+}
+
+/// Which Hessian of the Lagrangian IPOPT works with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HessianMode {
+    /// IPOPT's limited-memory quasi-Newton (L-BFGS) approximation.
+    LimitedMemory,
+    /// Coloured central differences of the analytic constraint Jacobian (docs/nlp.md).
+    FiniteDifference,
+    /// Exact second-order sensitivities of the legs and of the node rows (docs/nlp.md).
+    #[default]
+    Exact,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        Self {
+            tol: 1e-6,
+            acceptable_tol: 1e-2,
+            acceptable_iter: 5,
+            acceptable_constr_viol_tol: 1e-8,
+            acceptable_obj_change_tol: 1e-5,
+            constr_viol_tol: 1e-9,
+            max_iter: 1500,
+            print_level: 0,
+            max_cpu_time: 600.0,
+            scaling: "gradient-based".into(),
+            lbfgs_history: 30,
+            mu_strategy: "adaptive".into(),
+            proximal_weight: None,
+            proximal_weight_min: None,
+            proximal_weight_factor: 10.0,
+            proximal_rounds: 40,
+            proximal_beta_tol: 1e-5,
+            round_max_iter: 500,
+            proximal_extrapolation: 0.9,
+            clock_weight_floor: 0.0,
+            steering_variables: SteeringVariables::Stereographic,
+            hessian: HessianMode::Exact,
+            hessian_tol: 1e-8,
+            backend: Backend::Ipopt,
+            warm_multipliers: false,
+        }
+    }
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IntegratorConfig {
+    /// Tolerance of the NLP evaluations.
+    pub tol: f64,
+    /// Tolerance of the independent validation re-propagation.
+    pub validation_tol: f64,
+    /// Largest constraint violation accepted as feasible (non-dimensional).
+    pub feasibility_tol: f64,
+}
+
+impl IntegratorConfig {
+    /// The ranges of `[integrator]`: the NLP and validation tolerances and the feasibility
+    /// tolerance.
+    pub fn validate(&self) -> Result<()> {
+        let i = self;
         range("integrator.tol", i.tol, 1e-15, 1e-3, "1e-15 ≤ tol ≤ 1e-3")?;
         range(
             "integrator.validation_tol",
@@ -923,6 +802,169 @@ impl ProblemConfig {
             1e-2,
             "1e-15 ≤ tol ≤ 1e-2",
         )?;
+        Ok(())
+    }
+}
+
+impl Default for IntegratorConfig {
+    fn default() -> Self {
+        Self {
+            tol: 1e-12,
+            validation_tol: 1e-13,
+            feasibility_tol: 1e-8,
+        }
+    }
+}
+
+/// A problem file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemConfig {
+    /// Star system name.
+    pub system: String,
+    /// Planet sequence (a study template may leave it empty; the study fills it).
+    #[serde(default)]
+    pub sequence: Vec<String>,
+    /// Segments per leg.
+    pub n_seg: usize,
+    /// Cut parameter α_cut.
+    #[serde(default = "default_cut")]
+    pub cut: f64,
+    /// Maximum total flight time (a study template leaves it out: its cells set it).
+    #[serde(default, with = "t_max_table")]
+    pub t_max: Option<TimeSpec>,
+    /// Window of t0 \[days\]; default \[0, the period that defines T_max's reference\].
+    pub t0_window_days: Option<[f64; 2]>,
+    /// Window of t0 as TDB calendar dates (`"YYYY-MM-DD"` or `"YYYY-MM-DDThh:mm:ss"`), for
+    /// systems with a calendar; at most one of this and `t0_window_days`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t0_window: Option<[String; 2]>,
+    /// Minimum periapsis rule (all planets).
+    #[serde(default)]
+    pub r_p_min: PeriapsisRule,
+    /// Excess-speed bounds per planet name.
+    #[serde(default)]
+    pub vinf: BTreeMap<String, VinfBounds>,
+    /// Minimum leg duration as a fraction of T_max.
+    #[serde(default = "default_min_leg")]
+    pub min_leg_fraction: f64,
+    /// Upper bound of β.
+    #[serde(default = "default_beta_max")]
+    pub beta_max: f64,
+    /// One sail or one per leg class.
+    #[serde(default, skip_serializing_if = "SailsConfig::is_default")]
+    pub sails: SailsConfig,
+    /// Open chain or periodic closure.
+    #[serde(default, skip_serializing_if = "ClosureConfig::is_default")]
+    pub closure: ClosureConfig,
+    /// Initial guess.
+    #[serde(default)]
+    pub guess: GuessConfig,
+    /// Solver.
+    #[serde(default)]
+    pub solver: SolverConfig,
+    /// Integrator.
+    #[serde(default)]
+    pub integrator: IntegratorConfig,
+}
+
+/// Largest number of segments per leg.
+pub const MAX_SEGMENTS: usize = 200;
+/// Largest number of legs of a chain.
+pub const MAX_LEGS: usize = 200;
+/// Largest number of multi-start trials.
+pub const MAX_TRIALS: usize = 10_000;
+/// Largest excess-speed bound [km/s].
+pub const MAX_VINF_KM_S: f64 = 100.0;
+/// Largest |time| in days (t0 window, T_max): 10⁵ years.
+pub const MAX_DAYS: f64 = 3.6525e7;
+
+fn default_cut() -> f64 {
+    0.5
+}
+fn default_min_leg() -> f64 {
+    0.01
+}
+fn default_beta_max() -> f64 {
+    1.0
+}
+
+impl ProblemConfig {
+    /// Parse a TOML document; syntax and type errors name the line and the field.
+    pub fn from_toml(text: &str) -> Result<Self> {
+        toml::from_str(text).map_err(|e| {
+            Error::invalid(
+                "problem file",
+                e.message().to_string() + &span_hint(text, e.span()),
+                "a valid problem TOML (see `sailcycler solve --help`)",
+            )
+        })
+    }
+
+    /// Check the sizes and the `guess`, `solver` and `integrator` settings before any work:
+    /// every number finite and in its documented range (the chain's own fields are checked
+    /// by [`Self::to_chain`], which calls this first).
+    pub fn validate_settings(&self) -> Result<()> {
+        self.check_chain_settings()?;
+        self.guess.validate(self.beta_max)?;
+        self.solver.validate()?;
+        self.integrator.validate()?;
+        self.check_times()
+    }
+
+    /// The ranges of the chain's own settings: `n_seg`, the number of encounters, the
+    /// `[vinf.<planet>]` tables (one per planet, `0 ≤ lower ≤ upper ≤ MAX_VINF_KM_S`), `cut`,
+    /// `beta_max` and `[sails]`.
+    fn check_chain_settings(&self) -> Result<()> {
+        count("n_seg", self.n_seg as u64, 1, MAX_SEGMENTS as u64)?;
+        if self.sequence.len() > MAX_LEGS + 1 {
+            return Err(Error::invalid(
+                "sequence",
+                format!("{} encounters", self.sequence.len()),
+                format!("at most {} encounters ({MAX_LEGS} legs)", MAX_LEGS + 1),
+            ));
+        }
+        let mut names: Vec<String> = self.vinf.keys().map(|k| k.to_lowercase()).collect();
+        names.sort();
+        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+            return Err(Error::invalid(
+                format!("vinf.{}", w[0]),
+                "given twice (planet names are case-insensitive)",
+                "one [vinf.<planet>] table per planet",
+            ));
+        }
+        for (name, b) in &self.vinf {
+            range(
+                &format!("vinf.{name}.lower_km_s"),
+                b.lower_km_s,
+                0.0,
+                MAX_VINF_KM_S,
+                &format!("0 ≤ lower_km_s ≤ {MAX_VINF_KM_S} km/s"),
+            )?;
+            if let Some(up) = b.upper_km_s {
+                range(
+                    &format!("vinf.{name}.upper_km_s"),
+                    up,
+                    b.lower_km_s,
+                    MAX_VINF_KM_S,
+                    &format!("lower_km_s ≤ upper_km_s ≤ {MAX_VINF_KM_S} km/s"),
+                )?;
+            }
+        }
+        range("cut", self.cut, 0.0, 1.0, "0 ≤ cut ≤ 1")?;
+        range(
+            "beta_max",
+            self.beta_max,
+            f64::MIN_POSITIVE,
+            10.0,
+            "0 < beta_max ≤ 10",
+        )?;
+        self.sails.resolve()?;
+        Ok(())
+    }
+
+    /// The ranges of the departure window in days and of `t_max`.
+    fn check_times(&self) -> Result<()> {
         if let Some([a, b]) = self.t0_window_days {
             for (field, x) in [("t0_window_days[0]", a), ("t0_window_days[1]", b)] {
                 range(
@@ -958,29 +1000,7 @@ impl ProblemConfig {
     pub fn to_chain(&self) -> Result<Chain> {
         self.validate_settings()?;
         let system = StarSystem::by_name(&self.system)?;
-        let u = system.units();
-        if self.sequence.len() < 2 {
-            return Err(Error::invalid(
-                "sequence",
-                format!("{:?}", self.sequence),
-                "at least two encounters, e.g. [\"Earth\", \"Mars\"]",
-            ));
-        }
-        let planets = self
-            .sequence
-            .iter()
-            .enumerate()
-            .map(|(i, n)| {
-                system.planet(n).cloned().map_err(|_| {
-                    let known: Vec<&str> = system.planets.iter().map(|p| p.name).collect();
-                    Error::invalid(
-                        format!("sequence[{i}]"),
-                        n,
-                        format!("a planet of system `{}`: {}", system.name, known.join(", ")),
-                    )
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let planets = self.sequence_planets(&system)?;
         let shape = LegShape::new(self.n_seg, self.cut)?;
         for name in self.vinf.keys() {
             if !planets.iter().any(|p| p.name.eq_ignore_ascii_case(name)) {
@@ -998,6 +1018,90 @@ impl ProblemConfig {
             Some(b) => system.synodic_period(first.name, b.name)?,
             None => first.period(),
         };
+        let (t, t_max) = self.resolve_t_max(&system, first, distinct)?;
+        let (speed_bounds, bodies) = self.encounter_bounds(&system, &planets)?;
+        let t0_window = self.departure_window(&system, reference_period)?;
+        // N legs of at least fraction · T_max each must fit into T_max
+        let n_legs = planets.len().saturating_sub(1).max(1) as f64;
+        if !(self.min_leg_fraction > 0.0 && self.min_leg_fraction * n_legs <= 1.0 + 1e-12) {
+            return Err(Error::invalid(
+                "min_leg_fraction",
+                self.min_leg_fraction,
+                "0 < fraction ≤ 1/(number of legs)",
+            ));
+        }
+        if self.beta_max.is_nan() || self.beta_max <= 0.0 {
+            return Err(Error::invalid("beta_max", self.beta_max, "> 0"));
+        }
+        let tol = Tolerances::new(self.integrator.tol);
+        tol.validate()
+            .map_err(|_| Error::invalid("integrator.tol", self.integrator.tol, "0 < tol < 1"))?;
+        Tolerances::new(self.integrator.validation_tol)
+            .validate()
+            .map_err(|_| {
+                Error::invalid(
+                    "integrator.validation_tol",
+                    self.integrator.validation_tol,
+                    "0 < tol < 1",
+                )
+            })?;
+        if self.guess.trials == 0 {
+            return Err(Error::invalid("guess.trials", 0, "≥ 1"));
+        }
+        let closure = self.resolve_closure(&system, first, distinct, t)?;
+        let chain = Chain {
+            system,
+            planets,
+            shape,
+            t_max,
+            speed_bounds,
+            bodies,
+            t0_window,
+            min_leg_duration: self.min_leg_fraction * t_max,
+            beta_max: self.beta_max,
+            sails: self.sails.resolve()?,
+            closure,
+            tol,
+        };
+        chain.validate()?;
+        Ok(chain)
+    }
+
+    /// The planets of `sequence` in `system` (at least two encounters); an unknown name is
+    /// refused with the system's planets.
+    fn sequence_planets(&self, system: &StarSystem) -> Result<Vec<Planet>> {
+        if self.sequence.len() < 2 {
+            return Err(Error::invalid(
+                "sequence",
+                format!("{:?}", self.sequence),
+                "at least two encounters, e.g. [\"Earth\", \"Mars\"]",
+            ));
+        }
+        self.sequence
+            .iter()
+            .enumerate()
+            .map(|(i, n)| {
+                system.planet(n).cloned().map_err(|_| {
+                    let known: Vec<&str> = system.planets.iter().map(|p| p.name).collect();
+                    Error::invalid(
+                        format!("sequence[{i}]"),
+                        n,
+                        format!("a planet of system `{}`: {}", system.name, known.join(", ")),
+                    )
+                })
+            })
+            .collect()
+    }
+
+    /// `t_max` and its non-dimensional value `T_max`: days, synodic periods of the first
+    /// planet and the first `distinct` one, or orbital periods of the `first` planet.
+    fn resolve_t_max(
+        &self,
+        system: &StarSystem,
+        first: &Planet,
+        distinct: Option<&Planet>,
+    ) -> Result<(TimeSpec, f64)> {
+        let u = system.units();
         let t = self.t_max.ok_or_else(|| {
             Error::invalid(
                 "t_max",
@@ -1026,9 +1130,20 @@ impl ProblemConfig {
                 "a positive, finite time",
             ));
         }
+        Ok((t, t_max))
+    }
+
+    /// Per encounter, the non-dimensional excess-speed bounds of its `[vinf.<planet>]`
+    /// table (unbounded by default) and its flyby body, `r_p,min / μ` by the `r_p_min` rule.
+    fn encounter_bounds(
+        &self,
+        system: &StarSystem,
+        planets: &[Planet],
+    ) -> Result<(Vec<SpeedBounds>, Vec<FlybyBody>)> {
+        let u = system.units();
         let mut speed_bounds = Vec::new();
         let mut bodies = Vec::new();
-        for p in &planets {
+        for p in planets {
             let b = self
                 .vinf
                 .iter()
@@ -1060,7 +1175,14 @@ impl ProblemConfig {
                 rp_over_mu: u.km_to_nd(rp) / u.mu_to_nd(p.mu_km3_s2),
             });
         }
-        let t0_window = match (self.t0_window_days, &self.t0_window) {
+        Ok((speed_bounds, bodies))
+    }
+
+    /// The departure window `[t0_min, t0_max]` (non-dimensional): `t0_window_days`,
+    /// `t0_window` (calendar dates) or by default `[0, reference_period]`.
+    fn departure_window(&self, system: &StarSystem, reference_period: f64) -> Result<(f64, f64)> {
+        let u = system.units();
+        Ok(match (self.t0_window_days, &self.t0_window) {
             (Some(_), Some(dates)) => {
                 return Err(Error::invalid(
                     "t0_window",
@@ -1078,37 +1200,22 @@ impl ProblemConfig {
                     "[lower, upper] with lower ≤ upper, in days",
                 ))
             }
-            (None, Some([a, b])) => calendar_window(&system, a, b)?,
+            (None, Some([a, b])) => calendar_window(system, a, b)?,
             (None, None) => (0.0, reference_period),
-        };
-        // N legs of at least fraction · T_max each must fit into T_max
-        let n_legs = planets.len().saturating_sub(1).max(1) as f64;
-        if !(self.min_leg_fraction > 0.0 && self.min_leg_fraction * n_legs <= 1.0 + 1e-12) {
-            return Err(Error::invalid(
-                "min_leg_fraction",
-                self.min_leg_fraction,
-                "0 < fraction ≤ 1/(number of legs)",
-            ));
-        }
-        if self.beta_max.is_nan() || self.beta_max <= 0.0 {
-            return Err(Error::invalid("beta_max", self.beta_max, "> 0"));
-        }
-        let tol = Tolerances::new(self.integrator.tol);
-        tol.validate()
-            .map_err(|_| Error::invalid("integrator.tol", self.integrator.tol, "0 < tol < 1"))?;
-        Tolerances::new(self.integrator.validation_tol)
-            .validate()
-            .map_err(|_| {
-                Error::invalid(
-                    "integrator.validation_tol",
-                    self.integrator.validation_tol,
-                    "0 < tol < 1",
-                )
-            })?;
-        if self.guess.trials == 0 {
-            return Err(Error::invalid("guess.trials", 0, "≥ 1"));
-        }
-        let closure = match (self.closure.mode, self.closure.synodic_periods) {
+        })
+    }
+
+    /// The periodic closure: k synodic periods of the `first` planet and the first `distinct`
+    /// one (`closure.synodic_periods`, or `t_max`'s whole synodic periods), the rotation rate
+    /// of the `first` planet; `None` for an open chain.
+    fn resolve_closure(
+        &self,
+        system: &StarSystem,
+        first: &Planet,
+        distinct: Option<&Planet>,
+        t: TimeSpec,
+    ) -> Result<Option<Closure>> {
+        Ok(match (self.closure.mode, self.closure.synodic_periods) {
             (ClosureMode::Open, None) => None,
             (ClosureMode::Open, Some(k)) => {
                 return Err(Error::invalid(
@@ -1150,23 +1257,7 @@ impl ProblemConfig {
                     mean_motion: std::f64::consts::TAU / first.period(),
                 })
             }
-        };
-        let chain = Chain {
-            system,
-            planets,
-            shape,
-            t_max,
-            speed_bounds,
-            bodies,
-            t0_window,
-            min_leg_duration: self.min_leg_fraction * t_max,
-            beta_max: self.beta_max,
-            sails: self.sails.resolve()?,
-            closure,
-            tol,
-        };
-        chain.validate()?;
-        Ok(chain)
+        })
     }
 }
 

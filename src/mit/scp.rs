@@ -142,6 +142,16 @@ impl ScpSettings {
         }
         Ok(())
     }
+
+    /// The penalty rule of a stalled violation: at iteration `it` the violation (above
+    /// `feas_tol`) has not halved within `penalty_window` iterations of iteration `since`
+    /// (the last halving or penalty update), and μ is below `max_penalty`.
+    fn penalty_stalled(&self, it: usize, violation: f64, since: usize, mu: f64) -> bool {
+        self.penalty_window > 0
+            && violation > self.feas_tol
+            && it >= since + self.penalty_window
+            && mu < self.max_penalty
+    }
 }
 
 /// One SCP iteration, for the convergence history.
@@ -167,6 +177,32 @@ pub struct ScpIteration {
     pub corrected: bool,
     /// clarabel status of the subproblem.
     pub subproblem_status: String,
+}
+
+impl ScpIteration {
+    /// The record of iteration `it` at an iterate of `(objective, violation)` whose
+    /// subproblem (trust radius and penalty `(radius, mu)`) ended with `status` and predicts
+    /// the merit reduction `pred`; the step not yet tried.
+    fn proposed(
+        it: usize,
+        (objective, violation): (f64, f64),
+        (radius, mu): (f64, f64),
+        pred: f64,
+        status: SolverStatus,
+    ) -> Self {
+        Self {
+            iteration: it,
+            objective,
+            violation,
+            trust_radius: radius,
+            penalty: mu,
+            predicted: pred,
+            actual: f64::NAN,
+            accepted: false,
+            corrected: false,
+            subproblem_status: format!("{status:?}"),
+        }
+    }
 }
 
 /// SCP result.
@@ -266,31 +302,7 @@ fn subproblem(
         rows.end(0.0);
         n_nonneg += 1;
     }
-    let ch = &p.chain;
-    let total: f64 = (0..p.n_legs()).map(|k| x[p.duration(k)]).sum();
-    for k in 0..p.n_legs() {
-        rows.entry(p.duration(k), 1.0);
-    }
-    rows.end(ch.t_max - total);
-    n_nonneg += 1;
-    for k in 0..p.n_legs() {
-        rows.entry(p.duration(k), -1.0);
-        rows.end(x[p.duration(k)] - ch.min_leg_duration);
-        n_nonneg += 1;
-    }
-    rows.entry(p.t0(), 1.0);
-    rows.end(ch.t0_window.1 - x[p.t0()]);
-    rows.entry(p.t0(), -1.0);
-    rows.end(x[p.t0()] - ch.t0_window.0);
-    n_nonneg += 2;
-    for c in 0..nv {
-        let sigma = if p.is_time(c) { 1.0 } else { 0.1 };
-        rows.entry(c, 1.0);
-        rows.end(radius * sigma);
-        rows.entry(c, -1.0);
-        rows.end(radius * sigma);
-        n_nonneg += 2;
-    }
+    n_nonneg += exact_linear_rows(p, x, radius, &mut rows);
     cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
     // impulse cones (s_i, Δv̄ + δΔv) ∈ SOC(4)
     for k in 0..p.n_legs() {
@@ -325,6 +337,55 @@ fn subproblem(
     for qi in q.iter_mut().skip(cp) {
         *qi = mu;
     }
+    let (z, status) = solve_conic(&pm, &q, &a, &rows.b, &cones)?;
+    let model: f64 = q.iter().zip(z.iter()).map(|(a, b)| a * b).sum();
+    Ok((z[..nv].to_vec(), model, status))
+}
+
+/// The rows of the constraints the subproblem keeps exactly, all in the non-negative cone:
+/// the flight time `Σ (T̄_k + δT_k) ≤ T_max`, the minimum leg durations
+/// `T̄_k + δT_k ≥ T_min`, the departure window `t0 ∈ [t0_min, t0_max]` and the trust-region
+/// box `|δ_j| ≤ Δ σ_j`; returns their number.
+fn exact_linear_rows(p: &MitProblem, x: &[f64], radius: f64, rows: &mut Rows) -> usize {
+    let mut n_nonneg = 0;
+    let ch = &p.chain;
+    let nv = p.n_var();
+    let total: f64 = (0..p.n_legs()).map(|k| x[p.duration(k)]).sum();
+    for k in 0..p.n_legs() {
+        rows.entry(p.duration(k), 1.0);
+    }
+    rows.end(ch.t_max - total);
+    n_nonneg += 1;
+    for k in 0..p.n_legs() {
+        rows.entry(p.duration(k), -1.0);
+        rows.end(x[p.duration(k)] - ch.min_leg_duration);
+        n_nonneg += 1;
+    }
+    rows.entry(p.t0(), 1.0);
+    rows.end(ch.t0_window.1 - x[p.t0()]);
+    rows.entry(p.t0(), -1.0);
+    rows.end(x[p.t0()] - ch.t0_window.0);
+    n_nonneg += 2;
+    for c in 0..nv {
+        let sigma = if p.is_time(c) { 1.0 } else { 0.1 };
+        rows.entry(c, 1.0);
+        rows.end(radius * sigma);
+        rows.entry(c, -1.0);
+        rows.end(radius * sigma);
+        n_nonneg += 2;
+    }
+    n_nonneg
+}
+
+/// Solve the conic program `min qᵀz + ½ zᵀPz  s.t.  A z + s = b, s ∈ K` with clarabel;
+/// returns the primal solution z and clarabel's status.
+fn solve_conic(
+    pm: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    cones: &[SupportedConeT<f64>],
+) -> Result<(Vec<f64>, SolverStatus)> {
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
@@ -333,7 +394,7 @@ fn subproblem(
         .tol_feas(1e-10)
         .build()
         .map_err(|e| Error::invalid("clarabel settings", format!("{e:?}"), "valid settings"))?;
-    let mut solver = DefaultSolver::new(&pm, &q, &a, &rows.b, &cones, settings).map_err(|e| {
+    let mut solver = DefaultSolver::new(pm, q, a, b, cones, settings).map_err(|e| {
         Error::invalid(
             "clarabel problem",
             format!("{e:?}"),
@@ -341,10 +402,7 @@ fn subproblem(
         )
     })?;
     solver.solve();
-    let status = solver.solution.status;
-    let z = &solver.solution.x;
-    let model: f64 = q.iter().zip(z.iter()).map(|(a, b)| a * b).sum();
-    Ok((z[..nv].to_vec(), model, status))
+    Ok((solver.solution.x.clone(), solver.solution.status))
 }
 
 /// Second-order correction of the step `δ` (Fletcher): the subproblem at `x` solved again
@@ -413,6 +471,80 @@ pub fn project(p: &MitProblem, x: &[f64]) -> Vec<f64> {
     x
 }
 
+/// A step tried at the iterate x: the step δ, the trial point `x + δ`, its merit (`None`
+/// if it cannot be evaluated or the subproblem failed) and whether δ is the second-order
+/// correction of the subproblem's step.
+struct TrialStep {
+    step: Vec<f64>,
+    point: Vec<f64>,
+    merit: Option<f64>,
+    corrected: bool,
+}
+
+impl TrialStep {
+    /// The step `step` from `x`, its merit not evaluated.
+    fn new(x: &[f64], step: Vec<f64>) -> Self {
+        let point = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+        Self {
+            step,
+            point,
+            merit: None,
+            corrected: false,
+        }
+    }
+}
+
+/// The subproblem's step `step` at `x` (merit φ, predicted reduction `pred`) with the merit
+/// of its trial point; when the model predicted poorly (ratio below `ETA_GROW`, or a merit
+/// that cannot be evaluated) and the settings allow, its [`second_order_correction`] takes
+/// its place if the corrected point's merit is lower.
+fn trial_step(
+    p: &MitProblem,
+    x: &[f64],
+    lin: &Linearisation,
+    step: Vec<f64>,
+    (phi, pred): (f64, f64),
+    (radius, mu): (f64, f64),
+    settings: &ScpSettings,
+) -> Result<TrialStep> {
+    let mut tried = TrialStep::new(x, step);
+    tried.merit = merit(p, &tried.point, mu).ok().filter(|pt| pt.is_finite());
+    let poor_model = tried.merit.is_none_or(|pt| (phi - pt) / pred < ETA_GROW);
+    if settings.second_order_correction && poor_model {
+        if let Some((corrected, pc)) = second_order_correction(p, x, lin, &tried.step, radius, mu)?
+        {
+            if tried.merit.is_none_or(|pt| pc < pt) {
+                tried = TrialStep::new(x, corrected);
+                tried.merit = Some(pc);
+                tried.corrected = true;
+            }
+        }
+    }
+    Ok(tried)
+}
+
+/// The step's length in the trust region's norm, `‖δ/σ‖∞` (σ = 1 TU for epochs and
+/// durations, 0.1 VU for velocities).
+fn scaled_norm(p: &MitProblem, step: &[f64]) -> f64 {
+    step.iter()
+        .enumerate()
+        .map(|(c, d)| d.abs() / if p.is_time(c) { 1.0 } else { 0.1 })
+        .fold(0.0, f64::max)
+}
+
+/// The trust radius after an accepted step of ratio ρ: `Δ ← min(2Δ, Δ_max)` if
+/// `ρ > ETA_GROW` and the step reached the box (`‖δ/σ‖∞ ≥ 0.9Δ`), `Δ ← Δ/2` if
+/// `ρ < ETA_SHRINK`, unchanged otherwise.
+fn radius_after_accepted(rho: f64, step_norm: f64, radius: f64, max_radius: f64) -> f64 {
+    if rho > ETA_GROW && step_norm >= 0.9 * radius {
+        (2.0 * radius).min(max_radius)
+    } else if rho < ETA_SHRINK {
+        radius * 0.5
+    } else {
+        radius
+    }
+}
+
 /// Run the SCP from `x0`, first [`project`]ed onto the exactly kept constraints.
 pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpResult> {
     settings.validate()?;
@@ -443,32 +575,18 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
         let objective = p.objective(&x);
         if violation <= 0.5 * progress.1 {
             progress = (it, violation);
-        } else if settings.penalty_window > 0
-            && violation > settings.feas_tol
-            && it >= progress.0 + settings.penalty_window
-            && mu < settings.max_penalty
-        {
+        } else if settings.penalty_stalled(it, violation, progress.0, mu) {
             // the violation has not halved in `penalty_window` iterations: the ℓ1 penalty
             // is too weak for the merit's minimum to be feasible
             mu *= 10.0;
             phi = merit(p, &x, mu)?;
             progress = (it, violation);
         }
-        let (mut step, model, status) = subproblem(p, &x, &lin, (&lin.eq, &lin.ineq), radius, mu)?;
+        let (step, model, status) = subproblem(p, &x, &lin, (&lin.eq, &lin.ineq), radius, mu)?;
         let ok_status = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
         let pred = phi - model;
-        let mut rec = ScpIteration {
-            iteration: it,
-            objective,
-            violation,
-            trust_radius: radius,
-            penalty: mu,
-            predicted: pred,
-            actual: f64::NAN,
-            accepted: false,
-            corrected: false,
-            subproblem_status: format!("{status:?}"),
-        };
+        let mut rec =
+            ScpIteration::proposed(it, (objective, violation), (radius, mu), pred, status);
         if ok_status && pred <= settings.opt_tol * phi.max(1.0) {
             history.push(rec);
             if radius < settings.confirm_radius && !confirming {
@@ -496,29 +614,14 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
             );
             break;
         }
-        let mut trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-        let mut phi_trial = if ok_status {
-            merit(p, &trial, mu).ok().filter(|pt| pt.is_finite())
+        let tried = if ok_status {
+            trial_step(p, &x, &lin, step, (phi, pred), (radius, mu), settings)?
         } else {
-            None
+            TrialStep::new(&x, step)
         };
-        let poor_model = phi_trial.is_none_or(|pt| (phi - pt) / pred < ETA_GROW);
-        if ok_status && settings.second_order_correction && poor_model {
-            if let Some((corrected, pc)) = second_order_correction(p, &x, &lin, &step, radius, mu)?
-            {
-                if phi_trial.is_none_or(|pt| pc < pt) {
-                    trial = x.iter().zip(corrected.iter()).map(|(a, b)| a + b).collect();
-                    step = corrected;
-                    phi_trial = Some(pc);
-                    rec.corrected = true;
-                }
-            }
-        }
-        let step_norm = step
-            .iter()
-            .enumerate()
-            .map(|(c, d)| d.abs() / if p.is_time(c) { 1.0 } else { 0.1 })
-            .fold(0.0, f64::max);
+        rec.corrected = tried.corrected;
+        let step_norm = scaled_norm(p, &tried.step);
+        let (trial, phi_trial) = (tried.point, tried.merit);
         match phi_trial {
             Some(pt) if (phi - pt) / pred > ETA_ACCEPT => {
                 let rho = (phi - pt) / pred;
@@ -528,11 +631,7 @@ pub fn solve(p: &MitProblem, x0: &[f64], settings: &ScpSettings) -> Result<ScpRe
                 x = trial;
                 lin = p.linearise(&x)?;
                 phi = pt;
-                if rho > ETA_GROW && step_norm >= 0.9 * radius {
-                    radius = (2.0 * radius).min(settings.max_radius);
-                } else if rho < ETA_SHRINK {
-                    radius *= 0.5;
-                }
+                radius = radius_after_accepted(rho, step_norm, radius, settings.max_radius);
             }
             other => {
                 rec.actual = other.map_or(f64::NAN, |pt| phi - pt);

@@ -338,218 +338,387 @@ pub fn solve_from_round(
     integ: &IntegratorConfig,
     first: Option<RoundSolve>,
 ) -> Result<TrialOutcome> {
-    let mut given = first.filter(|r| {
-        !solver.warm_multipliers && r.ended_before_its_cap() && r.x.len() == start.len()
-    });
-    solver.backend.ensure_built()?;
-    solver.check_clock_floor()?;
-    let gamma = solver.proximal_weight_factor;
-    let (rho0, rho_min) = solver.proximal_weights();
-    let rho_max = rho0 * gamma * gamma;
-    let check = |x: &[f64]| validate(chain, x, integ.validation_tol, integ.feasibility_tol).ok();
-    let mut centre = start.clone();
-    let mut centre_beta = f64::INFINITY;
-    // with `warm_multipliers`: the multipliers of the centre's solve (rounds after the first
-    // start from them)
-    let mut centre_mult: Option<Multipliers> = None;
-    let mut rho = rho0;
-    let (mut iterations, mut wall, mut failed, mut rounds) = (0, 0.0, 0, 0);
-    // a validated-feasible start is a candidate too: a trial never returns a worse point than
-    // the one it was given (a warm start from an earlier solution, a neighbour's solution)
-    let mut best: Option<Point> = check(&start)
-        .filter(|v| v.feasible)
-        .map(|validation| Point {
-            beta: chain.objective(&start),
-            x: start.clone(),
-            status: "start".to_string(),
-            validation,
-            kkt_residual: None,
-        });
-    let mut last: Option<RoundEnd> = None;
-    let mut failures_at_max = 0;
+    let mut iteration = ProximalIteration::new(chain, start, solver, integ, first)?;
     let mut stop = StopReason::RoundCap;
-    let mut settled_beta = f64::NAN;
-    let mut history = Vec::new();
-    let mut options = ipopt_options(solver);
-    // extrapolated anchor of the next round (None: anchor at the centre) and the number of
-    // consecutive successful rounds at ρ_min that feed the extrapolation
-    let mut anchor: Option<Vec<f64>> = None;
-    let mut streak = 0usize;
-    // smallest weight currently tried (raised after a failed round) and the successes there
-    let mut floor = rho_min;
-    let mut floor_successes = 0;
-    let (lo, hi) = chain.variable_bounds();
-    // the clock weight floor, lifted once the floored iteration has settled
-    let mut clock_floor = solver.clock_weight_floor;
-    let mut first_round = None;
-    for round in 0..solver.proximal_rounds.max(1) {
-        let extrapolated = anchor.is_some();
-        let anchored = anchor.take().unwrap_or_else(|| centre.clone());
-        let from_screen = given.is_some();
-        let (s, mult) = match given.take() {
-            Some(r) => (r, None),
-            None => solve_round(
-                chain,
-                (&centre, &anchored, rho, clock_floor),
-                solver,
-                integ,
-                &options,
-                centre_mult.clone(),
-            )?,
-        };
-        if round == 0 {
-            first_round = Some(s.clone());
+    for _ in 0..solver.proximal_rounds.max(1) {
+        if let Some(s) = iteration.step()? {
+            stop = s;
+            break;
         }
-        let residual = s.residual;
-        rounds += 1;
-        iterations += s.iterations;
-        wall += s.wall_time_s;
-        failed += s.failed_evaluations;
-        let beta = chain.objective(&s.x);
-        let validation = check(&s.x);
+    }
+    Ok(iteration.outcome(trial, stop))
+}
+
+/// The state of a trial's adaptive proximal-point iteration ([`solve_from_round`]): the
+/// centre `x̄_c` (with its β and, with `solver.warm_multipliers`, its solve's multipliers),
+/// the weight ρ and its floor, the extrapolated anchor, the clock weight floor κ_c, the
+/// lowest-β validated-feasible point so far and the record of every round solved.
+/// [`Self::step`] solves and judges one round.
+struct ProximalIteration<'a> {
+    chain: &'a Chain,
+    solver: &'a SolverConfig,
+    integ: &'a IntegratorConfig,
+    /// IPOPT options of the next round (relaxed after the first, [`Self::relax_options`]).
+    options: IpoptOptions,
+    /// Lower and upper variable bounds (the extrapolated anchor is clamped to them).
+    bounds: (Vec<f64>, Vec<f64>),
+    /// Weight factor γ.
+    gamma: f64,
+    /// Weight ρ_min of the stop test.
+    rho_min: f64,
+    /// Largest weight, ρ₀ γ².
+    rho_max: f64,
+    /// A screening solve taken over as the first round ([`solve_from_round`]).
+    given: Option<RoundSolve>,
+    /// Centre `x̄_c` of the next round.
+    centre: Vec<f64>,
+    /// β of the centre (∞ until a round re-centres).
+    centre_beta: f64,
+    /// Multipliers of the centre's solve (with `warm_multipliers`; rounds after the first
+    /// start from them).
+    centre_mult: Option<Multipliers>,
+    /// Weight ρ of the next round.
+    rho: f64,
+    /// Smallest weight currently tried (raised after a failed round).
+    floor: f64,
+    /// Successes at a raised floor (after `FLOOR_RETRY` the floor is lowered again).
+    floor_successes: usize,
+    /// Extrapolated anchor of the next round (`None`: anchor at the centre).
+    anchor: Option<Vec<f64>>,
+    /// Consecutive successful rounds at the floor that feed the extrapolation.
+    streak: usize,
+    /// Clock weight floor κ_c, lifted once the floored iteration has settled.
+    clock_floor: f64,
+    /// Consecutive failed rounds at ρ_max.
+    failures_at_max: usize,
+    /// β of the round at which the stop test held (NaN before).
+    settled_beta: f64,
+    /// Lowest-β validated-feasible point of the start and the rounds.
+    best: Option<Point>,
+    /// The last round's point.
+    last: Option<RoundEnd>,
+    /// Rounds solved.
+    rounds: usize,
+    /// IPOPT iterations, summed over the rounds.
+    iterations: usize,
+    /// Wall time of the rounds \[s\].
+    wall_time_s: f64,
+    /// Failed constraint evaluations, summed over the rounds.
+    failed_evaluations: usize,
+    /// Every round.
+    history: Vec<RoundRecord>,
+    /// The first round's solve.
+    first_round: Option<RoundSolve>,
+}
+
+impl<'a> ProximalIteration<'a> {
+    /// The iteration from `start` (centre and anchor at the start, weight ρ₀, floor ρ_min),
+    /// with `first` taken over as its first round when it ended before its cap; a
+    /// validated-feasible start is a candidate too: a trial never returns a worse point than
+    /// the one it was given (a warm start from an earlier solution, a neighbour's solution).
+    fn new(
+        chain: &'a Chain,
+        start: Vec<f64>,
+        solver: &'a SolverConfig,
+        integ: &'a IntegratorConfig,
+        first: Option<RoundSolve>,
+    ) -> Result<Self> {
+        let given = first.filter(|r| {
+            !solver.warm_multipliers && r.ended_before_its_cap() && r.x.len() == start.len()
+        });
+        solver.backend.ensure_built()?;
+        solver.check_clock_floor()?;
+        let gamma = solver.proximal_weight_factor;
+        let (rho0, rho_min) = solver.proximal_weights();
+        let mut iteration = Self {
+            chain,
+            solver,
+            integ,
+            options: ipopt_options(solver),
+            bounds: chain.variable_bounds(),
+            gamma,
+            rho_min,
+            rho_max: rho0 * gamma * gamma,
+            given,
+            centre: start,
+            centre_beta: f64::INFINITY,
+            centre_mult: None,
+            rho: rho0,
+            floor: rho_min,
+            floor_successes: 0,
+            anchor: None,
+            streak: 0,
+            clock_floor: solver.clock_weight_floor,
+            failures_at_max: 0,
+            settled_beta: f64::NAN,
+            best: None,
+            last: None,
+            rounds: 0,
+            iterations: 0,
+            wall_time_s: 0.0,
+            failed_evaluations: 0,
+            history: Vec::new(),
+            first_round: None,
+        };
+        let start = &iteration.centre;
+        iteration.best = iteration
+            .validate(start)
+            .filter(|v| v.feasible)
+            .map(|validation| Point {
+                beta: chain.objective(start),
+                x: start.clone(),
+                status: "start".to_string(),
+                validation,
+                kkt_residual: None,
+            });
+        Ok(iteration)
+    }
+
+    /// The independent validation of `x` (`None` if the re-propagation failed).
+    fn validate(&self, x: &[f64]) -> Option<Validation> {
+        validate(
+            self.chain,
+            x,
+            self.integ.validation_tol,
+            self.integ.feasibility_tol,
+        )
+        .ok()
+    }
+
+    /// Solve one round and judge it: a successful round (IPOPT successful and β not above
+    /// the centre's, or back within the stop test's tolerance of it) re-centres
+    /// ([`Self::accept`]), a failed one raises the weight ([`Self::reject`]). Returns why the
+    /// iteration stops, `None` to go on.
+    fn step(&mut self) -> Result<Option<StopReason>> {
+        let first = self.rounds == 0;
+        let extrapolated = self.anchor.is_some();
+        let (s, mult, from_screen) = self.solve_next_round()?;
+        if first {
+            self.first_round = Some(s.clone());
+        }
+        let beta = self.chain.objective(&s.x);
+        let feasible = self.record(&s, beta, from_screen);
+        // a "successful" round may jump to another basin with a higher β: not progress —
+        // unless β is back within the stop test's tolerance of the centre's (a re-solve
+        // that confirms the centre up to rounding)
+        let settled =
+            (beta - self.centre_beta).abs() <= self.solver.proximal_beta_tol * beta.abs().max(1e-6);
+        let success = s.success && (beta <= self.centre_beta || settled);
+        let stop = if success {
+            self.accept(s, mult, beta, settled)
+        } else {
+            self.reject(s, mult, beta, feasible, extrapolated)
+        };
+        if stop.is_none() && first {
+            self.relax_options();
+        }
+        Ok(stop)
+    }
+
+    /// The next round's solve around the centre, anchored at the extrapolated anchor (or the
+    /// centre), or the screening solve taken over; with its multipliers (with
+    /// `warm_multipliers`) and whether it is the screening solve.
+    fn solve_next_round(&mut self) -> Result<(RoundSolve, Option<Multipliers>, bool)> {
+        let anchored = self.anchor.take().unwrap_or_else(|| self.centre.clone());
+        if let Some(r) = self.given.take() {
+            return Ok((r, None, true));
+        }
+        let (s, mult) = solve_round(
+            self.chain,
+            (&self.centre, &anchored, self.rho, self.clock_floor),
+            self.solver,
+            self.integ,
+            &self.options,
+            self.centre_mult.clone(),
+        )?;
+        Ok((s, mult, false))
+    }
+
+    /// Count round `s` of objective `beta` in the totals and the history, validate its point
+    /// and keep it as the best if it is validated feasible with a lower β; returns whether it
+    /// is validated feasible.
+    fn record(&mut self, s: &RoundSolve, beta: f64, from_screen: bool) -> bool {
+        self.rounds += 1;
+        self.iterations += s.iterations;
+        self.wall_time_s += s.wall_time_s;
+        self.failed_evaluations += s.failed_evaluations;
+        let validation = self.validate(&s.x);
         let feasible = validation.as_ref().is_some_and(|v| v.feasible);
-        if feasible && best.as_ref().is_none_or(|b| beta < b.beta) {
-            best = Some(Point {
+        if feasible && self.best.as_ref().is_none_or(|b| beta < b.beta) {
+            self.best = Some(Point {
                 x: s.x.clone(),
                 beta,
                 status: s.status.clone(),
                 validation: validation.clone().expect("feasible implies validated"),
-                kkt_residual: Some(residual),
+                kkt_residual: Some(s.residual),
             });
         }
-        let success = s.success;
-        history.push(RoundRecord {
-            weight: rho,
+        self.history.push(RoundRecord {
+            weight: self.rho,
             status: s.status.clone(),
             iterations: s.iterations,
             beta,
             feasible,
             hessians: s.hessians,
-            clock_floor,
+            clock_floor: self.clock_floor,
             from_screen,
         });
-        last = Some((s.x.clone(), s.status.clone(), validation, Some(residual)));
-        // a "successful" round may jump to another basin with a higher β: not progress —
-        // unless β is back within the stop test's tolerance of the centre's (a re-solve
-        // that confirms the centre up to rounding)
-        let settled = (beta - centre_beta).abs() <= solver.proximal_beta_tol * beta.abs().max(1e-6);
-        let success = success && (beta <= centre_beta || settled);
-        if success {
-            failures_at_max = 0;
-            if settled && rho <= rho_min * (1.0 + 1e-12) {
-                if clock_floor == 0.0 {
-                    stop = StopReason::Converged;
-                    settled_beta = beta;
-                    break;
-                }
-                // the floored iteration settled: from here on the rounds solve the real
-                // problem's proximal problem, and only a round of it passes the stop test
-                clock_floor = 0.0;
+        self.last = Some((s.x.clone(), s.status.clone(), validation, Some(s.residual)));
+        feasible
+    }
+
+    /// A successful round: the stop test (settled at ρ ≤ ρ_min without a clock weight floor;
+    /// with one, the floor is lifted instead), the floor lowered by γ after `FLOOR_RETRY`
+    /// successes at a raised floor, the extrapolated anchor at the floor, then re-centre on
+    /// the round's solution and shrink the weight, `ρ ← max(ρ/γ, ρ_floor)`.
+    fn accept(
+        &mut self,
+        s: RoundSolve,
+        mult: Option<Multipliers>,
+        beta: f64,
+        settled: bool,
+    ) -> Option<StopReason> {
+        self.failures_at_max = 0;
+        if settled && self.rho <= self.rho_min * (1.0 + 1e-12) {
+            if self.clock_floor == 0.0 {
+                self.settled_beta = beta;
+                return Some(StopReason::Converged);
             }
-            let at_floor = rho <= floor * (1.0 + 1e-12);
-            if at_floor && floor > rho_min * (1.0 + 1e-12) {
-                // after FLOOR_RETRY successes at a raised floor — or as soon as a round there
-                // confirms its centre (nothing more to gain at this weight) — try a smaller
-                // weight again
-                floor_successes += if settled { FLOOR_RETRY } else { 1 };
-                if floor_successes >= FLOOR_RETRY {
-                    floor = (floor / gamma).max(rho_min);
-                    floor_successes = 0;
-                }
-            }
-            if at_floor && solver.proximal_extrapolation > 0.0 {
-                // accelerated proximal point: anchor the next round beyond this solution,
-                // along the step just taken, x̄ = x + θ (x − x_prev), θ = min(θ_max, k/(k+3))
-                streak += 1;
-                let theta = solver
-                    .proximal_extrapolation
-                    .min(streak as f64 / (streak as f64 + 3.0));
-                anchor = Some(
-                    s.x.iter()
-                        .zip(&centre)
-                        .zip(lo.iter().zip(&hi))
-                        .map(|((x, c), (a, b))| (x + theta * (x - c)).clamp(*a, *b))
-                        .collect(),
-                );
-            }
-            centre_mult = mult;
-            centre = s.x;
-            centre_beta = beta;
-            rho = (rho / gamma).max(floor);
-        } else {
-            streak = 0;
-            floor_successes = 0;
-            // the quasi-Newton iteration could not settle at this weight: do not go below
-            // the next larger one until FLOOR_RETRY rounds there have succeeded
-            floor = floor.max((rho * gamma).min(rho_max));
-            let moved = feasible && beta < centre_beta;
-            if moved {
-                centre_mult = mult;
-                centre = s.x;
-                centre_beta = beta;
-            }
-            if rho >= rho_max * (1.0 - 1e-12) {
-                failures_at_max += 1;
-                // a failed round at the largest weight that neither moved the centre nor was
-                // anchored beyond it leaves the next round the same centre, anchor, weight,
-                // options and multipliers: IPOPT would repeat this round bit for bit
-                if failures_at_max >= 2 || !(moved || extrapolated) {
-                    stop = StopReason::SolverFailure;
-                    break;
-                }
-            }
-            rho = (rho * gamma).min(rho_max);
+            // the floored iteration settled: from here on the rounds solve the real
+            // problem's proximal problem, and only a round of it passes the stop test
+            self.clock_floor = 0.0;
         }
-        if round == 0 {
-            // later rounds start next to a solution: a small barrier parameter …
-            options = options
-                .with("mu_init", OptionValue::Num(1e-6))
-                // and no "acceptable" early stop, which truncates the proximal steps
-                .with("acceptable_iter", OptionValue::Int(0))
-                .with(
-                    "max_iter",
-                    OptionValue::Int(solver.round_max_iter.min(solver.max_iter) as i32),
-                );
+        let at_floor = self.rho <= self.floor * (1.0 + 1e-12);
+        if at_floor && self.floor > self.rho_min * (1.0 + 1e-12) {
+            // after FLOOR_RETRY successes at a raised floor — or as soon as a round there
+            // confirms its centre (nothing more to gain at this weight) — try a smaller
+            // weight again
+            self.floor_successes += if settled { FLOOR_RETRY } else { 1 };
+            if self.floor_successes >= FLOOR_RETRY {
+                self.floor = (self.floor / self.gamma).max(self.rho_min);
+                self.floor_successes = 0;
+            }
+        }
+        if at_floor && self.solver.proximal_extrapolation > 0.0 {
+            self.streak += 1;
+            self.anchor = Some(self.extrapolated_anchor(&s.x));
+        }
+        self.centre_mult = mult;
+        self.centre = s.x;
+        self.centre_beta = beta;
+        self.rho = (self.rho / self.gamma).max(self.floor);
+        None
+    }
+
+    /// Accelerated proximal point: the next anchor beyond the solution `x`, along the step
+    /// just taken from the centre, `x̄ = x + θ (x − x̄_c)` with `θ = min(θ_max, k/(k+3))` after
+    /// k rounds at the floor, clamped to the bounds.
+    fn extrapolated_anchor(&self, x: &[f64]) -> Vec<f64> {
+        let k = self.streak as f64;
+        let theta = self.solver.proximal_extrapolation.min(k / (k + 3.0));
+        let (lo, hi) = &self.bounds;
+        x.iter()
+            .zip(&self.centre)
+            .zip(lo.iter().zip(hi))
+            .map(|((x, c), (a, b))| (x + theta * (x - c)).clamp(*a, *b))
+            .collect()
+    }
+
+    /// A failed round: the quasi-Newton iteration could not settle at this weight, so the
+    /// floor is raised to the next larger one, `ρ_floor ← max(ρ_floor, min(ρ γ, ρ_max))`; the
+    /// centre moves only to a validated-feasible point of lower β; the weight grows,
+    /// `ρ ← min(ρ γ, ρ_max)`. Two failures at ρ_max — or one that leaves the next round
+    /// identical to this one — end the iteration as a solver failure.
+    fn reject(
+        &mut self,
+        s: RoundSolve,
+        mult: Option<Multipliers>,
+        beta: f64,
+        feasible: bool,
+        extrapolated: bool,
+    ) -> Option<StopReason> {
+        self.streak = 0;
+        self.floor_successes = 0;
+        // do not go below the next larger weight until FLOOR_RETRY rounds there have
+        // succeeded
+        self.floor = self.floor.max((self.rho * self.gamma).min(self.rho_max));
+        let moved = feasible && beta < self.centre_beta;
+        if moved {
+            self.centre_mult = mult;
+            self.centre = s.x;
+            self.centre_beta = beta;
+        }
+        if self.rho >= self.rho_max * (1.0 - 1e-12) {
+            self.failures_at_max += 1;
+            // a failed round at the largest weight that neither moved the centre nor was
+            // anchored beyond it leaves the next round the same centre, anchor, weight,
+            // options and multipliers: IPOPT would repeat this round bit for bit
+            if self.failures_at_max >= 2 || !(moved || extrapolated) {
+                return Some(StopReason::SolverFailure);
+            }
+        }
+        self.rho = (self.rho * self.gamma).min(self.rho_max);
+        None
+    }
+
+    /// After the first round: later rounds start next to a solution, so a small barrier
+    /// parameter, no "acceptable" early stop (which truncates the proximal steps) and the
+    /// round cap `min(round_max_iter, max_iter)`.
+    fn relax_options(&mut self) {
+        self.options = self
+            .options
+            .clone()
+            .with("mu_init", OptionValue::Num(1e-6))
+            .with("acceptable_iter", OptionValue::Int(0))
+            .with(
+                "max_iter",
+                OptionValue::Int(self.solver.round_max_iter.min(self.solver.max_iter) as i32),
+            );
+    }
+
+    /// The trial's outcome after the iteration stopped for `stop`: the lowest-β
+    /// validated-feasible point (the last round's if none validates). The stop test speaks
+    /// for the returned point only if it is, within the tolerance, the settled round's point;
+    /// otherwise the rounds settled above it ([`StopReason::SettledHigher`]) or the returned
+    /// point failed validation ([`StopReason::RoundCap`]).
+    fn outcome(self, trial: usize, stop: StopReason) -> TrialOutcome {
+        let chain = self.chain;
+        let (x, status, validation, kkt_residual) = match self.best {
+            Some(p) => (p.x, p.status, Some(p.validation), p.kkt_residual),
+            None => self.last.expect("at least one round"),
+        };
+        let settled_beta = self.settled_beta;
+        let converged = stop == StopReason::Converged
+            && validation.as_ref().is_some_and(|v| v.feasible)
+            && (chain.objective(&x) - settled_beta).abs()
+                <= self.solver.proximal_beta_tol * settled_beta.abs().max(1e-6);
+        let stop = match stop {
+            StopReason::Converged if !converged && chain.objective(&x) < settled_beta => {
+                StopReason::SettledHigher
+            }
+            StopReason::Converged if !converged => StopReason::RoundCap,
+            other => other,
+        };
+        TrialOutcome {
+            trial,
+            status,
+            converged,
+            stop,
+            beta: chain.objective(&x),
+            class_betas: chain.class_betas(&x),
+            iterations: self.iterations,
+            rounds: self.rounds,
+            final_weight: self.rho,
+            kkt_residual,
+            wall_time_s: self.wall_time_s,
+            failed_evaluations: self.failed_evaluations,
+            history: self.history,
+            validation,
+            x,
+            first_round: self.first_round,
+            screen: None,
         }
     }
-    let (x, status, validation, kkt_residual) = match best {
-        Some(p) => (p.x, p.status, Some(p.validation), p.kkt_residual),
-        None => last.expect("at least one round"),
-    };
-    // the stop test speaks for the returned point only if it is (within the tolerance) the
-    // settled round's point, not a lower-β point of an earlier round
-    let converged = stop == StopReason::Converged
-        && validation.as_ref().is_some_and(|v| v.feasible)
-        && (chain.objective(&x) - settled_beta).abs()
-            <= solver.proximal_beta_tol * settled_beta.abs().max(1e-6);
-    // a stop test that does not speak for the returned point: the rounds settled above it
-    // (a lower start or earlier round was kept), or the returned point failed validation
-    let stop = match stop {
-        StopReason::Converged if !converged && chain.objective(&x) < settled_beta => {
-            StopReason::SettledHigher
-        }
-        StopReason::Converged if !converged => StopReason::RoundCap,
-        other => other,
-    };
-    Ok(TrialOutcome {
-        trial,
-        status,
-        converged,
-        stop,
-        beta: chain.objective(&x),
-        class_betas: chain.class_betas(&x),
-        iterations,
-        rounds,
-        final_weight: rho,
-        kkt_residual,
-        wall_time_s: wall,
-        failed_evaluations: failed,
-        history,
-        validation,
-        x,
-        first_round,
-        screen: None,
-    })
 }
 
 /// One round's IPOPT solve (or ripopt's, per `solver.backend`): the proximal problem around

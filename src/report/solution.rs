@@ -269,108 +269,12 @@ impl SolutionReport {
     ) -> Self {
         let l = chain.layout();
         let u = chain.system.units();
-        let sails = match chain.sails {
-            crate::chain::Sails::Single => None,
-            crate::chain::Sails::PerClass(objective) => {
-                use crate::chain::layout::SailClass;
-                let sail =
-                    |class: SailClass| {
-                        let beta = x[l.sail(class)];
-                        SailReport {
-                            class,
-                            legs: (0..chain.n_legs())
-                                .filter(|&k| chain.leg_class(k) == class)
-                                .collect(),
-                            beta,
-                            area_to_mass_m2_kg: sail::area_to_mass_from_beta(&chain.system, beta),
-                            characteristic_acceleration_mm_s2:
-                                sail::characteristic_acceleration_mm_s2(&chain.system, beta),
-                        }
-                    };
-                Some(SailsReport {
-                    objective: objective.name().to_string(),
-                    weights: match objective {
-                        crate::chain::ClassObjective::Weighted(w) => Some(w),
-                        _ => None,
-                    },
-                    objective_value: chain.objective(x),
-                    sails: [sail(SailClass::Outbound), sail(SailClass::Inbound)],
-                })
-            }
-        };
+        let sails = sails_report(chain, x);
         let beta = l.sail_slots().iter().map(|&s| x[s]).fold(0.0, f64::max);
-        let epochs = chain.node_epochs(x);
-        let vkm = |s: usize| -> nalgebra::Vector3<f64> {
-            nalgebra::Vector3::new(x[s + 1], x[s + 2], x[s + 3]) * (x[s] * u.velocity_km_s())
-        };
         let n_legs = chain.n_legs();
-        let nodes = (0..=n_legs)
-            .map(|j| {
-                let vin = (j > 0).then(|| vkm(l.v_in(j)));
-                let vout = (j < n_legs).then(|| vkm(l.v_out(j)));
-                let planet = &chain.planets[j];
-                let body = chain.bodies[j];
-                let intermediate = j > 0 && j < n_legs;
-                NodeReport {
-                    index: j,
-                    planet: planet.name.to_string(),
-                    epoch_days: u.nd_to_days(epochs[j]),
-                    epoch_calendar: chain.system.calendar_date(epochs[j]),
-                    v_inf_in_km_s: vin.map(|v| [v[0], v[1], v[2]]),
-                    v_inf_out_km_s: vout.map(|v| [v[0], v[1], v[2]]),
-                    v_inf_in_magnitude_km_s: vin.map(|v| v.norm()),
-                    v_inf_out_magnitude_km_s: vout.map(|v| v.norm()),
-                    turning_angle_deg: match (intermediate, vin, vout) {
-                        (true, Some(a), Some(b)) if a.norm() > 0.0 && b.norm() > 0.0 => {
-                            Some(angle_between(&a, &b).to_degrees())
-                        }
-                        _ => None,
-                    },
-                    max_turning_angle_deg: intermediate
-                        .then(|| flyby::max_turning_angle(&body, x[l.v_in(j)]).to_degrees()),
-                    r_p_min_km: body.rp_over_mu * u.mu_to_nd(planet.mu_km3_s2) * u.length_km(),
-                }
-            })
-            .collect();
-        let legs = (0..n_legs)
-            .map(|k| {
-                let lv = chain.leg_vars(x, k);
-                LegReport {
-                    index: k,
-                    from: chain.planets[k].name.to_string(),
-                    to: chain.planets[k + 1].name.to_string(),
-                    t_start_days: u.nd_to_days(lv.t_start),
-                    duration_days: u.nd_to_days(lv.duration),
-                    segments: (0..chain.shape.n_seg)
-                        .map(|i| SegmentReport {
-                            t_start_days: u.nd_to_days(lv.times[i]),
-                            duration_days: u.nd_to_days(lv.times[i + 1] - lv.times[i]),
-                            cone_deg: lv.controls[i][0].to_degrees(),
-                            clock_deg: lv.controls[i][1].to_degrees(),
-                        })
-                        .collect(),
-                }
-            })
-            .collect();
-        let known_sails = KNOWN_SAILS
-            .iter()
-            .filter(|s| {
-                // every system of the same star (μ*, C): the Sun's sails for simple, solar, solar-jpl…
-                StarSystem::by_name(s.system).is_ok_and(|own| {
-                    own.mu_km3_s2 == chain.system.mu_km3_s2
-                        && own.pressure_n_m2 == chain.system.pressure_n_m2
-                })
-            })
-            .map(|s| {
-                let b = sail::beta_from_area_to_mass(&chain.system, s.area_m2 / s.mass_kg);
-                SailComparison {
-                    name: s.name.to_string(),
-                    beta: b,
-                    ratio_to_needed: b / beta.max(1e-300),
-                    sufficient: b >= beta,
-                }
-            })
-            .collect();
+        let nodes = node_reports(chain, x);
+        let legs = leg_reports(chain, x);
+        let known_sails = known_sails(chain, beta);
         SolutionReport {
             system: chain.system.name.to_string(),
             sequence: chain.planets.iter().map(|p| p.name.to_string()).collect(),
@@ -393,4 +297,131 @@ impl SolutionReport {
             decision_vector: x.to_vec(),
         }
     }
+}
+
+/// With separate sails, each sail's legs, β, A/m and a_c and the objective at `x` (`None`
+/// with a single sail).
+fn sails_report(chain: &Chain, x: &[f64]) -> Option<SailsReport> {
+    let l = chain.layout();
+    match chain.sails {
+        crate::chain::Sails::Single => None,
+        crate::chain::Sails::PerClass(objective) => {
+            use crate::chain::layout::SailClass;
+            let sail = |class: SailClass| {
+                let beta = x[l.sail(class)];
+                SailReport {
+                    class,
+                    legs: (0..chain.n_legs())
+                        .filter(|&k| chain.leg_class(k) == class)
+                        .collect(),
+                    beta,
+                    area_to_mass_m2_kg: sail::area_to_mass_from_beta(&chain.system, beta),
+                    characteristic_acceleration_mm_s2: sail::characteristic_acceleration_mm_s2(
+                        &chain.system,
+                        beta,
+                    ),
+                }
+            };
+            Some(SailsReport {
+                objective: objective.name().to_string(),
+                weights: match objective {
+                    crate::chain::ClassObjective::Weighted(w) => Some(w),
+                    _ => None,
+                },
+                objective_value: chain.objective(x),
+                sails: [sail(SailClass::Outbound), sail(SailClass::Inbound)],
+            })
+        }
+    }
+}
+
+/// Every encounter at `x`: epoch, excess velocities in and out, the turning angle of an
+/// intermediate flyby against its maximum at `r_p,min`.
+fn node_reports(chain: &Chain, x: &[f64]) -> Vec<NodeReport> {
+    let l = chain.layout();
+    let u = chain.system.units();
+    let epochs = chain.node_epochs(x);
+    let vkm = |s: usize| -> nalgebra::Vector3<f64> {
+        nalgebra::Vector3::new(x[s + 1], x[s + 2], x[s + 3]) * (x[s] * u.velocity_km_s())
+    };
+    let n_legs = chain.n_legs();
+    (0..=n_legs)
+        .map(|j| {
+            let vin = (j > 0).then(|| vkm(l.v_in(j)));
+            let vout = (j < n_legs).then(|| vkm(l.v_out(j)));
+            let planet = &chain.planets[j];
+            let body = chain.bodies[j];
+            let intermediate = j > 0 && j < n_legs;
+            NodeReport {
+                index: j,
+                planet: planet.name.to_string(),
+                epoch_days: u.nd_to_days(epochs[j]),
+                epoch_calendar: chain.system.calendar_date(epochs[j]),
+                v_inf_in_km_s: vin.map(|v| [v[0], v[1], v[2]]),
+                v_inf_out_km_s: vout.map(|v| [v[0], v[1], v[2]]),
+                v_inf_in_magnitude_km_s: vin.map(|v| v.norm()),
+                v_inf_out_magnitude_km_s: vout.map(|v| v.norm()),
+                turning_angle_deg: match (intermediate, vin, vout) {
+                    (true, Some(a), Some(b)) if a.norm() > 0.0 && b.norm() > 0.0 => {
+                        Some(angle_between(&a, &b).to_degrees())
+                    }
+                    _ => None,
+                },
+                max_turning_angle_deg: intermediate
+                    .then(|| flyby::max_turning_angle(&body, x[l.v_in(j)]).to_degrees()),
+                r_p_min_km: body.rp_over_mu * u.mu_to_nd(planet.mu_km3_s2) * u.length_km(),
+            }
+        })
+        .collect()
+}
+
+/// Every leg at `x`: its departure and duration, each segment's time span and steering
+/// angles in degrees.
+fn leg_reports(chain: &Chain, x: &[f64]) -> Vec<LegReport> {
+    let u = chain.system.units();
+    let n_legs = chain.n_legs();
+    (0..n_legs)
+        .map(|k| {
+            let lv = chain.leg_vars(x, k);
+            LegReport {
+                index: k,
+                from: chain.planets[k].name.to_string(),
+                to: chain.planets[k + 1].name.to_string(),
+                t_start_days: u.nd_to_days(lv.t_start),
+                duration_days: u.nd_to_days(lv.duration),
+                segments: (0..chain.shape.n_seg)
+                    .map(|i| SegmentReport {
+                        t_start_days: u.nd_to_days(lv.times[i]),
+                        duration_days: u.nd_to_days(lv.times[i + 1] - lv.times[i]),
+                        cone_deg: lv.controls[i][0].to_degrees(),
+                        clock_deg: lv.controls[i][1].to_degrees(),
+                    })
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+/// The catalogue sails of every system of the same star (μ*, C) as `chain`'s compared
+/// with the needed `beta`: their β, its ratio to the needed one, whether it suffices.
+fn known_sails(chain: &Chain, beta: f64) -> Vec<SailComparison> {
+    KNOWN_SAILS
+        .iter()
+        .filter(|s| {
+            // every system of the same star (μ*, C): the Sun's sails for simple, solar, solar-jpl…
+            StarSystem::by_name(s.system).is_ok_and(|own| {
+                own.mu_km3_s2 == chain.system.mu_km3_s2
+                    && own.pressure_n_m2 == chain.system.pressure_n_m2
+            })
+        })
+        .map(|s| {
+            let b = sail::beta_from_area_to_mass(&chain.system, s.area_m2 / s.mass_kg);
+            SailComparison {
+                name: s.name.to_string(),
+                beta: b,
+                ratio_to_needed: b / beta.max(1e-300),
+                sufficient: b >= beta,
+            }
+        })
+        .collect()
 }

@@ -130,6 +130,132 @@ fn jpl_system(name: &'static str, table: JplTable) -> StarSystem {
     }
 }
 
+/// μ_k of the Earth [km³/s²] (`simple` and `solar`).
+const EARTH_MU: f64 = 3.98600e5;
+/// μ_k of Mars [km³/s²] (`simple` and `solar`).
+const MARS_MU: f64 = 4.28280e4;
+
+/// `simple`: the Sun with the Earth and Mars on circular, coplanar orbits.
+fn simple_system() -> StarSystem {
+    StarSystem {
+        name: "simple",
+        mu_km3_s2: SUN_MU,
+        pressure_n_m2: SUN_PRESSURE,
+        calendar_epoch: Some((2000, 1, 1)),
+        planets: vec![
+            Planet {
+                name: "Earth",
+                mu_km3_s2: EARTH_MU,
+                radius_km: 6378.0,
+                elements: circular(1.0, -5.07716e-02),
+                ephemeris: Ephemeris::TwoBody,
+            },
+            Planet {
+                name: "Mars",
+                mu_km3_s2: MARS_MU,
+                radius_km: 3397.0,
+                elements: circular(1.5206, -1.07259),
+                ephemeris: Ephemeris::TwoBody,
+            },
+        ],
+    }
+}
+
+/// `solar`: the Sun with Venus, the Earth and Mars on fixed Keplerian elements (two-body
+/// ephemerides).
+fn solar_system() -> StarSystem {
+    StarSystem {
+        name: "solar",
+        mu_km3_s2: SUN_MU,
+        pressure_n_m2: SUN_PRESSURE,
+        calendar_epoch: Some((2000, 1, 1)),
+        planets: vec![
+            Planet {
+                name: "Venus",
+                mu_km3_s2: 3.24859e5,
+                radius_km: 6052.0,
+                elements: Elements {
+                    a: 0.723337,
+                    e: 0.00676604,
+                    i: 0.0592447,
+                    raan: 1.33706,
+                    argp: 0.959853,
+                    nu0: 2.54619,
+                },
+                ephemeris: Ephemeris::TwoBody,
+            },
+            Planet {
+                name: "Earth",
+                mu_km3_s2: EARTH_MU,
+                radius_km: 6378.0,
+                elements: Elements {
+                    a: 1.0,
+                    e: 1.66998e-02,
+                    i: -5.90174e-05,
+                    raan: 0.0,
+                    argp: 1.79807,
+                    nu0: -5.07716e-02,
+                },
+                ephemeris: Ephemeris::TwoBody,
+            },
+            Planet {
+                name: "Mars",
+                mu_km3_s2: MARS_MU,
+                radius_km: 3397.0,
+                elements: Elements {
+                    a: 1.52372,
+                    e: 0.0934146,
+                    i: 0.0322463,
+                    raan: 0.863649,
+                    argp: -1.27953,
+                    nu0: -1.07259,
+                },
+                ephemeris: Ephemeris::TwoBody,
+            },
+        ],
+    }
+}
+
+/// `altaira`: Yavin and Eden about the system's star, on fixed Keplerian elements.
+fn altaira_system() -> StarSystem {
+    StarSystem {
+        name: "altaira",
+        mu_km3_s2: 1.39348e11,
+        pressure_n_m2: 5.4026e-6,
+        calendar_epoch: None,
+        planets: vec![
+            Planet {
+                name: "Yavin",
+                mu_km3_s2: 6.36304e6,
+                radius_km: 18013.2,
+                elements: Elements {
+                    a: 0.859158,
+                    e: 0.05,
+                    i: 0.0523599,
+                    raan: 1.92857,
+                    argp: 2.58544,
+                    nu0: 2.75018,
+                },
+                ephemeris: Ephemeris::TwoBody,
+            },
+            Planet {
+                name: "Eden",
+                mu_km3_s2: 4.43854e5,
+                radius_km: 6697.4,
+                elements: Elements {
+                    a: 1.2,
+                    e: 0.007,
+                    i: 0.0174533,
+                    raan: 1.87574,
+                    argp: 6.21700,
+                    nu0: 0.916850,
+                },
+                ephemeris: Ephemeris::TwoBody,
+            },
+        ],
+    }
+}
+
 fn circular(a: f64, nu0: f64) -> Elements {
     Elements {
         a,
@@ -144,119 +270,12 @@ fn circular(a: f64, nu0: f64) -> Elements {
 impl StarSystem {
     /// The built-in system called `name` (docs/data.md).
     pub fn by_name(name: &str) -> Result<StarSystem> {
-        let earth_mu = 3.98600e5;
-        let mars_mu = 4.28280e4;
         let sys = match name {
-            "simple" => StarSystem {
-                name: "simple",
-                mu_km3_s2: SUN_MU,
-                pressure_n_m2: SUN_PRESSURE,
-                calendar_epoch: Some((2000, 1, 1)),
-                planets: vec![
-                    Planet {
-                        name: "Earth",
-                        mu_km3_s2: earth_mu,
-                        radius_km: 6378.0,
-                        elements: circular(1.0, -5.07716e-02),
-                        ephemeris: Ephemeris::TwoBody,
-                    },
-                    Planet {
-                        name: "Mars",
-                        mu_km3_s2: mars_mu,
-                        radius_km: 3397.0,
-                        elements: circular(1.5206, -1.07259),
-                        ephemeris: Ephemeris::TwoBody,
-                    },
-                ],
-            },
-            "solar" => StarSystem {
-                name: "solar",
-                mu_km3_s2: SUN_MU,
-                pressure_n_m2: SUN_PRESSURE,
-                calendar_epoch: Some((2000, 1, 1)),
-                planets: vec![
-                    Planet {
-                        name: "Venus",
-                        mu_km3_s2: 3.24859e5,
-                        radius_km: 6052.0,
-                        elements: Elements {
-                            a: 0.723337,
-                            e: 0.00676604,
-                            i: 0.0592447,
-                            raan: 1.33706,
-                            argp: 0.959853,
-                            nu0: 2.54619,
-                        },
-                        ephemeris: Ephemeris::TwoBody,
-                    },
-                    Planet {
-                        name: "Earth",
-                        mu_km3_s2: earth_mu,
-                        radius_km: 6378.0,
-                        elements: Elements {
-                            a: 1.0,
-                            e: 1.66998e-02,
-                            i: -5.90174e-05,
-                            raan: 0.0,
-                            argp: 1.79807,
-                            nu0: -5.07716e-02,
-                        },
-                        ephemeris: Ephemeris::TwoBody,
-                    },
-                    Planet {
-                        name: "Mars",
-                        mu_km3_s2: mars_mu,
-                        radius_km: 3397.0,
-                        elements: Elements {
-                            a: 1.52372,
-                            e: 0.0934146,
-                            i: 0.0322463,
-                            raan: 0.863649,
-                            argp: -1.27953,
-                            nu0: -1.07259,
-                        },
-                        ephemeris: Ephemeris::TwoBody,
-                    },
-                ],
-            },
+            "simple" => simple_system(),
+            "solar" => solar_system(),
             "solar-jpl" => jpl_system("solar-jpl", JplTable::One),
             "solar-jpl-long" => jpl_system("solar-jpl-long", JplTable::Two),
-            "altaira" => StarSystem {
-                name: "altaira",
-                mu_km3_s2: 1.39348e11,
-                pressure_n_m2: 5.4026e-6,
-                calendar_epoch: None,
-                planets: vec![
-                    Planet {
-                        name: "Yavin",
-                        mu_km3_s2: 6.36304e6,
-                        radius_km: 18013.2,
-                        elements: Elements {
-                            a: 0.859158,
-                            e: 0.05,
-                            i: 0.0523599,
-                            raan: 1.92857,
-                            argp: 2.58544,
-                            nu0: 2.75018,
-                        },
-                        ephemeris: Ephemeris::TwoBody,
-                    },
-                    Planet {
-                        name: "Eden",
-                        mu_km3_s2: 4.43854e5,
-                        radius_km: 6697.4,
-                        elements: Elements {
-                            a: 1.2,
-                            e: 0.007,
-                            i: 0.0174533,
-                            raan: 1.87574,
-                            argp: 6.21700,
-                            nu0: 0.916850,
-                        },
-                        ephemeris: Ephemeris::TwoBody,
-                    },
-                ],
-            },
+            "altaira" => altaira_system(),
             other => {
                 return Err(Error::Unknown {
                     kind: "system",

@@ -147,47 +147,9 @@ pub fn solve<P: NlpProblem + ?Sized>(
     let start = Instant::now();
     let n = problem.num_variables();
     let m = problem.num_constraints();
-    if n == 0 {
-        return Err(IpoptError::Dimension(
-            "the problem has no variables".to_owned(),
-        ));
-    }
-    let (Ok(n_idx), Ok(m_idx)) = (Index::try_from(n), Index::try_from(m)) else {
-        return Err(IpoptError::Dimension(format!(
-            "n = {n}, m = {m} exceed Ipopt's index range"
-        )));
-    };
-    let jac = convert_structure("Jacobian", &problem.jacobian_structure(), m, n, false)?;
-    if m > 0 && jac.is_empty() {
-        return Err(IpoptError::Dimension(format!(
-            "{m} constraints but an empty Jacobian structure (Ipopt needs at least one entry)"
-        )));
-    }
-    let hess = problem
-        .hessian_structure()
-        .map(|h| convert_structure("Hessian", &h, n, n, true))
-        .transpose()?;
-
-    let mut x_l = vec![f64::NEG_INFINITY; n];
-    let mut x_u = vec![f64::INFINITY; n];
-    problem.bounds(&mut x_l, &mut x_u);
-    let mut g_l = vec![f64::NEG_INFINITY; m];
-    let mut g_u = vec![f64::INFINITY; m];
-    problem.constraint_bounds(&mut g_l, &mut g_u);
-    let mut x = vec![0.0; n];
-    problem.initial_point(&mut x);
-
-    let mut g = vec![f64::NAN; m];
-    let mut objective = f64::NAN;
-    let mut mult_g = vec![0.0; m];
-    let mut mult_x_lower = vec![0.0; n];
-    let mut mult_x_upper = vec![0.0; n];
-    // (Ipopt reads them only with `warm_start_init_point = yes`; otherwise they are outputs)
-    problem.initial_multipliers(&mut mult_g, &mut mult_x_lower, &mut mult_x_upper);
-
-    // Lengths fit in `Index`: checked by `convert_structure`.
-    let nele_jac = jac.len() as Index;
-    let nele_hess = hess.as_ref().map_or(0, |h| h.len() as Index);
+    let dims = index_dimensions(n, m)?;
+    let (jac, hess) = sparsity_structures(problem, n, m)?;
+    let mut arrays = IpoptArrays::of(problem, n, m);
     let exact_hessian = hess.is_some();
     let mut solve_state = SolveState {
         problem,
@@ -199,62 +161,7 @@ pub fn solve<P: NlpProblem + ?Sized>(
         panic: None,
         guard: Some(lock_ipopt()),
     };
-    let code = {
-        // Created and dropped while `solve_state.guard` holds the lock: callbacks release
-        // it only temporarily and re-acquire it before returning to Ipopt.
-        // SAFETY: `x_l`, `x_u` hold `n = n_idx` numbers and `g_l`, `g_u` hold `m = m_idx`
-        // numbers (Ipopt copies them during the call and keeps no pointer); `nele_jac` and
-        // `nele_hess` are the lengths of the structures stored in `solve_state`, which the
-        // trampolines check again on every call. The trampolines are instantiated for this
-        // `P`, match the C prototypes of `ffi`, and are only ever called with the
-        // `user_data` given to `IpoptSolve` below (a `SolveState<P>`).
-        let ptr = unsafe {
-            ffi::CreateIpoptProblem(
-                n_idx,
-                x_l.as_mut_ptr(),
-                x_u.as_mut_ptr(),
-                m_idx,
-                g_l.as_mut_ptr(),
-                g_u.as_mut_ptr(),
-                nele_jac,
-                nele_hess,
-                0,
-                Some(eval_f::<P>),
-                Some(eval_g::<P>),
-                Some(eval_grad_f::<P>),
-                Some(eval_jac_g::<P>),
-                Some(eval_h::<P>),
-            )
-        };
-        if ptr.is_null() {
-            return Err(IpoptError::CreateFailed);
-        }
-        let handle = Handle(ptr);
-        handle.apply(options, exact_hessian)?;
-        // SAFETY: `handle.0` is the live problem created above (non-null, freed only when
-        // `handle` drops); `intermediate::<P>` matches `Intermediate_CB` and expects the
-        // same `SolveState<P>` user data as the other trampolines.
-        unsafe { ffi::SetIntermediateCallback(handle.0, Some(intermediate::<P>)) };
-        let user_data = std::ptr::addr_of_mut!(solve_state).cast::<c_void>();
-        // SAFETY: `handle.0` is the live problem created above with these `n` and `m`;
-        // `x`, `mult_x_lower`, `mult_x_upper` hold `n` numbers, `g` and `mult_g` hold `m`,
-        // `objective` is one number, all live and unaliased until the call returns.
-        // `user_data` points to `solve_state`, a `SolveState<P>` that outlives the call and
-        // that this function does not touch until the call returns, so the trampolines'
-        // mutable access through it is exclusive.
-        unsafe {
-            ffi::IpoptSolve(
-                handle.0,
-                x.as_mut_ptr(),
-                g.as_mut_ptr(),
-                &mut objective,
-                mult_g.as_mut_ptr(),
-                mult_x_lower.as_mut_ptr(),
-                mult_x_upper.as_mut_ptr(),
-                user_data,
-            )
-        }
-    };
+    let code = create_and_solve(&mut solve_state, &mut arrays, dims, options, exact_hessian)?;
     drop(solve_state.guard.take());
     let mut status = IpoptStatus::from_code(code).ok_or(IpoptError::UnknownStatus(code))?;
     if solve_state.panic.is_some() {
@@ -264,14 +171,162 @@ pub fn solve<P: NlpProblem + ?Sized>(
     }
     Ok(IpoptSolution {
         status,
-        x,
-        objective,
-        constraints: g,
-        mult_g,
-        mult_x_lower,
-        mult_x_upper,
+        x: arrays.x,
+        objective: arrays.objective,
+        constraints: arrays.g,
+        mult_g: arrays.mult_g,
+        mult_x_lower: arrays.mult_x_lower,
+        mult_x_upper: arrays.mult_x_upper,
         iterations: solve_state.iterations,
         wall_time: start.elapsed(),
         callback_panic: solve_state.panic,
     })
+}
+
+/// The numbers of variables `n ≥ 1` and constraints `m` as Ipopt's `Index`.
+fn index_dimensions(n: usize, m: usize) -> Result<(Index, Index), IpoptError> {
+    if n == 0 {
+        return Err(IpoptError::Dimension(
+            "the problem has no variables".to_owned(),
+        ));
+    }
+    let (Ok(n_idx), Ok(m_idx)) = (Index::try_from(n), Index::try_from(m)) else {
+        return Err(IpoptError::Dimension(format!(
+            "n = {n}, m = {m} exceed Ipopt's index range"
+        )));
+    };
+    Ok((n_idx, m_idx))
+}
+
+/// A sparse matrix structure as Ipopt takes it: `(row, column)` per entry.
+type Structure = Vec<(Index, Index)>;
+
+/// The validated structures of the constraint Jacobian (m × n, at least one entry when
+/// m > 0) and, if the problem has an exact Hessian, of its lower triangle (n × n).
+fn sparsity_structures<P: NlpProblem + ?Sized>(
+    problem: &P,
+    n: usize,
+    m: usize,
+) -> Result<(Structure, Option<Structure>), IpoptError> {
+    let jac = convert_structure("Jacobian", &problem.jacobian_structure(), m, n, false)?;
+    if m > 0 && jac.is_empty() {
+        return Err(IpoptError::Dimension(format!(
+            "{m} constraints but an empty Jacobian structure (Ipopt needs at least one entry)"
+        )));
+    }
+    let hess = problem
+        .hessian_structure()
+        .map(|h| convert_structure("Hessian", &h, n, n, true))
+        .transpose()?;
+    Ok((jac, hess))
+}
+
+/// The arrays of one solve: the variable and constraint bounds Ipopt reads, the starting
+/// point and multipliers it reads and overwrites with the solution's, the constraints and
+/// objective it writes.
+struct IpoptArrays {
+    x_l: Vec<f64>,
+    x_u: Vec<f64>,
+    g_l: Vec<f64>,
+    g_u: Vec<f64>,
+    x: Vec<f64>,
+    g: Vec<f64>,
+    objective: f64,
+    mult_g: Vec<f64>,
+    mult_x_lower: Vec<f64>,
+    mult_x_upper: Vec<f64>,
+}
+
+impl IpoptArrays {
+    /// The bounds (unbounded unless the problem sets them), starting point and initial
+    /// multipliers of `problem` with `n` variables and `m` constraints.
+    fn of<P: NlpProblem + ?Sized>(problem: &mut P, n: usize, m: usize) -> Self {
+        let mut a = Self {
+            x_l: vec![f64::NEG_INFINITY; n],
+            x_u: vec![f64::INFINITY; n],
+            g_l: vec![f64::NEG_INFINITY; m],
+            g_u: vec![f64::INFINITY; m],
+            x: vec![0.0; n],
+            g: vec![f64::NAN; m],
+            objective: f64::NAN,
+            mult_g: vec![0.0; m],
+            mult_x_lower: vec![0.0; n],
+            mult_x_upper: vec![0.0; n],
+        };
+        problem.bounds(&mut a.x_l, &mut a.x_u);
+        problem.constraint_bounds(&mut a.g_l, &mut a.g_u);
+        problem.initial_point(&mut a.x);
+        // (Ipopt reads them only with `warm_start_init_point = yes`; otherwise they are outputs)
+        problem.initial_multipliers(&mut a.mult_g, &mut a.mult_x_lower, &mut a.mult_x_upper);
+        a
+    }
+}
+
+/// Create the Ipopt problem of `solve_state` (dimensions `(n, m)`), apply `options` and
+/// run `IpoptSolve` on `arrays`; returns Ipopt's status code. Must be called while
+/// `solve_state.guard` holds the lock: the problem is created and dropped under it, and the
+/// callbacks release it only temporarily and re-acquire it before returning to Ipopt.
+fn create_and_solve<P: NlpProblem + ?Sized>(
+    solve_state: &mut SolveState<'_, P>,
+    arrays: &mut IpoptArrays,
+    (n_idx, m_idx): (Index, Index),
+    options: &IpoptOptions,
+    exact_hessian: bool,
+) -> Result<i32, IpoptError> {
+    // Lengths fit in `Index`: checked by `convert_structure`.
+    let nele_jac = solve_state.jac.len() as Index;
+    let nele_hess = solve_state.hess.as_ref().map_or(0, |h| h.len() as Index);
+    // SAFETY: `x_l`, `x_u` hold `n = n_idx` numbers and `g_l`, `g_u` hold `m = m_idx`
+    // numbers (`IpoptArrays::of`; Ipopt copies them during the call and keeps no pointer);
+    // `nele_jac` and `nele_hess` are the lengths of the structures stored in `solve_state`,
+    // which the trampolines check again on every call. The trampolines are instantiated for
+    // this `P`, match the C prototypes of `ffi`, and are only ever called with the
+    // `user_data` given to `IpoptSolve` below (a `SolveState<P>`).
+    let ptr = unsafe {
+        ffi::CreateIpoptProblem(
+            n_idx,
+            arrays.x_l.as_mut_ptr(),
+            arrays.x_u.as_mut_ptr(),
+            m_idx,
+            arrays.g_l.as_mut_ptr(),
+            arrays.g_u.as_mut_ptr(),
+            nele_jac,
+            nele_hess,
+            0,
+            Some(eval_f::<P>),
+            Some(eval_g::<P>),
+            Some(eval_grad_f::<P>),
+            Some(eval_jac_g::<P>),
+            Some(eval_h::<P>),
+        )
+    };
+    if ptr.is_null() {
+        return Err(IpoptError::CreateFailed);
+    }
+    let handle = Handle(ptr);
+    handle.apply(options, exact_hessian)?;
+    // SAFETY: `handle.0` is the live problem created above (non-null, freed only when
+    // `handle` drops); `intermediate::<P>` matches `Intermediate_CB` and expects the
+    // same `SolveState<P>` user data as the other trampolines.
+    unsafe { ffi::SetIntermediateCallback(handle.0, Some(intermediate::<P>)) };
+    let user_data = std::ptr::from_mut(solve_state).cast::<c_void>();
+    // SAFETY: `handle.0` is the live problem created above with these `n` and `m`;
+    // `x`, `mult_x_lower`, `mult_x_upper` hold `n` numbers, `g` and `mult_g` hold `m`,
+    // `objective` is one number, all live and unaliased until the call returns.
+    // `user_data` points to `solve_state`, a `SolveState<P>` that outlives the call and
+    // that this function does not touch until the call returns, so the trampolines'
+    // mutable access through it is exclusive.
+    let code = unsafe {
+        ffi::IpoptSolve(
+            handle.0,
+            arrays.x.as_mut_ptr(),
+            arrays.g.as_mut_ptr(),
+            &mut arrays.objective,
+            arrays.mult_g.as_mut_ptr(),
+            arrays.mult_x_lower.as_mut_ptr(),
+            arrays.mult_x_upper.as_mut_ptr(),
+            user_data,
+        )
+    };
+    Ok(code)
 }
