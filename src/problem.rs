@@ -33,7 +33,7 @@ use crate::chain::Chain;
 use crate::config::{ProblemConfig, WarmStart};
 use crate::error::{Error, Result};
 use crate::nlp::multistart::{multi_start_on, Executor};
-use crate::nlp::solve::{MultiStart, StopReason, TrialOutcome};
+use crate::nlp::solve::{MultiStart, SolveStatus, StopReason, TrialOutcome};
 use crate::nlp::validate::Validation;
 use crate::nlp::warm_start;
 use crate::report::solution::SolutionReport;
@@ -97,7 +97,7 @@ impl Problem {
         let warm = warm_start::start(&self.chain, &cfg.guess.warm_start)?;
         let ms = multi_start_on(&opts.executor, &self.chain, &cfg, warm.as_deref())?;
         let Some(best) = ms.best else {
-            let statuses: Vec<String> = ms.trials.iter().map(|t| t.status.clone()).collect();
+            let statuses: Vec<String> = ms.trials.iter().map(|t| t.status.to_string()).collect();
             return Err(Error::NoFeasibleTrial {
                 statuses: statuses.join(", "),
             });
@@ -150,6 +150,11 @@ impl Solution {
     /// Whether the reported trial passed the minimum-β stop test.
     pub fn converged(&self) -> bool {
         self.trial().converged
+    }
+
+    /// Which solve produced the reported point: IPOPT's status of its round, or the start.
+    pub fn status(&self) -> &SolveStatus {
+        &self.trial().status
     }
 
     /// Why the reported trial stopped.

@@ -4,7 +4,8 @@
 //! bounds reaches β < 0.01 (an order of magnitude below the default-guess continuation).
 
 use sailcycler::config::{HessianMode, ProblemConfig};
-use sailcycler::nlp::solve::{solve_from, StopReason};
+use sailcycler::nlp::ipopt::IpoptStatus;
+use sailcycler::nlp::solve::{solve_from, SolveStatus, StopReason};
 use sailcycler::nlp::warm_start;
 
 fn example(file: &str) -> ProblemConfig {
@@ -33,7 +34,7 @@ fn round_cap_is_not_convergence() {
     assert_eq!(t.history.len(), 2);
     // both rounds succeed and β still falls: the old driver called this converged
     assert!(
-        t.history.iter().all(|r| r.status.starts_with("Solve")),
+        t.history.iter().all(|r| r.status.is_success()),
         "{:?}",
         t.history
     );
@@ -60,7 +61,7 @@ fn one_newton_round_is_not_convergence() {
     let chain = cfg.to_chain().unwrap();
     let t = solve_from(&chain, default_start(&cfg), 0, &cfg.solver, &cfg.integrator).unwrap();
     assert_eq!(t.history.len(), 1);
-    assert_eq!(t.history[0].status, "Solve_Succeeded");
+    assert_eq!(t.history[0].status, IpoptStatus::SolveSucceeded);
     assert!(t.history[0].hessians > 0, "the Hessian was used");
     assert_eq!(t.stop, StopReason::RoundCap);
     assert!(!t.converged);
@@ -134,7 +135,7 @@ fn settling_in_a_higher_minimum_is_not_convergence() {
         "{:?}",
         t.history
     );
-    assert_eq!(t.status, "start");
+    assert_eq!(t.status, SolveStatus::Start);
     assert_eq!(t.beta, beta);
     assert_eq!(t.stop, StopReason::SettledHigher, "{:?}", t.history);
     assert!(!t.converged);
@@ -241,12 +242,15 @@ fn a_feasible_start_is_never_lost() {
     cfg.solver.max_iter = 1;
     cfg.solver.proximal_rounds = 1;
     let again = solve_from(&chain, first.x.clone(), 0, &cfg.solver, &cfg.integrator).unwrap();
-    assert_eq!(again.history[0].status, "Maximum_Iterations_Exceeded");
+    assert_eq!(
+        again.history[0].status,
+        IpoptStatus::MaximumIterationsExceeded
+    );
     assert!(again.is_feasible(), "{:?}", again.validation);
     assert!(again.beta <= first.beta, "{} > {}", again.beta, first.beta);
     assert!(!again.converged);
     if again.beta == first.beta {
-        assert_eq!(again.status, "start");
+        assert_eq!(again.status, SolveStatus::Start);
         assert_eq!(again.x, first.x);
     }
 }

@@ -7,8 +7,9 @@
 use sailcycler::config::ProblemConfig;
 use sailcycler::config::Screening;
 use sailcycler::nlp::guess::PerturbationSizes;
+use sailcycler::nlp::ipopt::IpoptStatus;
 use sailcycler::nlp::multistart::{multi_start_default, screening_rank, trial_starts};
-use sailcycler::nlp::solve::{solve_from, StopReason, TrialOutcome};
+use sailcycler::nlp::solve::{solve_from, SolveStatus, StopReason, TrialOutcome};
 use sailcycler::nlp::validate::Validation;
 
 fn self_cycler(trials: usize) -> ProblemConfig {
@@ -67,7 +68,7 @@ fn a_kept_trial_takes_over_its_screening_solve_that_ended_before_the_cap() {
             assert!(t.history[1..].iter().all(|r| !r.from_screen));
             assert!(f.history.iter().all(|r| !r.from_screen), "unscreened");
             let first = &f.history[0];
-            let ended_before_cap = first.status != "Maximum_Iterations_Exceeded"
+            let ended_before_cap = first.status != IpoptStatus::MaximumIterationsExceeded
                 && first.iterations <= iterations as usize;
             assert_eq!(
                 t.history[0].from_screen, ended_before_cap,
@@ -168,7 +169,7 @@ fn kept_trials_are_the_unscreened_trials_and_the_rest_is_marked() {
 fn screened(trial: usize, beta: f64, violation: Option<f64>) -> TrialOutcome {
     TrialOutcome {
         trial,
-        status: "Maximum_Iterations_Exceeded".into(),
+        status: SolveStatus::Ipopt(IpoptStatus::MaximumIterationsExceeded),
         converged: false,
         stop: StopReason::RoundCap,
         beta,

@@ -4,6 +4,7 @@
 //! parent then lost the trial as "child process failed". Its own test binary:
 //! `use_processes` is process-wide.
 
+use sailcycler::nlp::solve::SolveStatus;
 use sailcycler::study::multistart;
 
 #[path = "common/one_cell.rs"]
@@ -41,12 +42,12 @@ fn a_trial_returning_its_own_start_crosses_the_process_boundary() {
     .multi_start;
     let t = &child.trials[0];
     assert!(
-        !t.status.starts_with("child process failed"),
+        !matches!(t.status, SolveStatus::ChildProcessFailed(_)),
         "{}",
         t.status
     );
     assert!(t.is_feasible(), "{t:?}");
-    assert_eq!(t.status, "start");
+    assert_eq!(t.status, SolveStatus::Start);
     assert_eq!(t.kkt_residual, None);
     assert_eq!(t.x, best.x);
 }

@@ -2,6 +2,7 @@
 //! naming the cell and trial; the cell (and the study) goes on. Its own test binary:
 //! `use_processes` is process-wide.
 
+use sailcycler::nlp::solve::SolveStatus;
 use sailcycler::study::multistart;
 
 #[path = "common/one_cell.rs"]
@@ -15,7 +16,11 @@ fn dead_trial_children_are_recorded_not_fatal() {
     assert_eq!(ms.trials.len(), 2);
     assert!(ms.best.is_none());
     for t in &ms.trials {
-        assert!(t.status.starts_with("child process failed"), "{}", t.status);
+        assert!(
+            matches!(t.status, SolveStatus::ChildProcessFailed(_)),
+            "{}",
+            t.status
+        );
         assert!(!t.is_feasible() && !t.converged);
         assert!(t.beta.is_finite());
     }

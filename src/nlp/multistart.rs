@@ -24,7 +24,7 @@ use crate::config::{ProblemConfig, Screening};
 use crate::error::{Error, Result};
 use crate::nlp::guess::{default_guess, perturb, PerturbationSizes};
 use crate::nlp::solve::{
-    solve_from_round, MultiStart, RoundSolve, ScreenRecord, StopReason, TrialOutcome,
+    solve_from_round, MultiStart, RoundSolve, ScreenRecord, SolveStatus, StopReason, TrialOutcome,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -138,7 +138,7 @@ fn trial_in_child(exe: &PathBuf, req: &TrialRequest, key: &str) -> TrialOutcome 
         .filter(|c| c.layout().len() == req.start.len());
     TrialOutcome {
         trial: req.trial,
-        status: format!("child process failed: {last_error}"),
+        status: SolveStatus::ChildProcessFailed(last_error),
         converged: false,
         stop: StopReason::SolverFailure,
         beta: chain.as_ref().map_or(0.0, |c| c.objective(&req.start)),

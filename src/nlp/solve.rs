@@ -1,12 +1,12 @@
 //! Solving a chain: one IPOPT solve from a starting point, followed by the independent
 //! validation (the multi-start of `sailcycler solve` and the studies is [`super::multistart`]).
 
-use super::ipopt::{self, IpoptOptions, OptionValue};
+use super::ipopt::{self, IpoptOptions, IpoptStatus, OptionValue};
 use super::problem::{ChainNlp, Multipliers};
 use super::validate::{validate, Validation};
 use crate::chain::Chain;
 use crate::config::{HessianMode, IntegratorConfig, SolverConfig, SteeringVariables};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use serde::Serialize;
 
 /// Why the minimum-β iteration of a trial stopped.
@@ -45,13 +45,79 @@ impl StopReason {
     }
 }
 
+/// Which solve produced the point a trial returns (`status` of a trial in `solution.json`
+/// and the cell files, written and read as its text: [`IpoptStatus::name`], `start` or
+/// `child process failed: <error>`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum SolveStatus {
+    /// A round's IPOPT solve (or ripopt's, its status mapped onto Ipopt's), written as Ipopt's
+    /// identifier, e.g. `Solve_Succeeded` or `Maximum_Iterations_Exceeded` (the round's
+    /// iteration cap).
+    Ipopt(IpoptStatus),
+    /// The validated-feasible start itself, which no round improved on (`start`).
+    Start,
+    /// The trial's child process failed twice and no round was solved
+    /// (`child process failed: <error>`).
+    ChildProcessFailed(String),
+}
+
+/// The text of [`SolveStatus::Start`].
+const START: &str = "start";
+/// The prefix of [`SolveStatus::ChildProcessFailed`].
+const CHILD_PROCESS_FAILED: &str = "child process failed: ";
+
+impl std::fmt::Display for SolveStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SolveStatus::Ipopt(s) => f.write_str(s.name()),
+            SolveStatus::Start => f.write_str(START),
+            SolveStatus::ChildProcessFailed(e) => write!(f, "{CHILD_PROCESS_FAILED}{e}"),
+        }
+    }
+}
+
+impl std::str::FromStr for SolveStatus {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        if s == START {
+            return Ok(SolveStatus::Start);
+        }
+        if let Some(e) = s.strip_prefix(CHILD_PROCESS_FAILED) {
+            return Ok(SolveStatus::ChildProcessFailed(e.to_string()));
+        }
+        IpoptStatus::from_name(s)
+            .map(SolveStatus::Ipopt)
+            .ok_or_else(|| {
+                Error::invalid(
+                    "status",
+                    s,
+                    "an Ipopt status, `start` or `child process failed: …`",
+                )
+            })
+    }
+}
+
+impl TryFrom<String> for SolveStatus {
+    type Error = Error;
+    fn try_from(s: String) -> Result<Self> {
+        s.parse()
+    }
+}
+
+impl From<SolveStatus> for String {
+    fn from(s: SolveStatus) -> Self {
+        s.to_string()
+    }
+}
+
 /// One proximal round of a trial.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct RoundRecord {
     /// Proximal weight ρ of the round.
     pub weight: f64,
     /// IPOPT status.
-    pub status: String,
+    pub status: IpoptStatus,
     /// IPOPT iterations.
     pub iterations: usize,
     /// Objective at the end of the round (β with a single sail).
@@ -80,7 +146,7 @@ pub struct RoundSolve {
     /// Final point (chain coordinates, non-dimensional).
     pub x: Vec<f64>,
     /// IPOPT status, e.g. `Solve_Succeeded`.
-    pub status: String,
+    pub status: IpoptStatus,
     /// IPOPT reported a success (and no callback panicked).
     pub success: bool,
     /// IPOPT iterations.
@@ -101,13 +167,11 @@ impl RoundSolve {
     /// deterministic path to the same end (IPOPT tests the cap only after its convergence
     /// tests, and nothing else in the round depends on the cap).
     pub fn ended_before_its_cap(&self) -> bool {
-        use super::ipopt::IpoptStatus;
         ![
             IpoptStatus::MaximumIterationsExceeded,
             IpoptStatus::MaximumCpuTimeExceeded,
         ]
-        .iter()
-        .any(|cap| cap.name() == self.status)
+        .contains(&self.status)
     }
 }
 
@@ -116,9 +180,9 @@ impl RoundSolve {
 pub struct TrialOutcome {
     /// Trial index.
     pub trial: usize,
-    /// IPOPT's return status of the round that produced the returned point, e.g.
-    /// `Solve_Succeeded`.
-    pub status: String,
+    /// Which solve produced the returned point: IPOPT's return status of its round, e.g.
+    /// `Solve_Succeeded`, or `start`.
+    pub status: SolveStatus,
     /// Whether the minimum-β stop test held (`stop == Converged`). A trial stopped by its
     /// round cap is *not* converged even if every IPOPT round succeeded.
     pub converged: bool,
@@ -179,8 +243,8 @@ pub struct ScreenRecord {
     pub max_violation: Option<f64>,
     /// Validated feasible.
     pub feasible: bool,
-    /// IPOPT status.
-    pub status: String,
+    /// Which solve produced the screening outcome's point.
+    pub status: SolveStatus,
     /// IPOPT iterations.
     pub iterations: usize,
 }
@@ -262,13 +326,13 @@ const WARM_PUSH: f64 = 1e-6;
 const FLOOR_RETRY: usize = 4;
 
 /// The last round's point: decision vector, IPOPT status, validation, KKT residual.
-type RoundEnd = (Vec<f64>, String, Option<Validation>, Option<f64>);
+type RoundEnd = (Vec<f64>, SolveStatus, Option<Validation>, Option<f64>);
 
 /// A validated point of the iteration.
 struct Point {
     x: Vec<f64>,
     beta: f64,
-    status: String,
+    status: SolveStatus,
     validation: Validation,
     kkt_residual: Option<f64>,
 }
@@ -313,7 +377,8 @@ struct Point {
 ///
 /// Every candidate point is validated independently; the returned point is the
 /// **lowest-β validated-feasible** point of the start and all rounds (not the last round),
-/// or the last round's point if none validates (status `"start"` if it is the start).
+/// or the last round's point if none validates (status [`SolveStatus::Start`] if it is the
+/// start).
 pub fn solve_from(
     chain: &Chain,
     start: Vec<f64>,
@@ -467,7 +532,7 @@ impl<'a> ProximalIteration<'a> {
             .map(|validation| Point {
                 beta: chain.objective(start),
                 x: start.clone(),
-                status: "start".to_string(),
+                status: SolveStatus::Start,
                 validation,
                 kkt_residual: None,
             });
@@ -548,14 +613,14 @@ impl<'a> ProximalIteration<'a> {
             self.best = Some(Point {
                 x: s.x.clone(),
                 beta,
-                status: s.status.clone(),
+                status: SolveStatus::Ipopt(s.status),
                 validation: validation.clone().expect("feasible implies validated"),
                 kkt_residual: Some(s.residual),
             });
         }
         self.history.push(RoundRecord {
             weight: self.rho,
-            status: s.status.clone(),
+            status: s.status,
             iterations: s.iterations,
             beta,
             feasible,
@@ -563,7 +628,12 @@ impl<'a> ProximalIteration<'a> {
             clock_floor: self.clock_floor,
             from_screen,
         });
-        self.last = Some((s.x.clone(), s.status.clone(), validation, Some(s.residual)));
+        self.last = Some((
+            s.x.clone(),
+            SolveStatus::Ipopt(s.status),
+            validation,
+            Some(s.residual),
+        ));
         feasible
     }
 
@@ -762,7 +832,7 @@ fn solve_round(
     let round = RoundSolve {
         residual: nlp.proximal_residual(&s.x),
         x: nlp.chain_point(&s.x),
-        status: s.status.name().to_string(),
+        status: s.status,
         success: s.is_success(),
         iterations: s.iterations,
         wall_time_s: s.wall_time.as_secs_f64(),
@@ -795,5 +865,32 @@ impl MultiStart {
     /// The best trial, if any.
     pub fn best_trial(&self) -> Option<&TrialOutcome> {
         self.best.map(|i| &self.trials[i])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every status text of the committed solution and cell files reads back as itself.
+    #[test]
+    fn solve_status_keeps_its_text() {
+        for text in [
+            "Solve_Succeeded",
+            "Maximum_Iterations_Exceeded",
+            "Solved_To_Acceptable_Level",
+            "Infeasible_Problem_Detected",
+            "Invalid_Number_Detected",
+            "Restoration_Failed",
+            "start",
+            "child process failed: /tmp/sailcycler: invalid type: null, expected f64",
+        ] {
+            let json = format!("\"{text}\"");
+            let status: SolveStatus = serde_json::from_str(&json).unwrap();
+            assert_eq!(status.to_string(), text);
+            assert_eq!(serde_json::to_string(&status).unwrap(), json);
+        }
+        assert_eq!("start".parse::<SolveStatus>().unwrap(), SolveStatus::Start);
+        assert!("neighbour solution".parse::<SolveStatus>().is_err());
     }
 }

@@ -3,7 +3,7 @@
 
 use crate::chain::{flyby, Chain};
 use crate::config::ProblemConfig;
-use crate::nlp::solve::{MultiStart, TrialOutcome};
+use crate::nlp::solve::{MultiStart, SolveStatus, TrialOutcome};
 use crate::nlp::validate::Validation;
 use crate::system::sail::{self, KNOWN_SAILS};
 use crate::system::StarSystem;
@@ -149,8 +149,8 @@ pub struct SolverReport {
     pub stop: String,
     /// Warm start of trial 0 (`default`, `ballistic`, `mit` or a file).
     pub warm_start: String,
-    /// IPOPT status of the best trial's returned round.
-    pub status: String,
+    /// Which solve produced the best trial's point: IPOPT's status of its round, or `start`.
+    pub status: SolveStatus,
     /// IPOPT iterations of the best trial (summed over proximal rounds).
     pub iterations: usize,
     /// Wall time of the best trial \[s\].

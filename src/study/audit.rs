@@ -274,7 +274,7 @@ pub fn audit_cell(
         resolved,
         drop,
         resolve_converged: trial.converged,
-        resolve_status: trial.status.clone(),
+        resolve_status: trial.status.to_string(),
         iterations: trial.iterations,
         wall_time_s: trial.wall_time_s,
         verdict,
@@ -317,7 +317,7 @@ fn replace_by_resolve(r: &mut CellResult, chain: &Chain, trial: TrialOutcome) ->
     r.trials.push(summary);
     r.beta = Some(trial.beta);
     r.source = "re-solved from the stored point".into();
-    r.status = trial.status.clone();
+    r.status = trial.status.to_string();
     r.converged = Some(trial.converged);
     r.max_violation = trial.validation.as_ref().map(|v| v.max_violation);
     r.feasible_trials += 1;

@@ -252,7 +252,7 @@ pub fn solve_cell(
         beta: solver_beta,
         solver_beta,
         source: ms.best.map_or("none".into(), |b| format!("trial {b}")),
-        status: ms.best_trial().unwrap_or(&ms.trials[0]).status.clone(),
+        status: ms.best_trial().unwrap_or(&ms.trials[0]).status.to_string(),
         max_violation: ms
             .best_trial()
             .and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),

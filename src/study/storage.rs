@@ -93,7 +93,7 @@ impl From<&TrialOutcome> for TrialSummary {
     fn from(t: &TrialOutcome) -> Self {
         TrialSummary {
             trial: t.trial,
-            status: t.status.clone(),
+            status: t.status.to_string(),
             beta: t.beta,
             max_violation: t.validation.as_ref().map(|v| v.max_violation),
             feasible: t.is_feasible(),

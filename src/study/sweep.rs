@@ -202,7 +202,7 @@ fn visit(
                 if backward { "backward" } else { "forward" },
                 from[best.trial]
             );
-            result.status = best.status.clone();
+            result.status = best.status.to_string();
             result.converged = Some(best.converged);
             result.max_violation = best.validation.as_ref().map(|v| v.max_violation);
             result.x = Some(best.x.clone());

@@ -128,6 +128,11 @@ impl IpoptStatus {
         }
     }
 
+    /// The status whose identifier is `name` (the inverse of [`Self::name`]), if there is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.name() == name)
+    }
+
     /// `true` for `Solve_Succeeded` and `Solved_To_Acceptable_Level`.
     pub fn is_success(self) -> bool {
         matches!(
@@ -140,6 +145,21 @@ impl IpoptStatus {
 impl std::fmt::Display for IpoptStatus {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{} ({})", self.name(), self.code())
+    }
+}
+
+/// Written and read as its identifier, e.g. `"Solve_Succeeded"`.
+impl serde::Serialize for IpoptStatus {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for IpoptStatus {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Self::from_name(&name)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown Ipopt status `{name}`")))
     }
 }
 
