@@ -1,6 +1,7 @@
 //! A `trial` child process that dies is run once more, then recorded as a failed trial
 //! naming the cell and trial; the cell (and the study) goes on.
 
+use sailcycler::nlp::solve::SolveStatus;
 use sailcycler::Executor;
 
 #[path = "common/one_cell.rs"]
@@ -14,7 +15,11 @@ fn dead_trial_children_are_recorded_not_fatal() {
     assert_eq!(ms.trials.len(), 2);
     assert!(ms.best.is_none());
     for t in &ms.trials {
-        assert!(t.status.starts_with("child process failed"), "{}", t.status);
+        assert!(
+            matches!(t.status, SolveStatus::ChildProcessFailed(_)),
+            "{}",
+            t.status
+        );
         assert!(!t.is_feasible() && !t.converged);
         assert!(t.beta.is_finite());
     }

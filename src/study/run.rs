@@ -336,7 +336,7 @@ fn cell_result(cell: &CellSpec, run: multistart::CellRun) -> CellResult {
         beta: solver_beta,
         solver_beta,
         source: ms.best.map_or("none".into(), |b| format!("trial {b}")),
-        status: best.unwrap_or(&ms.trials[0]).status.clone(),
+        status: best.unwrap_or(&ms.trials[0]).status.to_string(),
         max_violation: best.and_then(|t| t.validation.as_ref().map(|v| v.max_violation)),
         converged: best.map(|t| t.converged),
         feasible_trials,
