@@ -75,3 +75,4 @@ pub use nlp::multistart::Executor;
 pub use problem::{Problem, Solution, SolveOptions};
 pub use scalar::Scalar;
 pub mod study;
+pub mod transfer;

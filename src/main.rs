@@ -230,6 +230,20 @@ enum Command {
         #[arg(long)]
         top: Option<usize>,
     },
+    /// Solve one sail transfer (minimum time or minimum β) described by a TOML file.
+    ///
+    /// One ZOH_α sail leg from a start to a target (Cartesian state, Keplerian elements with
+    /// a fixed or free phase, or a planet at an epoch; docs/transfer.md); a seeded
+    /// multi-start with IPOPT, every final point validated by an independent tight
+    /// re-propagation. Writes `solution.json`; exits non-zero (naming every trial's IPOPT
+    /// status) when no trial is feasible.
+    Transfer(cli::transfer::TransferArgs),
+    /// Solve pykep's TOPS solar-sail problems P0–P5 (papers/tops/README.md).
+    ///
+    /// Formulated as pykep 3.0.1's `trajopt.gym.tops_ss` defines them (10 uniform ZOH
+    /// segments, cut 0.5, fixed time of flight, the six mismatch equalities); writes one
+    /// report per problem and summary.json, and prints a Markdown table.
+    Tops(cli::tops::TopsArgs),
 }
 
 fn main() -> ExitCode {
@@ -302,6 +316,8 @@ fn main() -> ExitCode {
             cli::mit::run(&problem, out, warm_start, &settings, !no_cross_check, quiet)
         }),
         Command::Ballistic { problem, out, top } => cli::ballistic::run(problem, out, top),
+        Command::Transfer(args) => cli::transfer::run(args),
+        Command::Tops(args) => cli::tops::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

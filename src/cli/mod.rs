@@ -8,6 +8,8 @@ pub mod info;
 pub mod mit;
 pub mod solve;
 pub mod study;
+pub mod tops;
+pub mod transfer;
 pub mod trial;
 
 use sailcycler::config::ProblemConfig;
