@@ -91,3 +91,240 @@ fn jacobian_and_hessian_match_central_differences() {
         }
     }
 }
+
+/// The start of the spiral tests and the constant tangential steering: the cone
+/// `a* = atan(1/√2)` that maximises the transverse acceleration `cos²a sin a`, the clock
+/// π/2 (in the orbit plane, towards the motion).
+fn tangential_spiral(beta: f64, tof: f64) -> (Vector6<f64>, Vector6<f64>) {
+    use sailcycler::dynamics::SailControl;
+    let x0 = Vector6::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+    let u = SailControl {
+        cone: (1.0 / 2f64.sqrt()).atan(),
+        clock: std::f64::consts::FRAC_PI_2,
+        beta,
+    };
+    let x1 = sailcycler::propagate::propagate_segment(&x0, &u, 0.0, tof, &Tolerances::new(1e-13))
+        .unwrap();
+    (x0, x1)
+}
+
+/// The steering direction `(cos a, sin a sin c, sin a cos c)` in `(û_r, û_t, û_h)`.
+fn direction(cone: f64, clock: f64) -> Vector6<f64> {
+    Vector6::new(
+        cone.cos(),
+        cone.sin() * clock.sin(),
+        cone.sin() * clock.cos(),
+        0.0,
+        0.0,
+        0.0,
+    )
+}
+
+fn state_toml(x: &Vector6<f64>) -> String {
+    let v: Vec<String> = x.iter().map(|v| format!("{v:.17e}")).collect();
+    format!("[{}]", v.join(", "))
+}
+
+/// A spiral flown with constant tangential steering for a known time (propagated directly,
+/// one segment) is the only two-segment transfer between its end states: the minimum-time
+/// NLP (time free in ±30 %) and the minimum-β NLP (β free, time fixed) both recover it.
+#[test]
+fn tangential_spiral_is_reproduced_by_both_objectives() {
+    let (beta, tof) = (0.05, 2.0 * std::f64::consts::PI);
+    let (x0, x1) = tangential_spiral(beta, tof);
+    assert!(
+        x1.fixed_rows::<3>(0).norm() > 1.05,
+        "the sail raised the orbit"
+    );
+    let cases = [
+        (
+            "min_time",
+            format!("tof_min = {}\ntof_max = {}", 0.7 * tof, 1.3 * tof),
+        ),
+        ("min_beta", format!("tof = {tof}")),
+    ];
+    for (objective, time) in cases {
+        let text = format!(
+            "objective = \"{objective}\"\n[sail]\nc_sail = {}\n[start]\nstate = {}\n[target]\nstate = {}\n[time]\n{time}\n[leg]\nn_seg = 2\ncut = 0.5\ngrid = \"uniform\"\n[solver]\ntrials = 4\nseed = 1\n",
+            if objective == "min_time" { beta } else { 0.08 },
+            state_toml(&x0),
+            state_toml(&x1),
+        );
+        let p = TransferConfig::from_toml(&text)
+            .unwrap()
+            .to_problem()
+            .unwrap();
+        // a random start is not a transfer: the validation can fail
+        let start = transfer::solve::random_start(&p, 1, 0);
+        assert!(!transfer::solve::validate(&p, &start).unwrap().feasible);
+        let r = transfer::solve(&p).unwrap();
+        let best = &r.trials[r.best.expect("a feasible trial")];
+        let v = best.validation.as_ref().unwrap();
+        assert!(
+            v.max_mismatch <= 1e-8,
+            "{objective}: mismatch {}",
+            v.max_mismatch
+        );
+        let pt = p.point(&best.y);
+        assert!(
+            (pt.times[2] - tof).abs() < 1e-6,
+            "{objective}: T = {}",
+            pt.times[2]
+        );
+        assert!(
+            (pt.beta - beta).abs() < 1e-7,
+            "{objective}: β = {}",
+            pt.beta
+        );
+        let want = direction((1.0 / 2f64.sqrt()).atan(), std::f64::consts::FRAC_PI_2);
+        for [a, c] in pt.controls {
+            assert!(
+                (direction(a, c) - want).norm() < 1e-5,
+                "{objective}: steering ({a}, {c})"
+            );
+        }
+    }
+}
+
+/// The error of parsing and validating `text`, as a string.
+fn refusal(text: &str) -> String {
+    match TransferConfig::from_toml(text).and_then(|c| c.to_problem()) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+const GOOD: &str = "objective = \"min_time\"\n[sail]\nc_sail = 0.05\n[start]\nstate = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0]\n[target]\nelements = { a = 1.2 }\n[time]\ntof_min = 2.0\ntof_max = 9.0\n";
+
+#[test]
+fn bad_inputs_are_refused_naming_field_value_and_range() {
+    assert!(TransferConfig::from_toml(GOOD)
+        .unwrap()
+        .to_problem()
+        .is_ok());
+    let cases = [
+        (
+            "tof_min = 2.0\ntof_max = 9.0",
+            "tof = 0.0",
+            "`time.tof` = 0",
+            "> 0",
+        ),
+        (
+            "tof_min = 2.0\ntof_max = 9.0",
+            "tof = -3.0",
+            "`time.tof` = -3",
+            "> 0",
+        ),
+        (
+            "tof_max = 9.0",
+            "tof_max = 1.0",
+            "`time.tof_max` = 1",
+            "≥ time.tof_min",
+        ),
+        ("c_sail = 0.05", "c_sail = 0.0", "`sail.c_sail` = 0", "> 0"),
+        (
+            "c_sail = 0.05",
+            "c_sail = -0.1",
+            "`sail.c_sail` = -0.1",
+            "> 0",
+        ),
+        (
+            "[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]",
+            "[1.0, 0.0, 0.0, nan, 1.0, 0.0]",
+            "`start.state[3]` = NaN",
+            "finite",
+        ),
+        (
+            "a = 1.2",
+            "a = 1.2, e = 1.5",
+            "`target.elements.e` = 1.5",
+            "0 ≤ e < 1",
+        ),
+        ("a = 1.2", "a = -1.0", "`target.elements.a` = -1", "> 0"),
+        (
+            "\"min_time\"",
+            "\"fastest\"",
+            "`objective` = fastest",
+            "min_beta",
+        ),
+    ];
+    for (from, to, field_value, allowed) in cases {
+        let text = GOOD.replacen(from, to, 1);
+        let e = refusal(&text);
+        assert!(e.contains(field_value) && e.contains(allowed), "{to}: {e}");
+    }
+    let e = refusal(&format!(
+        "{GOOD}[leg]\nn_seg = 0\ncut = 0.5\ngrid = \"uniform\"\n"
+    ));
+    assert!(e.contains("`leg.n_seg` = 0"), "{e}");
+    let e = refusal(&format!(
+        "{GOOD}[leg]\nn_seg = 4\ncut = 1.5\ngrid = \"uniform\"\n"
+    ));
+    assert!(e.contains("`leg.cut` = 1.5"), "{e}");
+    let e = refusal(&GOOD.replacen("\"min_time\"", "\"min_beta\"", 1));
+    assert!(e.contains("`time.tof`") && e.contains("fixed"), "{e}");
+    let e = refusal(&GOOD.replacen(
+        "[target]\nelements = { a = 1.2 }",
+        "[target]\nbody = \"Mars\"",
+        1,
+    ));
+    assert!(
+        e.contains("`target.body` = Mars") && e.contains("system"),
+        "{e}"
+    );
+}
+
+/// A target out of reach at the bound (r = 1 → r = 3 in 1 TU with a weak sail): every
+/// trial ends with IPOPT's status, none is reported as a transfer, and the command exits
+/// non-zero naming the statuses.
+#[test]
+fn unreachable_target_reports_the_solver_status() {
+    let text = GOOD
+        .replacen("c_sail = 0.05", "c_sail = 0.01", 1)
+        .replacen("a = 1.2", "a = 3.0", 1)
+        .replacen("tof_min = 2.0\ntof_max = 9.0", "tof_min = 0.5\ntof_max = 1.0", 1)
+        + "[leg]\nn_seg = 4\ncut = 0.5\ngrid = \"uniform\"\n[solver]\ntrials = 2\nseed = 0\ntol = 1e-9\nmax_iter = 200\nintegrator_tol = 1e-12\nvalidation_tol = 1e-13\nfeasibility_tol = 1e-8\nhessian = \"exact\"\n";
+    let p = TransferConfig::from_toml(&text)
+        .unwrap()
+        .to_problem()
+        .unwrap();
+    let r = transfer::solve(&p).unwrap();
+    assert_eq!(r.best, None);
+    assert!(r
+        .trials
+        .iter()
+        .all(|t| !t.feasible() && !t.status.is_empty()));
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("unreachable.toml");
+    std::fs::write(&file, &text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sailcycler"))
+        .args(["transfer", "--quiet", "--out"])
+        .arg(dir.path().join("out"))
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("no trial converged"), "{stderr}");
+    assert!(stderr.contains(&r.trials[0].status), "{stderr}");
+}
+
+/// TOPS P4 (circular to e = 0.3 in 13 TU) as pykep defines it, solved feasibly.
+#[test]
+fn tops_p4_is_solved_feasibly() {
+    use sailcycler::transfer::{config::SolverConfig, tops};
+    let data =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("papers/tops/data/_tops_ss.json");
+    let entries = tops::load(&data).unwrap();
+    assert_eq!(entries.len(), 6);
+    let settings = SolverConfig {
+        trials: 3,
+        ..SolverConfig::default()
+    };
+    let p = tops::problem("P4", &entries["P4"], 10, settings, None).unwrap();
+    assert_eq!((p.tof_min, p.tof_max), (13.0, 13.0));
+    let r = transfer::solve(&p).unwrap();
+    let best = &r.trials[r.best.expect("a feasible P4 transfer")];
+    assert!(best.validation.as_ref().unwrap().max_mismatch <= 1e-8);
+    assert_eq!(best.objective, 13.0);
+}

@@ -11,6 +11,10 @@ iterations (parsed from IPOPT's own summary line) and wall time per successful s
     benches/.venv/bin/python papers/tops/pykep_tops.py --trials 20 --seed 0 --out papers/tops/results/pykep.json
     ... --min-time 0.5     # the time of flight freed to [0.5 T, T] and minimised
 
+Every start runs in a child process of this script (`--worker`), because pykep 3.0.1
+crashes the process (segmentation fault) on some starts; such a start counts as a failure
+with status "crashed (signal N)".
+
 Only pykep's and pygmo's public API is used.
 """
 
@@ -19,6 +23,7 @@ import json
 import os
 import re
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -70,6 +75,29 @@ def solve_once(prob, seed, max_iter):
     }
 
 
+def make_problem(name, min_time):
+    """pykep's TOPS solar-sail problem `name` (time of flight freed to [f T, T] with `min_time` = f)."""
+    udp = pk.trajopt.gym.tops_ss(name)
+    if min_time is not None:
+        hi = udp.udp.tof_bounds[1]
+        udp.udp.tof_bounds = [min_time * hi, hi]
+    return pg.problem(udp)
+
+
+def run_in_child(name, seed, args):
+    """One start in a child process; a crash is a failed start."""
+    cmd = [sys.executable, os.path.abspath(__file__), "--worker", name, "--seed", str(seed),
+           "--max-iter", str(args.max_iter), "--out", "-"]
+    if args.min_time is not None:
+        cmd += ["--min-time", str(args.min_time)]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        return {"seed": seed, "status": f"crashed (signal {-p.returncode})" if p.returncode < 0
+                else f"failed (exit {p.returncode})", "iterations": None, "wall_s": None,
+                "objective": None, "max_mismatch": None, "feasible": False, "x": None}
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--problems", default="P0,P1,P2,P3,P4,P5")
@@ -78,19 +106,19 @@ def main():
     ap.add_argument("--max-iter", type=int, default=500)
     ap.add_argument("--min-time", type=float, default=None)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--worker", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.worker is not None:
+        r = solve_once(make_problem(args.worker, args.min_time), args.seed, args.max_iter)
+        print(json.dumps(r))
+        return
     results = {"pykep": "3.0.1", "pygmo": pg.__version__, "trials": args.trials,
                "seed": args.seed, "max_iter": args.max_iter, "min_time": args.min_time,
                "problems": {}}
     print("| problem | feasible / trials | best T | median T | median iterations | median wall [s] |")
     print("|---|---|---|---|---|---|")
     for name in args.problems.split(","):
-        udp = pk.trajopt.gym.tops_ss(name)
-        if args.min_time is not None:
-            hi = udp.udp.tof_bounds[1]
-            udp.udp.tof_bounds = [args.min_time * hi, hi]
-        prob = pg.problem(udp)
-        runs = [solve_once(prob, args.seed + k, args.max_iter) for k in range(args.trials)]
+        runs = [run_in_child(name, args.seed + k, args) for k in range(args.trials)]
         ok = [r for r in runs if r["feasible"]]
         med = lambda v: statistics.median(v) if v else None
         row = {

@@ -124,9 +124,9 @@ pub struct TimeConfig {
 
 /// The ZOH_α leg of the transfer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct LegConfig {
-    /// Number of constant-steering segments (default 10).
+    /// Number of constant-steering segments (default 10); every field has its default.
     pub n_seg: usize,
     /// Forward–backward cut α_cut ∈ \[0, 1\] (default 0.5).
     pub cut: f64,
@@ -146,7 +146,7 @@ impl Default for LegConfig {
 
 /// Solver and multi-start settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct SolverConfig {
     /// Number of random starts (default 8).
     pub trials: usize,

@@ -118,11 +118,14 @@ pub fn validate(problem: &TransferProblem, y: &[f64]) -> Result<TransferValidati
 pub fn run_trial(problem: &TransferProblem, k: usize, start: Vec<f64>) -> Result<Trial> {
     let s = &problem.settings;
     let mut nlp = TransferNlp::new(problem, start, s.integrator_tol);
+    // IPOPT's own test is on the scaled problem (`tol`) with a loose absolute violation
+    // limit (`constr_viol_tol` = 1e-4): require 1 % of the feasibility threshold unscaled
     let options = IpoptOptions {
         tol: s.tol,
         max_iter: s.max_iter,
         ..IpoptOptions::default()
-    };
+    }
+    .with("constr_viol_tol", 0.01 * s.feasibility_tol);
     let sol = ipopt::solve(&mut nlp, &options)?;
     let (lo, hi) = problem.bounds();
     let y: Vec<f64> = sol
