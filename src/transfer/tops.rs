@@ -10,8 +10,8 @@
 //! to find a feasible steering) over a 10-segment ZOH leg on a uniform grid with cut 0.5,
 //! the cone in `[−π/2 + 10⁻³, π/2 − 10⁻³]`, the clock in `[0, 2π]`, subject to the six
 //! mismatch equalities, with the dynamics `r'' = −r/|r|³ + c cos²a/|r|² n̂`. Note that this
-//! scaling makes `c` the sail's acceleration at `|r| = L`, not at unit distance, when
-//! `|r_s| ≠ 1` (P5).
+//! scaling makes the sail's acceleration `c_sail L²/|r|²` in the data's units (`c_sail` at
+//! `|r| = L`), not `c_sail/|r|²`, when `|r_s| ≠ 1` (P5: `L = 0.7`).
 
 use super::boundary::Boundary;
 use super::config::SolverConfig;
