@@ -125,11 +125,12 @@ fn state_toml(x: &Vector6<f64>) -> String {
     format!("[{}]", v.join(", "))
 }
 
-/// A spiral flown with constant tangential steering for a known time (propagated directly,
-/// one segment) is the only two-segment transfer between its end states: the minimum-time
-/// NLP (time free in ±30 %) and the minimum-β NLP (β free, time fixed) both recover it.
+/// A spiral flown with constant tangential steering for a known time T* (propagated
+/// directly, one segment). With three segments and T fixed, the six steering angles meet the
+/// six mismatch equations in isolated points, and the NLP recovers the tangential steering;
+/// with T free (±30 %) the minimum time is at most T*, and with β free at most β*.
 #[test]
-fn tangential_spiral_is_reproduced_by_both_objectives() {
+fn tangential_spiral_is_reproduced() {
     let (beta, tof) = (0.05, 2.0 * std::f64::consts::PI);
     let (x0, x1) = tangential_spiral(beta, tof);
     assert!(
@@ -137,16 +138,17 @@ fn tangential_spiral_is_reproduced_by_both_objectives() {
         "the sail raised the orbit"
     );
     let cases = [
+        ("min_time", beta, format!("tof = {tof}")),
         (
             "min_time",
+            beta,
             format!("tof_min = {}\ntof_max = {}", 0.7 * tof, 1.3 * tof),
         ),
-        ("min_beta", format!("tof = {tof}")),
+        ("min_beta", 0.08, format!("tof = {tof}")),
     ];
-    for (objective, time) in cases {
+    for (case, (objective, c_sail, time)) in cases.into_iter().enumerate() {
         let text = format!(
-            "objective = \"{objective}\"\n[sail]\nc_sail = {}\n[start]\nstate = {}\n[target]\nstate = {}\n[time]\n{time}\n[leg]\nn_seg = 2\ncut = 0.5\ngrid = \"uniform\"\n[solver]\ntrials = 4\nseed = 1\n",
-            if objective == "min_time" { beta } else { 0.08 },
+            "objective = \"{objective}\"\n[sail]\nc_sail = {c_sail}\n[start]\nstate = {}\n[target]\nstate = {}\n[time]\n{time}\n[leg]\nn_seg = 3\ncut = 0.5\ngrid = \"uniform\"\n[solver]\ntrials = 4\nseed = 1\n",
             state_toml(&x0),
             state_toml(&x1),
         );
@@ -158,30 +160,40 @@ fn tangential_spiral_is_reproduced_by_both_objectives() {
         let start = transfer::solve::random_start(&p, 1, 0);
         assert!(!transfer::solve::validate(&p, &start).unwrap().feasible);
         let r = transfer::solve(&p).unwrap();
-        let best = &r.trials[r.best.expect("a feasible trial")];
+        let outcomes: Vec<_> = r
+            .trials
+            .iter()
+            .map(|t| {
+                (
+                    t.status.clone(),
+                    t.validation.as_ref().map(|v| v.max_mismatch),
+                )
+            })
+            .collect();
+        let best = &r.trials[r
+            .best
+            .unwrap_or_else(|| panic!("case {case}: no feasible trial: {outcomes:?}"))];
         let v = best.validation.as_ref().unwrap();
         assert!(
             v.max_mismatch <= 1e-8,
-            "{objective}: mismatch {}",
+            "case {case}: mismatch {}",
             v.max_mismatch
         );
         let pt = p.point(&best.y);
-        assert!(
-            (pt.times[2] - tof).abs() < 1e-6,
-            "{objective}: T = {}",
-            pt.times[2]
-        );
-        assert!(
-            (pt.beta - beta).abs() < 1e-7,
-            "{objective}: β = {}",
-            pt.beta
-        );
-        let want = direction((1.0 / 2f64.sqrt()).atan(), std::f64::consts::FRAC_PI_2);
-        for [a, c] in pt.controls {
-            assert!(
-                (direction(a, c) - want).norm() < 1e-5,
-                "{objective}: steering ({a}, {c})"
-            );
+        let t = pt.times[3];
+        match case {
+            0 => {
+                assert_eq!(t, tof);
+                let want = direction((1.0 / 2f64.sqrt()).atan(), std::f64::consts::FRAC_PI_2);
+                for [a, c] in pt.controls {
+                    assert!(
+                        (direction(a, c) - want).norm() < 1e-5,
+                        "steering ({a}, {c})"
+                    );
+                }
+            }
+            1 => assert!(t <= tof + 1e-9 && t > 0.7 * tof, "T = {t}, T* = {tof}"),
+            _ => assert!(pt.beta <= beta + 1e-9 && pt.beta > 0.0, "β = {}", pt.beta),
         }
     }
 }
