@@ -11,7 +11,7 @@ pub struct SegmentReport {
     pub t_start: f64,
     /// Duration \[TU\].
     pub duration: f64,
-    /// Cone angle \[deg\] (negative: the same direction as |a| with the clock turned by 180°).
+    /// Cone angle \[deg\] (negative: the same direction as |a| with the clock shifted by 180°).
     pub cone_deg: f64,
     /// Clock angle \[deg\].
     pub clock_deg: f64,
