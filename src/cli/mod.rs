@@ -10,6 +10,8 @@ pub mod slurm;
 pub mod solve;
 pub mod status;
 pub mod study;
+pub mod tops;
+pub mod transfer;
 pub mod trial;
 
 use sailcycler::config::ProblemConfig;
