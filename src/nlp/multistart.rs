@@ -9,9 +9,10 @@
 //!
 //! **Threads or processes.** Debian's Ipopt 3.11 / MUMPS is not thread-safe, so the IPOPT
 //! wrapper serialises everything inside Ipopt with a process-wide lock and threads only
-//! overlap in the propagation. After [`use_processes`] (the `study` command calls it with its
-//! own executable) every trial runs in a child process (`sailcycler trial`, JSON over
-//! stdin/stdout) instead, so trials run truly in parallel; results are identical.
+//! overlap in the propagation. With [`Executor::ChildProcesses`] (the CLI passes its own
+//! executable) every trial runs in a child process (`sailcycler trial`, JSON over
+//! stdin/stdout) instead, so trials run truly in parallel; results are identical. Every
+//! entry point takes its executor from the caller; nothing process-wide chooses it.
 //!
 //! Seeds: trial `i` of the cell with key `k` draws from `ChaCha8(seed ⊕ fnv1a(k) ⊕ i·φ)`,
 //! so a cell's result does not depend on which shard or in which order it runs. `sailcycler
@@ -32,17 +33,6 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::PathBuf;
-use std::sync::OnceLock;
-
-static TRIAL_EXE: OnceLock<PathBuf> = OnceLock::new();
-
-/// Run every later trial in a child process of `exe` (a `sailcycler` binary; its hidden
-/// `trial` subcommand is [`run_trial_request`]). Can be set once per process. The process-wide
-/// default of [`run_cell`] and the studies; [`run_cell_on`] and
-/// [`crate::problem::Problem::solve`] take an [`Executor`] instead.
-pub fn use_processes(exe: PathBuf) {
-    let _ = TRIAL_EXE.set(exe);
-}
 
 /// Where the trials of a multi-start run.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -55,15 +45,6 @@ pub enum Executor {
     /// Each trial in a child process of this `sailcycler` executable (`sailcycler trial`,
     /// JSON over stdin/stdout): truly parallel, every trial reproducible on its own.
     ChildProcesses(PathBuf),
-}
-
-impl Executor {
-    /// The process-wide default: child processes after [`use_processes`], threads otherwise.
-    pub fn process_default() -> Self {
-        TRIAL_EXE
-            .get()
-            .map_or(Executor::Threads, |e| Executor::ChildProcesses(e.clone()))
-    }
 }
 
 /// One trial to run: the cell's problem, the starting point and the trial index.
@@ -232,7 +213,7 @@ pub fn trial_starts(
 }
 
 /// How many trials a cell runs ([`trial_starts`]), the early-stop batch and the screening
-/// ([`run_cell`]).
+/// ([`run_cell_on`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TrialPlan {
     /// Trials from the warm starts (seeded default guesses without any).
@@ -269,7 +250,7 @@ pub fn screening_rank(outcomes: &[TrialOutcome]) -> Vec<usize> {
     rank
 }
 
-/// The trials of one cell ([`run_cell`]).
+/// The trials of one cell ([`run_cell_on`]).
 #[derive(Debug, Clone)]
 pub struct CellRun {
     /// Every trial's outcome (screened-out trials with their screening outcome), by index.
@@ -280,7 +261,8 @@ pub struct CellRun {
     pub screened_out: usize,
 }
 
-/// Run the trials of one cell in parallel and pick the best validated-feasible one.
+/// Run the trials of one cell in parallel, where `executor` says, and pick the best
+/// validated-feasible one.
 ///
 /// With a [`Screening`] (and more trials than it keeps) every trial is screened first and
 /// only the kept ones go on. With `stale = k > 0` the trials (the kept ones) run in batches
@@ -288,26 +270,6 @@ pub struct CellRun {
 /// (not the first one) that did not lower the best validated-feasible β by more than
 /// [`STALE_IMPROVEMENT`] relative. Both rules depend only on the trials' outcomes in index
 /// order, not on the number of cores.
-pub fn run_cell(
-    chain: &Chain,
-    cfg: &ProblemConfig,
-    key: &str,
-    warm: &[Vec<f64>],
-    plan: TrialPlan,
-    sizes: &PerturbationSizes,
-) -> Result<CellRun> {
-    run_cell_on(
-        &Executor::process_default(),
-        chain,
-        cfg,
-        key,
-        warm,
-        plan,
-        sizes,
-    )
-}
-
-/// [`run_cell`] with its trials run by `executor`.
 pub fn run_cell_on(
     executor: &Executor,
     chain: &Chain,
@@ -418,13 +380,13 @@ pub fn run_cell_on(
 /// (`study.stale_trials`).
 pub const STALE_IMPROVEMENT: f64 = 1e-6;
 
-/// Multi-start of `sailcycler solve`: [`run_cell`] with the key `""`
+/// Multi-start of `sailcycler solve` as threads of this process: [`run_cell_on`] with the
+/// key `""`
 /// and `guess.trials` trials. Without a warm start every trial starts from a seeded default
 /// guess; with one, trial 0 starts from it and the others from seeded perturbations of it
-/// (default [`PerturbationSizes`]). Trials run as threads (or as child processes after
-/// [`use_processes`]).
+/// (default [`PerturbationSizes`]).
 pub fn multi_start(chain: &Chain, cfg: &ProblemConfig, warm: Option<&[f64]>) -> Result<MultiStart> {
-    multi_start_on(&Executor::process_default(), chain, cfg, warm)
+    multi_start_on(&Executor::Threads, chain, cfg, warm)
 }
 
 /// [`multi_start`] with its trials run by `executor`.

@@ -102,10 +102,10 @@ pub struct StudySpec {
     pub fresh_trials: usize,
     /// Stop a cell's multi-start early: trials run in batches of this many, and the cell stops
     /// after a batch that did not lower the best β (0, the default: run every trial). See
-    /// `multistart::run_cell`; each cell records how many trials it skipped.
+    /// `multistart::run_cell_on`; each cell records how many trials it skipped.
     pub stale_trials: usize,
     /// Screen each cell's trials before their full solves (`screen = { iterations = 100,
-    /// keep = 2 }`; absent: solve every trial): `multistart::Screening`. Each cell records how
+    /// keep = 2 }`; absent: solve every trial): `config::Screening`. Each cell records how
     /// many trials it screened out.
     pub screen: Option<Screening>,
     /// Optional cell file (e.g. `…/cells/p7.json` of an extension study) whose solution

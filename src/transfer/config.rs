@@ -4,7 +4,8 @@
 //! naming the field, the value and the allowed range ([`TransferConfig::to_problem`]).
 
 use super::boundary::Boundary;
-use super::nlp::{Objective, TimeGrid, TransferProblem};
+pub use super::problem::SolverConfig;
+use super::problem::{Objective, TimeGrid, TransferProblem};
 use crate::error::{Error, Result};
 use crate::leg::LegShape;
 use crate::system::ephemeris::Elements;
@@ -140,43 +141,6 @@ impl Default for LegConfig {
             n_seg: 10,
             cut: 0.5,
             grid: "uniform".to_owned(),
-        }
-    }
-}
-
-/// Solver and multi-start settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SolverConfig {
-    /// Number of random starts (default 8).
-    pub trials: usize,
-    /// Seed of the random starts (default 0).
-    pub seed: u64,
-    /// IPOPT tolerance (default 1e-9).
-    pub tol: f64,
-    /// IPOPT iteration limit per start (default 500).
-    pub max_iter: u32,
-    /// Integrator tolerance of the solver's evaluations (default 1e-12).
-    pub integrator_tol: f64,
-    /// Integrator tolerance of the independent validation (default 1e-13).
-    pub validation_tol: f64,
-    /// Largest mismatch a validated transfer may have (default 1e-8).
-    pub feasibility_tol: f64,
-    /// `"exact"` (the leg's exact Hessian) or `"lbfgs"` (IPOPT's quasi-Newton).
-    pub hessian: String,
-}
-
-impl Default for SolverConfig {
-    fn default() -> Self {
-        Self {
-            trials: 8,
-            seed: 0,
-            tol: 1e-9,
-            max_iter: 500,
-            integrator_tol: 1e-12,
-            validation_tol: 1e-13,
-            feasibility_tol: 1e-8,
-            hessian: "exact".to_owned(),
         }
     }
 }

@@ -2,18 +2,20 @@
 //! with the weakest sail (docs/transfer.md), and the TOPS solar-sail problems ([`tops`]).
 //!
 //! ```text
-//! TOML (config) → TransferProblem (nlp) → seeded multi-start with IPOPT (solve)
+//! TOML (config) → TransferProblem (problem) → NLP (nlp) → seeded multi-start with IPOPT (solve)
 //!               → independent tight re-propagation of every final point → JSON (report)
 //! ```
 
 pub mod boundary;
 pub mod config;
 pub mod nlp;
+pub mod problem;
 pub mod report;
 pub mod solve;
 pub mod tops;
 
 pub use config::TransferConfig;
-pub use nlp::{Objective, TimeGrid, TransferNlp, TransferProblem};
+pub use nlp::TransferNlp;
+pub use problem::{Objective, SolverConfig, TimeGrid, TransferProblem};
 pub use report::TransferReport;
 pub use solve::{solve, MultiStart, TransferValidation, Trial};

@@ -26,11 +26,11 @@
 //! ```
 
 use super::boundary::{Boundary, BoundaryState};
-use super::config::SolverConfig;
+pub use super::problem::{Objective, TimeGrid, TransferProblem};
 use crate::error::Result;
 use crate::leg::grid::{chain_to_grid, node_times, partial_sums, softmax};
 use crate::leg::hessian::{LegHessian, LegIndex};
-use crate::leg::{LegInput, LegJacobian, LegShape};
+use crate::leg::{LegInput, LegJacobian};
 use crate::nlp::ipopt::NlpProblem;
 use crate::propagate::Tolerances;
 use nalgebra::{DMatrix, Vector6};
@@ -40,53 +40,6 @@ use std::f64::consts::{FRAC_PI_2, PI};
 pub const CONE_MARGIN: f64 = 1e-3;
 /// Bound of the free softmax logits, `|w_j| ≤ 4` (the chain's `LOGIT_BOUND`).
 pub const LOGIT_BOUND: f64 = 4.0;
-
-/// What is minimised.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Objective {
-    /// The time of flight, with the sail's c_sail fixed.
-    MinTime,
-    /// The sail's c_sail (β), with the time of flight fixed.
-    MinBeta,
-}
-
-/// How the leg's time grid is parametrised.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TimeGrid {
-    /// Segments of equal length `T/n`.
-    Uniform,
-    /// Segment shares `σ = softmax(w)` with free logits (the last pinned to 0).
-    Softmax,
-}
-
-/// A validated transfer problem.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TransferProblem {
-    /// What is minimised.
-    pub objective: Objective,
-    /// Fixed c_sail (min_time) or the starting value of β (min_beta).
-    pub c_sail: Option<f64>,
-    /// Upper bound of β for min_beta.
-    pub c_sail_max: f64,
-    /// Departure boundary.
-    pub start: Boundary,
-    /// Arrival boundary.
-    pub target: Boundary,
-    /// Lower bound of the time of flight \[TU\].
-    pub tof_min: f64,
-    /// Upper bound of the time of flight \[TU\].
-    pub tof_max: f64,
-    /// Segments and cut of the leg.
-    pub shape: LegShape,
-    /// Time-grid parametrisation.
-    pub grid: TimeGrid,
-    /// Give IPOPT the exact Hessian (else its limited-memory quasi-Newton).
-    pub exact_hessian: bool,
-    /// Solver settings.
-    pub settings: SolverConfig,
-    /// Days per TU when the problem has a system.
-    pub time_unit_days: Option<f64>,
-}
 
 /// Positions of the decision variables in `y`.
 #[derive(Debug, Clone, Copy, PartialEq)]
