@@ -48,7 +48,11 @@ fn committed_inputs_load() {
         if !backend::loads_in_this_build(&text) {
             continue;
         }
-        let loaded = if text.contains("[study]") {
+        let loaded = if text.lines().any(|l| l.trim() == "kind = \"transfer\"") {
+            // a sail transfer (docs/transfer.md)
+            sailcycler::transfer::TransferConfig::from_toml(&text)
+                .and_then(|c| c.to_problem().map(|_| ()))
+        } else if text.contains("[study]") {
             // and the study.toml a run writes back reads as the same study
             StudyConfig::from_toml(&text).and_then(|cfg| {
                 let again = StudyConfig::from_toml(&toml::to_string(&cfg)?)?;
