@@ -8,20 +8,10 @@ use std::process::{Command, Output};
 
 const BIN: &str = env!("CARGO_BIN_EXE_sailcycler");
 
-/// Three rows of two self-cycler cells (Nℓ = 3, 4, 5 × v∞ ≥ 0.5, 1 km/s), one trial each.
-/// Cells are ordered column by column, so slice I of 3 is row I: a cell waits only for the
+/// The CI Slurm test's study (.ci/slurm/rows.toml): three rows of two self-cycler cells
+/// (Nℓ = 3, 4, 5 × v∞ ≥ 0.5, 1 km/s), one trial each. Cells are ordered column by column, so slice I of 3 is row I: a cell waits only for the
 /// cell before it in its own slice, and slices can run alone.
-const STUDY: &str = r#"[study]
-kind = "self_cycler"
-name = "rows"
-planet = "Earth"
-n_legs = [3, 4, 5]
-vinf_lower_km_s = [0.5, 1.0]
-trials = 1
-[problem]
-system = "simple"
-n_seg = 3
-"#;
+const STUDY: &str = include_str!("../.ci/slurm/rows.toml");
 
 /// Run the binary in `dir` with `PATH` emptied of Slurm (no `sbatch`, `sacct`, `scontrol`).
 fn run(dir: &Path, args: &[&str]) -> Output {
