@@ -8,9 +8,9 @@ use nalgebra::{SVector, Vector6};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use sailcycler::chain::hessian::ChainHessian;
+use sailcycler::config::WarmStart;
 use sailcycler::leg::hessian::{LegHessian, LegIndex};
 use sailcycler::leg::{mismatch, LegInput, LegJacobian, LegShape};
-use sailcycler::config::WarmStart;
 use sailcycler::propagate::Tolerances;
 use sailcycler::{Executor, SolveOptions};
 
