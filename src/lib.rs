@@ -71,8 +71,8 @@ pub mod system;
 pub mod units;
 
 pub use error::{Error, Result};
-pub use nlp::multistart::Executor;
-pub use problem::{Problem, Solution, SolveOptions};
+pub use nlp::multistart::{Executor, TrialEvent};
+pub use problem::{Problem, Solution, SolveOptions, SolveTolerances};
 pub use scalar::Scalar;
 pub mod study;
 pub mod transfer;

@@ -154,6 +154,12 @@ enum Command {
         /// audit it again, up to 6 times; then rewrite grid.csv and summary.json.
         #[arg(long)]
         update: bool,
+        /// Continuation grids: visit the cells in dependency order and give a cell the point
+        /// of a tighter neighbour (lower v∞ caps) when that is lower than its own, before
+        /// auditing it with updates; one pass leaves the grid audited and monotone (each cell
+        /// no higher than its tighter neighbours). Implies --update; not with --sample.
+        #[arg(long)]
+        carry: bool,
         /// Only the summary line.
         #[arg(short, long)]
         quiet: bool,
@@ -287,6 +293,7 @@ fn main() -> ExitCode {
             jobs,
             out,
             update,
+            carry,
             quiet,
         } => cli::audit::run(
             dir,
@@ -297,6 +304,7 @@ fn main() -> ExitCode {
                 tolerance,
                 jobs,
                 update,
+                carry,
             },
             quiet,
         ),

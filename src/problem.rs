@@ -32,12 +32,13 @@
 use crate::chain::Chain;
 use crate::config::{ProblemConfig, WarmStart};
 use crate::error::{Error, Result};
-use crate::nlp::multistart::{multi_start_on, Executor};
+use crate::nlp::multistart::{multi_start_on, Executor, TrialEvent};
 use crate::nlp::solve::{MultiStart, SolveStatus, StopReason, TrialOutcome};
 use crate::nlp::validate::Validation;
 use crate::nlp::warm_start;
 use crate::report::solution::SolutionReport;
 use std::path::Path;
+use std::sync::Arc;
 
 /// A validated minimum-β problem: its configuration and the chain it defines.
 #[derive(Debug)]
@@ -80,7 +81,8 @@ impl Problem {
     }
 
     /// Solve by the seeded multi-start; an error when no trial is validated feasible
-    /// ([`Error::NoFeasibleTrial`], naming every trial's status).
+    /// ([`Error::NoFeasibleTrial`], naming every trial's status). The options' overrides
+    /// pass the same range checks as the file's fields, before any solve starts.
     pub fn solve(&self, opts: &SolveOptions) -> Result<Solution> {
         let mut cfg = self.config.clone();
         if let Some(t) = opts.trials {
@@ -92,17 +94,22 @@ impl Problem {
         if let Some(w) = &opts.warm_start {
             cfg.guess.warm_start = w.clone();
         }
-        // the options pass the same checks as the file's fields
-        cfg.to_chain()?;
-        let warm = warm_start::start(&self.chain, &cfg.guess.warm_start)?;
-        let ms = multi_start_on(&opts.executor, &self.chain, &cfg, warm.as_deref())?;
+        opts.tolerances.apply(&mut cfg);
+        let chain = cfg.to_chain()?;
+        let warm = warm_start::start(&chain, &cfg.guess.warm_start)?;
+        let observe = |e: &TrialEvent| {
+            if let Some(p) = &opts.progress {
+                p(e)
+            }
+        };
+        let ms = multi_start_on(&opts.executor, &chain, &cfg, warm.as_deref(), &observe)?;
         let Some(best) = ms.best else {
             let statuses: Vec<String> = ms.trials.iter().map(|t| t.status.to_string()).collect();
             return Err(Error::NoFeasibleTrial {
                 statuses: statuses.join(", "),
             });
         };
-        let report = SolutionReport::new(&self.chain, &cfg, &ms, best);
+        let report = SolutionReport::new(&chain, &cfg, &ms, best);
         Ok(Solution {
             report,
             multi_start: ms,
@@ -111,8 +118,47 @@ impl Problem {
     }
 }
 
-/// How [`Problem::solve`] runs: overrides of the problem's `guess` section and the executor.
-#[derive(Debug, Clone, Default)]
+/// Overrides of a problem's stopping and feasibility tolerances for one solve (each `None`:
+/// the problem file's value).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SolveTolerances {
+    /// IPOPT's convergence tolerance on the scaled KKT error (`solver.tol`).
+    pub kkt: Option<f64>,
+    /// IPOPT's constraint violation tolerance, non-dimensional (`solver.constr_viol_tol`).
+    pub constraint_violation: Option<f64>,
+    /// Relative change of β over a round at ρ ≤ ρ_min below which the minimum-β iteration
+    /// has converged (`solver.proximal_beta_tol`).
+    pub beta_change: Option<f64>,
+    /// Relative and absolute tolerance of the integrator inside the solver
+    /// (`integrator.tol`).
+    pub integrator: Option<f64>,
+    /// Largest violation, non-dimensional, at which the independent re-propagation still
+    /// calls a point feasible (`integrator.feasibility_tol`).
+    pub feasibility: Option<f64>,
+}
+
+impl SolveTolerances {
+    /// Write the overrides into `cfg`.
+    fn apply(&self, cfg: &mut ProblemConfig) {
+        let set = |field: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *field = v;
+            }
+        };
+        set(&mut cfg.solver.tol, self.kkt);
+        set(&mut cfg.solver.constr_viol_tol, self.constraint_violation);
+        set(&mut cfg.solver.proximal_beta_tol, self.beta_change);
+        set(&mut cfg.integrator.tol, self.integrator);
+        set(&mut cfg.integrator.feasibility_tol, self.feasibility);
+    }
+}
+
+/// What [`SolveOptions::progress`] is called with after every solve of a trial.
+pub type Progress = dyn Fn(&TrialEvent) + Send + Sync;
+
+/// How [`Problem::solve`] runs: overrides of the problem's `guess` section and tolerances,
+/// the executor, and an observer of the trials.
+#[derive(Clone, Default)]
 pub struct SolveOptions {
     /// Number of trials (`guess.trials` when `None`).
     pub trials: Option<usize>,
@@ -120,8 +166,29 @@ pub struct SolveOptions {
     pub seed: Option<u64>,
     /// Starting point of trial 0 (`guess.warm_start` when `None`).
     pub warm_start: Option<WarmStart>,
+    /// Overrides of the stopping and feasibility tolerances.
+    pub tolerances: SolveTolerances,
     /// Where the trials run (threads of this process by default).
     pub executor: Executor,
+    /// Called after every screening solve and every full solve of a trial, from the thread
+    /// that ran it, as the solves finish (`None`: nothing is called).
+    pub progress: Option<Arc<Progress>>,
+}
+
+impl std::fmt::Debug for SolveOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SolveOptions")
+            .field("trials", &self.trials)
+            .field("seed", &self.seed)
+            .field("warm_start", &self.warm_start)
+            .field("tolerances", &self.tolerances)
+            .field("executor", &self.executor)
+            .field(
+                "progress",
+                &self.progress.as_ref().map(|_| "Fn(&TrialEvent)"),
+            )
+            .finish()
+    }
 }
 
 /// The outcome of [`Problem::solve`]: the report written as `solution.json` and every trial.

@@ -177,3 +177,99 @@ fn options_out_of_range_are_refused() {
         "{err}"
     );
 }
+
+#[path = "common/continuation.rs"]
+mod continuation;
+
+/// A carrying audit gives a continuation cell without a solution its tighter neighbour's
+/// point, re-solves it there, and leaves the grid audited and monotone.
+#[test]
+fn a_carry_fills_a_cell_from_its_tighter_neighbour_and_leaves_the_grid_monotone() {
+    let cfg = StudyConfig::from_toml(continuation::CONTINUATION).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    sailcycler::study::run_study(
+        &cfg,
+        dir,
+        sailcycler::study::Shard::ALL,
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap();
+    let solved = beta_of(dir, "a1_b1");
+    let mut r = read_cell(dir, "a1_b1").unwrap();
+    (r.x, r.beta) = (None, None);
+    std::fs::write(
+        dir.join("cells/a1_b1.json"),
+        serde_json::to_string(&r).unwrap(),
+    )
+    .unwrap();
+
+    let opts = AuditOptions {
+        carry: true,
+        ..AuditOptions::default()
+    };
+    let order = std::sync::Mutex::new(Vec::new());
+    let report = audit_study(&cfg, dir, &opts, &Executor::Threads, |_, _, a| {
+        order.lock().unwrap().push(a.key.clone())
+    })
+    .unwrap();
+    assert!(report.all_pass(), "{}", report.to_markdown());
+    assert_eq!(report.audited.len(), 4);
+    let order = order.into_inner().unwrap();
+    assert_eq!(order[0], "a0_b0", "the tightest cell first: {order:?}");
+    assert_eq!(order[3], "a1_b1", "the loosest cell last: {order:?}");
+    let a11 = report.audited.iter().find(|a| a.key == "a1_b1").unwrap();
+    let from = a11
+        .carried_from
+        .clone()
+        .expect("a1_b1 took a neighbour's point");
+    assert!(from == "a0_b1" || from == "a1_b0", "{from}");
+    assert_eq!(report.carried, 1);
+    let filled = read_cell(dir, "a1_b1").unwrap();
+    assert!(
+        filled.source.ends_with(&format!("neighbour {from}")),
+        "{}",
+        filled.source
+    );
+    let b11 = filled.beta.unwrap();
+    for k in ["a0_b1", "a1_b0"] {
+        assert!(b11 <= beta_of(dir, k) * (1.0 + 1e-9), "{b11} above {k}");
+    }
+    assert!(b11 <= solved + 1e-6, "{b11} vs the study's own {solved}");
+    let s = sailcycler::study::outputs::write_outputs(&cfg, dir, false).unwrap();
+    assert_eq!((s.finished, s.monotonicity_violations), (4, 0));
+    let again = audit_study(
+        &cfg,
+        dir,
+        &AuditOptions::default(),
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap();
+    assert!(again.all_pass(), "{}", again.to_markdown());
+}
+
+#[test]
+fn a_carry_is_refused_outside_a_continuation_grid_and_with_a_sample() {
+    let (tmp, cfg, _) = folder_with_a_non_minimum();
+    let opts = AuditOptions {
+        carry: true,
+        ..AuditOptions::default()
+    };
+    let err = audit_study(&cfg, tmp.path(), &opts, &Executor::Threads, |_, _, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("--carry") && err.contains("self_cycler"),
+        "{err}"
+    );
+    let err = AuditOptions {
+        sample: Some(3),
+        ..opts
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("--sample") && err.contains("--carry"), "{err}");
+}

@@ -16,7 +16,8 @@
 # A grid study is run as N shards sharing the output folder (--jobs N, default 1; the
 # results do not depend on N), then unsharded to write grid.csv, summary.json and the
 # figures, then audited with `sailcycler audit --update` (every stored optimum re-solved
-# from itself; a cell that falls is replaced by its re-solved point): exactly how the
+# from itself; a cell that falls is replaced by its re-solved point; continuation grids with
+# `--carry`, which first gives a cell a tighter neighbour's lower point): exactly how the
 # committed folder was made. The new folder goes to DIR/STUDY (default
 # target/reproduce/STUDY). The comparison lists every cell whose reported objective or
 # decision vector differs, ignoring wall times; the exit status is 1 when any does.
@@ -33,7 +34,7 @@ others=(s4-mit s5-aldrin real-dates)
 real_dates=(aldrin-2000-2007 eme-2030-2045 cycler7-2030-2045 eme-open eme-closed eme-sails-sum)
 
 usage() {
-  sed -n '2,24p' "$script" | sed 's/^# \{0,1\}//'
+  sed -n '2,25p' "$script" | sed 's/^# \{0,1\}//'
   exit "${1:-0}"
 }
 
@@ -98,19 +99,16 @@ run_grid() {
   fi
   "$bin" study "$config" --out "$out" --quiet
   local studied=$((SECONDS - started))
-  # carry a continuation grid forward and audit; an audit that lowers a cell can leave it
-  # below a looser neighbour, so repeat until the carry changes nothing (at most 3 rounds)
-  local round
-  for round in 1 2 3; do
-    if python3 papers/sail-cyclers/monotone.py "$out" | grep -q ": 0 cells carried" && [ "$round" -gt 1 ]; then
-      break
-    fi
-    "$bin" audit "$out" --update --jobs "$jobs" --quiet || true
-  done
+  # audit: a continuation grid with --carry (cells in dependency order, each first given a
+  # tighter neighbour's lower point: one pass leaves it audited and monotone), the others
+  # with --update
+  local mode=--update
+  grep -q '^kind = "continuation"' "$config" && mode=--carry
+  "$bin" audit "$out" "$mode" --jobs "$jobs" --quiet || true
   local audited=$((SECONDS - started - studied))
   python3 papers/sail-cyclers/manifest.py "$out" --config "$config" --commit "$commit" \
     --cores "$jobs" --step "sailcycler study $config (--jobs $jobs)=$studied" \
-    --step "sailcycler audit --update --jobs $jobs=$audited"
+    --step "sailcycler audit $mode --jobs $jobs=$audited"
   echo "$(basename "$out"): $((SECONDS - started)) s wall with --jobs $jobs"
   python3 papers/sail-cyclers/diff_cells.py "$committed" "$out" || rc=1
 }

@@ -73,6 +73,7 @@ impl Problem {
             seed,
             warm_start,
             executor: Executor::Threads,
+            ..SolveOptions::default()
         };
         let solution = py
             .allow_threads(|| self.inner.solve(&opts))

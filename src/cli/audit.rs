@@ -22,8 +22,11 @@ pub fn run(
     let report = audit_study(&cfg, &dir, &opts, &executor, |done, total, a| {
         if !quiet {
             eprintln!(
-                "[{done}/{total}] {}: stored {:.8}, re-solved {} ({:?}, {:.0} s)",
+                "[{done}/{total}] {}{}: stored {:.8}, re-solved {} ({:?}, {:.0} s)",
                 a.key,
+                a.carried_from
+                    .as_ref()
+                    .map_or(String::new(), |n| format!(" (carried from {n})")),
                 a.stored,
                 a.resolved
                     .map_or("infeasible".into(), |b| format!("{b:.8}")),
@@ -32,7 +35,7 @@ pub fn run(
             );
         }
     })?;
-    if opts.update && report.updated > 0 {
+    if (opts.update || opts.carry) && (report.updated > 0 || report.carried > 0) {
         sailcycler::study::outputs::write_outputs(&cfg, &dir, cfg!(feature = "plots"))?;
     }
     write_json(&out.join("audit.json"), &report)?;

@@ -75,6 +75,7 @@ pub fn solve(args: SolveArgs) -> sailcycler::Result<()> {
         seed,
         warm_start,
         executor,
+        ..SolveOptions::default()
     };
     if !quiet {
         print_plan(&problem, &prob, &opts, in_process);

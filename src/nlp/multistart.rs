@@ -279,6 +279,36 @@ pub fn run_cell_on(
     plan: TrialPlan,
     sizes: &PerturbationSizes,
 ) -> Result<CellRun> {
+    run_cell_observed(executor, chain, cfg, key, warm, plan, sizes, &|_| {})
+}
+
+/// A finished solve of a multi-start, as [`run_cell_observed`] reports it.
+#[derive(Debug, Clone, Copy)]
+pub struct TrialEvent<'a> {
+    /// The trial's outcome (its index is `outcome.trial`).
+    pub outcome: &'a TrialOutcome,
+    /// `true`: the trial's screening solve (one capped round); `false`: its full solve.
+    pub screening: bool,
+    /// Trials of the cell (all of them, screened or not).
+    pub trials: usize,
+}
+
+/// What observes a multi-start's solves as they finish (called from the worker threads, in
+/// the order the solves end).
+pub type TrialObserver<'a> = dyn Fn(&TrialEvent) + Sync + 'a;
+
+/// [`run_cell_on`], calling `on_trial` after every screening solve and every full solve.
+#[allow(clippy::too_many_arguments)]
+pub fn run_cell_observed(
+    executor: &Executor,
+    chain: &Chain,
+    cfg: &ProblemConfig,
+    key: &str,
+    warm: &[Vec<f64>],
+    plan: TrialPlan,
+    sizes: &PerturbationSizes,
+    on_trial: &TrialObserver,
+) -> Result<CellRun> {
     let TrialPlan {
         trials,
         fresh,
@@ -288,7 +318,7 @@ pub fn run_cell_on(
     let starts = trial_starts(chain, cfg, key, warm, trials, fresh, sizes);
     let total = starts.len();
     let batch = if stale == 0 { total.max(1) } else { stale };
-    let run = |problem: &ProblemConfig, (i, x0, first): (usize, Vec<f64>, Option<RoundSolve>)| {
+    let solve = |problem: &ProblemConfig, (i, x0, first): (usize, Vec<f64>, Option<RoundSolve>)| {
         match executor {
             Executor::ChildProcesses(exe) => Ok(trial_in_child(
                 exe,
@@ -304,6 +334,15 @@ pub fn run_cell_on(
                 solve_from_round(chain, x0, i, &problem.solver, &problem.integrator, first)
             }
         }
+    };
+    let run = |problem: &ProblemConfig, start, screening: bool| {
+        let outcome = solve(problem, start)?;
+        on_trial(&TrialEvent {
+            outcome: &outcome,
+            screening,
+            trials: total,
+        });
+        Ok(outcome)
     };
     let best_beta = |outcomes: &[TrialOutcome]| {
         outcomes
@@ -324,7 +363,7 @@ pub fn run_cell_on(
         let mut outcomes = starts
             .clone()
             .into_par_iter()
-            .map(|t| run(&problem, t))
+            .map(|t| run(&problem, t, true))
             .collect::<Result<Vec<_>>>()?;
         // the screens ran in trial order: position i in `outcomes` is trial i
         let mut kept = vec![false; total];
@@ -354,7 +393,7 @@ pub fn run_cell_on(
         outcomes.extend(
             chunk
                 .into_par_iter()
-                .map(|t| run(cfg, t))
+                .map(|t| run(cfg, t, false))
                 .collect::<Result<Vec<_>>>()?,
         );
         let after = best_beta(&outcomes);
@@ -386,15 +425,16 @@ pub const STALE_IMPROVEMENT: f64 = 1e-6;
 /// guess; with one, trial 0 starts from it and the others from seeded perturbations of it
 /// (default [`PerturbationSizes`]).
 pub fn multi_start(chain: &Chain, cfg: &ProblemConfig, warm: Option<&[f64]>) -> Result<MultiStart> {
-    multi_start_on(&Executor::Threads, chain, cfg, warm)
+    multi_start_on(&Executor::Threads, chain, cfg, warm, &|_| {})
 }
 
-/// [`multi_start`] with its trials run by `executor`.
+/// [`multi_start`] with its trials run by `executor`, `on_trial` called after each solve.
 pub fn multi_start_on(
     executor: &Executor,
     chain: &Chain,
     cfg: &ProblemConfig,
     warm: Option<&[f64]>,
+    on_trial: &TrialObserver,
 ) -> Result<MultiStart> {
     let warm: Vec<Vec<f64>> = warm.map(|w| vec![w.to_vec()]).unwrap_or_default();
     let plan = TrialPlan {
@@ -403,7 +443,7 @@ pub fn multi_start_on(
         stale: 0,
         screen: cfg.guess.screen,
     };
-    let run = run_cell_on(
+    let run = run_cell_observed(
         executor,
         chain,
         cfg,
@@ -411,6 +451,7 @@ pub fn multi_start_on(
         &warm,
         plan,
         &PerturbationSizes::default(),
+        on_trial,
     )?;
     Ok(run.multi_start)
 }

@@ -23,6 +23,24 @@
 //! `source = "re-solved from the stored point"` and the re-solves appended to its trials.
 //! Re-solves are deterministic for a given build, so the report of such a run is what a
 //! plain audit of the updated folder finds.
+//!
+//! With [`AuditOptions::carry`] (`sailcycler audit --carry`, continuation grids only) the
+//! audit is also the grid's monotone fixed point. Cell (i, j) of a continuation grid has
+//! looser v∞ bounds than (i − 1, j) and (i, j − 1), the cells it depends on, so their points
+//! are feasible in it and its minimum is at most theirs:
+//!
+//! ```text
+//! β*(i, j) ≤ min(β*(i − 1, j), β*(i, j − 1)).
+//! ```
+//!
+//! The cells are visited in waves of the dependency order (every cell after the cells it
+//! depends on, cells of one wave in parallel). A cell whose stored objective is above a
+//! tighter neighbour's — as the neighbour stands after its own audit — first takes that
+//! neighbour's point (`source = "neighbour <key>"`); the cell is then audited with updates,
+//! and a carried point is replaced by its re-solve whenever that is feasible and no higher,
+//! so the cell reports a solve of its own problem. Because a cell is visited only after the
+//! cells it depends on are final, one pass leaves every cell both audited and no higher than
+//! its tighter neighbours.
 
 use super::multistart::{self, Executor, TrialPlan};
 use super::spec::StudyConfig;
@@ -38,6 +56,7 @@ use rand::seq::index::sample;
 use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 use std::path::Path;
 
 /// What to audit and how strictly.
@@ -55,6 +74,10 @@ pub struct AuditOptions {
     pub jobs: usize,
     /// Replace a cell that falls by its re-solved point and audit that again.
     pub update: bool,
+    /// Continuation grids: visit the cells in dependency order and carry a tighter
+    /// neighbour's lower point into a cell before auditing it (implies `update`; not with
+    /// `sample`). See the module documentation.
+    pub carry: bool,
 }
 
 /// Re-solves of one cell by an updating audit before it is reported as falling still.
@@ -68,6 +91,7 @@ impl Default for AuditOptions {
             tolerance: 1e-6,
             jobs: 1,
             update: false,
+            carry: false,
         }
     }
 }
@@ -87,6 +111,13 @@ impl AuditOptions {
         }
         if !(1..=256).contains(&self.jobs) {
             return Err(Error::invalid("--jobs", self.jobs, "1 ..= 256"));
+        }
+        if let (true, Some(k)) = (self.carry, self.sample) {
+            return Err(Error::invalid(
+                "--sample",
+                k,
+                "absent with --carry (a carry visits every cell)",
+            ));
         }
         Ok(())
     }
@@ -132,6 +163,10 @@ pub struct CellAudit {
     /// (`stored` is then the objective of the last replacement).
     #[serde(default)]
     pub updates: usize,
+    /// The tighter neighbour whose lower point a carrying audit gave the cell before its
+    /// re-solve (`None`: the cell kept its own point).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub carried_from: Option<String>,
 }
 
 /// The audit of a results folder (`audit.json`).
@@ -158,6 +193,9 @@ pub struct AuditReport {
     /// Cells an updating audit replaced (0 without `--update`).
     #[serde(default)]
     pub updated: usize,
+    /// Cells a carrying audit gave a tighter neighbour's point (0 without `--carry`).
+    #[serde(default)]
+    pub carried: usize,
     /// Audited cells whose re-solve met the stop test.
     pub resolve_converged: usize,
     /// Sum of the re-solves' wall times \[s\] (core-seconds with one core a re-solve).
@@ -179,7 +217,8 @@ impl AuditReport {
         let _ = writeln!(
             s,
             "{} of {} cells audited ({}), tolerance {:e} absolute: **{} pass, {} fall, {} \
-             infeasible**, {} updated; {} re-solves met the stop test; {:.0} core-seconds.\n",
+             infeasible**, {} updated, {} carried from a tighter neighbour; {} re-solves met \
+             the stop test; {:.0} core-seconds.\n",
             self.audited.len(),
             self.with_solution,
             self.sample
@@ -192,6 +231,7 @@ impl AuditReport {
             self.fell,
             self.infeasible,
             self.updated,
+            self.carried,
             self.resolve_converged,
             self.core_seconds
         );
@@ -281,12 +321,15 @@ pub fn audit_cell(
         wall_time_s: trial.wall_time_s,
         verdict,
         updates: 0,
+        carried_from: None,
     };
     Ok((audit, trial))
 }
 
 /// Audit the cell `r` of the folder `dir`; with `update`, replace it by its re-solved point
-/// while it falls (at most [`MAX_UPDATES`] times) and write it back.
+/// while it falls (at most [`MAX_UPDATES`] times) and write it back. A point carried from
+/// the neighbour `carried_from` is replaced by its first re-solve whenever that is feasible
+/// and no higher. Returns the audit and the cell as it stands afterwards.
 fn audit_and_update(
     cfg: &StudyConfig,
     cell: &CellSpec,
@@ -294,18 +337,24 @@ fn audit_and_update(
     dir: &Path,
     opts: &AuditOptions,
     executor: &Executor,
-) -> Result<CellAudit> {
+    carried_from: Option<String>,
+) -> Result<(CellAudit, CellResult)> {
     let chain = cell.problem.to_chain()?;
     let mut core_seconds = 0.0;
     let mut updates = 0;
+    let mut adopt = carried_from.is_some();
     loop {
         let x = r.x.as_deref().expect("cells with a stored solution");
         let (mut audit, trial) = audit_cell(cfg, cell, &chain, x, opts.tolerance, executor)?;
         core_seconds += audit.wall_time_s;
-        if !opts.update || audit.verdict != Verdict::Falls || updates == MAX_UPDATES {
+        let lower = audit.verdict == Verdict::Falls
+            || (adopt && audit.verdict == Verdict::Pass && audit.drop.is_some_and(|d| d >= 0.0));
+        adopt = false;
+        if !(opts.update || opts.carry) || !lower || updates == MAX_UPDATES {
             audit.updates = updates;
             audit.wall_time_s = core_seconds;
-            return Ok(audit);
+            audit.carried_from = carried_from;
+            return Ok((audit, r));
         }
         replace_by_resolve(&mut r, &chain, trial)?;
         write_json(&cell_path(dir, &cell.key), &r)?;
@@ -313,13 +362,18 @@ fn audit_and_update(
     }
 }
 
-/// Make the re-solve `trial` (validated feasible and lower) the cell's reported solution.
+/// Make the re-solve `trial` (validated feasible and lower) the cell's reported solution;
+/// its source says whether the point it started from was a neighbour's.
 fn replace_by_resolve(r: &mut CellResult, chain: &Chain, trial: TrialOutcome) -> Result<()> {
     let mut summary = TrialSummary::from(&trial);
     summary.trial = r.trials.len();
     r.trials.push(summary);
     r.beta = Some(trial.beta);
-    r.source = "re-solved from the stored point".into();
+    r.source = match r.source.strip_prefix("neighbour ") {
+        Some(key) => format!("re-solved from neighbour {key}"),
+        None if r.source.starts_with("re-solved from neighbour ") => r.source.clone(),
+        None => "re-solved from the stored point".into(),
+    };
     r.status = trial.status.to_string();
     r.converged = Some(trial.converged);
     r.max_violation = trial.validation.as_ref().map(|v| v.max_violation);
@@ -331,6 +385,89 @@ fn replace_by_resolve(r: &mut CellResult, chain: &Chain, trial: TrialOutcome) ->
     }
     r.x = Some(trial.x);
     Ok(())
+}
+
+/// The carrying audit: the cells `todo` (in dependency order) in waves — a cell's wave is one
+/// more than the latest wave of the cells it depends on —, each wave's cells in parallel;
+/// before its audit a cell takes the lowest point of its audited tighter neighbours if that
+/// is lower than its own ([`carry_from_neighbours`]). Returns the audits in `todo`'s order.
+fn carry_in_waves<F>(todo: Vec<(CellSpec, CellResult)>, audit_one: &F) -> Result<Vec<CellAudit>>
+where
+    F: Fn(&CellSpec, CellResult, Option<String>) -> Result<(CellAudit, CellResult)> + Sync,
+{
+    let mut wave_of: HashMap<String, usize> = HashMap::new();
+    let mut waves: Vec<Vec<(usize, CellSpec, CellResult)>> = Vec::new();
+    for (order, (cell, r)) in todo.into_iter().enumerate() {
+        let w = cell
+            .deps
+            .iter()
+            .filter_map(|d| wave_of.get(d).map(|w| w + 1))
+            .max()
+            .unwrap_or(0);
+        wave_of.insert(cell.key.clone(), w);
+        if waves.len() <= w {
+            waves.resize_with(w + 1, Vec::new);
+        }
+        waves[w].push((order, cell, r));
+    }
+    let mut done: HashMap<String, CellResult> = HashMap::new();
+    let mut audited: Vec<(usize, CellAudit)> = Vec::new();
+    for wave in waves {
+        let results = wave
+            .into_par_iter()
+            .map(|(order, cell, r)| {
+                let (r, from) = carry_from_neighbours(&cell, r, &done)?;
+                if r.x.is_none() {
+                    return Ok(None);
+                }
+                audit_one(&cell, r, from).map(|(a, r)| Some((order, a, r)))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        for (order, a, r) in results.into_iter().flatten() {
+            done.insert(a.key.clone(), r);
+            audited.push((order, a));
+        }
+    }
+    audited.sort_by_key(|(order, _)| *order);
+    Ok(audited.into_iter().map(|(_, a)| a).collect())
+}
+
+/// The cell `r` with the point of the lowest of its tighter neighbours in `done` (the cells
+/// it depends on, as audited) when that is lower than its own stored objective (relative
+/// margin 10⁻⁹, as the study's monotonicity count), and that neighbour's key; else `r`
+/// unchanged. The neighbour's point is feasible in the looser cell by construction; it is
+/// re-validated by the audit that follows.
+fn carry_from_neighbours(
+    cell: &CellSpec,
+    mut r: CellResult,
+    done: &HashMap<String, CellResult>,
+) -> Result<(CellResult, Option<String>)> {
+    let own = r.beta.filter(|_| r.x.is_some()).unwrap_or(f64::INFINITY);
+    let best = cell
+        .deps
+        .iter()
+        .filter_map(|d| done.get(d))
+        .filter_map(|n| Some((n, n.beta?, n.x.as_ref()?)))
+        .filter(|(_, b, _)| *b < own * (1.0 - 1e-9) - 1e-12)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    let Some((n, beta, x)) = best else {
+        return Ok((r, None));
+    };
+    let chain = cell.problem.to_chain()?;
+    if x.len() != chain.layout().len() {
+        return Ok((r, None));
+    }
+    r.beta = Some(beta);
+    r.x = Some(x.clone());
+    r.source = format!("neighbour {}", n.key);
+    r.status = "neighbour solution".into();
+    r.converged = Some(false);
+    r.max_violation = n.max_violation;
+    if let Some(cm) = &r.cross_model {
+        let mit_dv = chain.system.units().kms_to_nd(cm.mit_dv_m_s / 1000.0);
+        r.cross_model = Some(CrossModel::new(&chain, x, mit_dv)?);
+    }
+    Ok((r, Some(n.key.clone())))
 }
 
 /// The cells to audit: (cells of the study, cells with a stored solution, the cells picked
@@ -349,12 +486,13 @@ fn cells_to_audit(cfg: &StudyConfig, dir: &Path, opts: &AuditOptions) -> Result<
     for cell in cells {
         if let Some(r) = read_cell(dir, &cell.key) {
             super::check_fingerprint(&cell, &r, dir)?;
-            if r.x.is_some() {
+            // a carrying audit also visits cells without a solution (a neighbour may give one)
+            if r.x.is_some() || opts.carry {
                 stored.push((cell, r));
             }
         }
     }
-    let with_solution = stored.len();
+    let with_solution = stored.iter().filter(|(_, r)| r.x.is_some()).count();
     if let Some(k) = opts.sample.filter(|&k| k < stored.len()) {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);
         let mut picked = sample(&mut rng, stored.len(), k).into_vec();
@@ -380,6 +518,13 @@ pub fn audit_study(
     progress: impl Fn(usize, usize, &CellAudit) + Sync,
 ) -> Result<AuditReport> {
     opts.validate()?;
+    if opts.carry && !matches!(cfg.study.kind, super::StudyKind::Continuation { .. }) {
+        return Err(Error::invalid(
+            "--carry",
+            format!("a study of kind \"{}\"", cfg.study.kind.name()),
+            "a continuation grid (kind = \"continuation\")",
+        ));
+    }
     let Selection {
         cells,
         with_solution,
@@ -391,16 +536,21 @@ pub fn audit_study(
         .num_threads(opts.jobs)
         .build()
         .map_err(|e| Error::invalid("--jobs", opts.jobs, e.to_string()))?;
-    let audited: Vec<CellAudit> = pool.install(|| {
-        todo.par_iter()
-            .map(|(cell, r)| {
-                let a = audit_and_update(cfg, cell, r.clone(), dir, opts, executor)?;
-                let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
-                progress(k, n, &a);
-                Ok(a)
-            })
-            .collect::<Result<Vec<_>>>()
-    })?;
+    let audit_one = |cell: &CellSpec, r: CellResult, carried_from: Option<String>| {
+        let (a, r) = audit_and_update(cfg, cell, r, dir, opts, executor, carried_from)?;
+        let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+        progress(k, n, &a);
+        Ok((a, r))
+    };
+    let audited: Vec<CellAudit> = if opts.carry {
+        pool.install(|| carry_in_waves(todo, &audit_one))?
+    } else {
+        pool.install(|| {
+            todo.into_par_iter()
+                .map(|(cell, r)| audit_one(&cell, r, None).map(|(a, _)| a))
+                .collect::<Result<Vec<_>>>()
+        })?
+    };
     let count = |v: Verdict| audited.iter().filter(|a| a.verdict == v).count();
     Ok(AuditReport {
         study: cfg.study.name.clone(),
@@ -413,6 +563,7 @@ pub fn audit_study(
         fell: count(Verdict::Falls),
         infeasible: count(Verdict::Infeasible),
         updated: audited.iter().filter(|a| a.updates > 0).count(),
+        carried: audited.iter().filter(|a| a.carried_from.is_some()).count(),
         resolve_converged: audited.iter().filter(|a| a.resolve_converged).count(),
         core_seconds: audited.iter().map(|a| a.wall_time_s).sum(),
         audited,
