@@ -148,3 +148,41 @@ fn every_canonical_folder_carries_a_passing_audit_of_its_cells() {
         }
     }
 }
+
+/// The canonical S3 continuation grids are monotone: no cell's β lies above a tighter
+/// neighbour's (cell (i, j) has looser v∞ caps than (i − 1, j) and (i, j − 1), whose points are
+/// feasible in it), read from the cell files with the studies' margin (10⁻⁹ relative).
+#[test]
+fn the_canonical_continuation_grids_are_monotone() {
+    let papers = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("papers");
+    for grid in [
+        "s3-simple-earth-mars",
+        "s3-solar-earth-mars",
+        "s3-altaira-eden-yavin",
+    ] {
+        let dir = papers.join("sail-cyclers/results").join(grid);
+        let cfg = StudyConfig::from_toml(&std::fs::read_to_string(dir.join("study.toml")).unwrap())
+            .unwrap();
+        let beta: std::collections::HashMap<(usize, usize), f64> = cfg
+            .cells()
+            .unwrap()
+            .iter()
+            .map(|c| (c.index, read_cell(&dir, &c.key).unwrap().beta.unwrap()))
+            .collect();
+        for (&(i, j), &b) in &beta {
+            for n in [
+                i.checked_sub(1).map(|i| (i, j)),
+                j.checked_sub(1).map(|j| (i, j)),
+            ]
+            .into_iter()
+            .flatten()
+            {
+                let tighter = beta[&n];
+                assert!(
+                    b <= tighter * (1.0 + 1e-9) + 1e-12,
+                    "{grid}: a{i}_b{j} β = {b} above its tighter neighbour {n:?} ({tighter})"
+                );
+            }
+        }
+    }
+}

@@ -39,6 +39,7 @@ fn folder(dir: &Path, study: &str, betas: &[(&str, Option<f64>)]) {
             sweep: 0,
             cross_model: None,
             wall_time_s: 1.0,
+            core_seconds: None,
             trials: vec![],
             x: None,
         };

@@ -436,3 +436,45 @@ fn a_single_sail_run_seeds_and_bounds_a_separate_sails_study() {
         "{objective} > 2 × {beta}"
     );
 }
+
+#[test]
+fn a_study_records_core_seconds_and_every_round() {
+    let cfg = StudyConfig::from_toml(continuation::CONTINUATION).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    run(&cfg, dir.path(), Shard::ALL);
+    let s = outputs::write_outputs(&cfg, dir.path(), false).unwrap();
+    let mut total = 0.0;
+    for key in ["a0_b0", "a0_b1", "a1_b0", "a1_b1"] {
+        let r = read_cell(dir.path(), key).unwrap();
+        let core = r.core_seconds.expect("core-seconds recorded");
+        let trial_walls: f64 = r.trials.iter().map(|t| t.wall_time_s).sum();
+        // the solves' own clock, measured around each solve: about the trials' walls
+        assert!(
+            core > 0.0 && core >= 0.5 * trial_walls,
+            "{key}: {core} vs {trial_walls}"
+        );
+        assert!(
+            core <= 1.5 * trial_walls + 0.05,
+            "{key}: {core} vs {trial_walls}"
+        );
+        total += core;
+        for t in &r.trials {
+            assert!(
+                !t.rounds.is_empty(),
+                "{key}: trial {} has no rounds",
+                t.trial
+            );
+            let its: usize = t.rounds.iter().map(|x| x.iterations).sum();
+            assert_eq!(its, t.iterations, "{key}: trial {}", t.trial);
+        }
+    }
+    let recorded = s.total_core_seconds.unwrap();
+    assert!((recorded - total).abs() < 1e-9, "{recorded} vs {total}");
+    let csv = std::fs::read_to_string(dir.path().join("grid.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "core_seconds").unwrap();
+    for row in csv.lines().skip(1) {
+        let v: f64 = row.split(',').nth(col).unwrap().parse().unwrap();
+        assert!(v > 0.0, "{row}");
+    }
+}

@@ -6,8 +6,9 @@
 Writes DST/cells/*.json, DST/solutions/*.json, DST/grid.csv, DST/summary.json and
 DST/study.toml from SRC. Every file is copied unchanged except for the fields that carry
 wall times, which differ between any two runs of the same study: `wall_time_s` (of a cell
-and of each of its trials) in cells/*.json, the `wall_time_s` column of grid.csv and
-`total_cell_time_s` in summary.json are removed. JSON is re-serialised with its key order
+and of each of its trials) and `core_seconds` in cells/*.json, the `wall_time_s` and
+`core_seconds` columns of grid.csv and `total_cell_time_s` and `total_core_seconds` in
+summary.json are removed. JSON is re-serialised with its key order
 kept, so the rest of each file compares exactly.
 """
 import csv
@@ -36,14 +37,16 @@ def main(src, dst):
     for sub in ("cells", "solutions"):
         (dst / sub).mkdir(parents=True, exist_ok=True)
         for f in sorted((src / sub).glob("*.json")):
-            write_json(f, dst / sub / f.name, {"wall_time_s"} if sub == "cells" else set())
-    write_json(src / "summary.json", dst / "summary.json", {"total_cell_time_s"})
+            timed = {"wall_time_s", "core_seconds"}
+            write_json(f, dst / sub / f.name, timed if sub == "cells" else set())
+    write_json(src / "summary.json", dst / "summary.json",
+               {"total_cell_time_s", "total_core_seconds"})
     rows = list(csv.reader(io.StringIO((src / "grid.csv").read_text())))
-    drop = rows[0].index("wall_time_s")
+    drop = {i for i, name in enumerate(rows[0]) if name in ("wall_time_s", "core_seconds")}
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
     for r in rows:
-        w.writerow(r[:drop] + r[drop + 1:])
+        w.writerow([v for i, v in enumerate(r) if i not in drop])
     (dst / "grid.csv").write_text(out.getvalue())
     shutil.copyfile(src / "study.toml", dst / "study.toml")
 

@@ -10,8 +10,8 @@
 #     3; the same command again submits only slice 2 and the merge; then C equals A2.
 #
 # "Equals" is `diff -r` over cells/, solutions/, grid.csv, summary.json and study.toml after
-# .ci/slurm/normalise.py has removed the fields that carry wall times (`wall_time_s` of each
-# cell and trial, grid.csv's wall_time_s column, summary.json's total_cell_time_s), which
+# .ci/slurm/normalise.py has removed the fields that carry wall times (`wall_time_s` and `core_seconds` of each
+# cell and trial, grid.csv's timing columns, summary.json's totals), which
 # differ between any two runs; everything else, β, every trial and decision vector
 # included, must be byte for byte the same.
 #

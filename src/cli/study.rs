@@ -61,7 +61,12 @@ pub fn study(
             .map_or("infeasible".to_string(), |b| format!("beta = {b:.5}"));
         bar.set_message(format!("{}: {beta}", r.key));
         if !quiet && !std::io::stderr().is_terminal() {
-            eprintln!("[{done}/{total}] {} {beta} ({:.0} s)", r.key, r.wall_time_s);
+            eprintln!(
+                "[{done}/{total}] {} {beta} ({:.0} s, {:.0} core-s)",
+                r.key,
+                r.wall_time_s,
+                r.core_seconds.unwrap_or(f64::NAN)
+            );
         }
     })?;
     bar.finish_and_clear();
@@ -102,15 +107,19 @@ pub fn study(
     let summary = sailcycler::study::outputs::write_outputs(&cfg, &out, !no_figures)?;
     if !quiet {
         eprintln!(
-            "{}: {} cells of shard {}/{} done in {:.0} s ({} feasible in the study, {} finished of {}); results in {}",
+            "{}: {} cells of shard {}/{} done in {:.0} s, {:.0} core-seconds in solves ({} feasible in the study, {} finished of {}, {} core-seconds recorded over the study); results in {}",
             cfg.study.name,
             results.len(),
             shard.index,
             shard.count,
             started.elapsed().as_secs_f64(),
+            results.iter().filter_map(|r| r.core_seconds).sum::<f64>(),
             summary.feasible,
             summary.finished,
             summary.cells,
+            summary
+                .total_core_seconds
+                .map_or("no".into(), |s| format!("{s:.0}")),
             out.display()
         );
     }

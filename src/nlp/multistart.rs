@@ -259,6 +259,10 @@ pub struct CellRun {
     pub skipped: usize,
     /// Trials screened out (not solved in full).
     pub screened_out: usize,
+    /// Core-seconds of the cell's solves: the sum of every screening and full solve's wall
+    /// time, measured around the solve where it runs (a solve is single-threaded, in a
+    /// thread or a child process: one core).
+    pub core_seconds: f64,
 }
 
 /// Run the trials of one cell in parallel, where `executor` says, and pick the best
@@ -335,8 +339,11 @@ pub fn run_cell_observed(
             }
         }
     };
+    let core_seconds = std::sync::Mutex::new(0.0_f64);
     let run = |problem: &ProblemConfig, start, screening: bool| {
+        let started = std::time::Instant::now();
         let outcome = solve(problem, start)?;
+        *core_seconds.lock().unwrap_or_else(|e| e.into_inner()) += started.elapsed().as_secs_f64();
         on_trial(&TrialEvent {
             outcome: &outcome,
             screening,
@@ -412,6 +419,7 @@ pub fn run_cell_observed(
         multi_start: MultiStart::from_trials(outcomes),
         skipped,
         screened_out,
+        core_seconds: core_seconds.into_inner().unwrap_or_else(|e| e.into_inner()),
     })
 }
 

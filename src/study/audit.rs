@@ -379,6 +379,7 @@ fn replace_by_resolve(r: &mut CellResult, chain: &Chain, trial: TrialOutcome) ->
     r.max_violation = trial.validation.as_ref().map(|v| v.max_violation);
     r.feasible_trials += 1;
     r.wall_time_s += trial.wall_time_s;
+    r.core_seconds = Some(r.core_seconds.unwrap_or(0.0) + trial.wall_time_s);
     if let Some(cm) = &r.cross_model {
         let mit_dv = chain.system.units().kms_to_nd(cm.mit_dv_m_s / 1000.0);
         r.cross_model = Some(CrossModel::new(chain, &trial.x, mit_dv)?);

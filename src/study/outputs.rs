@@ -27,6 +27,10 @@ pub struct StudySummary {
     pub feasible: usize,
     /// Sum of the cells' wall times \[s\].
     pub total_cell_time_s: f64,
+    /// Sum of the cells' solve core-seconds (`core_seconds` of the cell files that record
+    /// it; absent when none does).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub total_core_seconds: Option<f64>,
     /// Continuation: cells whose own trials did worse than a neighbour's solution.
     pub solver_worse_than_neighbour: usize,
     /// Continuation: remaining violations of β(i,j) ≤ β(i−1,j), β(i,j) ≤ β(i,j−1).
@@ -117,6 +121,10 @@ pub fn write_outputs(cfg: &StudyConfig, out: &Path, figures: bool) -> Result<Stu
         finished: results.len(),
         feasible: results.iter().filter(|r| r.beta.is_some()).count(),
         total_cell_time_s: results.iter().map(|r| r.wall_time_s).sum(),
+        total_core_seconds: results
+            .iter()
+            .filter_map(|r| r.core_seconds)
+            .reduce(|a, b| a + b),
         solver_worse_than_neighbour: results
             .iter()
             .filter(|r| r.source.starts_with("neighbour"))
@@ -162,7 +170,7 @@ fn grid_csv(
     } else {
         ("beta", "solver_beta")
     };
-    let mut csv = format!("key,i,j,{xn},{yn},{obj},{solver_obj},converged,status,source,max_violation,feasible_trials,trials,wall_time_s,mit_dv_m_s,sail_dv_m_s,dv_ratio");
+    let mut csv = format!("key,i,j,{xn},{yn},{obj},{solver_obj},converged,status,source,max_violation,feasible_trials,trials,wall_time_s,core_seconds,mit_dv_m_s,sail_dv_m_s,dv_ratio");
     if sweep {
         csv.push_str(",slice_from,slice_to,departure,departure_days,departure_at_edge");
     }
@@ -195,7 +203,7 @@ fn grid_csv(
 fn grid_row(r: &CellResult) -> String {
     let opt = |v: Option<f64>| v.map_or(String::new(), |b| format!("{b:.10}"));
     format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2},{},{},{}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2},{},{},{},{}",
         r.key,
         r.index.0,
         r.index.1,
@@ -212,6 +220,7 @@ fn grid_row(r: &CellResult) -> String {
         r.feasible_trials,
         r.trials.len(),
         r.wall_time_s,
+        r.core_seconds.map_or(String::new(), |s| format!("{s:.2}")),
         r.cross_model
             .map_or(String::new(), |c| format!("{:.1}", c.mit_dv_m_s)),
         r.cross_model

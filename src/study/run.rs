@@ -324,6 +324,7 @@ fn cell_result(cell: &CellSpec, run: multistart::CellRun) -> CellResult {
         multi_start: ms,
         skipped: skipped_trials,
         screened_out: screened_out_trials,
+        core_seconds,
     } = run;
     let trials: Vec<TrialSummary> = ms.trials.iter().map(TrialSummary::from).collect();
     let feasible_trials = trials.iter().filter(|t| t.feasible).count();
@@ -346,6 +347,7 @@ fn cell_result(cell: &CellSpec, run: multistart::CellRun) -> CellResult {
         sweep: 0,
         cross_model: None,
         wall_time_s: 0.0,
+        core_seconds: Some(core_seconds),
         trials,
         x: best.map(|t| t.x.clone()),
     }

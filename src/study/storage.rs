@@ -6,7 +6,7 @@ use super::shard::Shard;
 use super::spec::StudyConfig;
 use crate::error::{Error, Result};
 use crate::mit::compare::CrossModel;
-use crate::nlp::solve::{ScreenRecord, StopReason, TrialOutcome};
+use crate::nlp::solve::{RoundRecord, ScreenRecord, StopReason, TrialOutcome};
 use crate::report::output::write_atomic;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -56,6 +56,11 @@ pub struct CellResult {
     pub cross_model: Option<CrossModel>,
     /// Wall time of the cell \[s\].
     pub wall_time_s: f64,
+    /// Core-seconds of the cell's solves ([`crate::nlp::multistart::CellRun::core_seconds`]:
+    /// screening and full solves, each on one core), with those of the sweeps and updating
+    /// audits that re-solved it (absent in files written before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub core_seconds: Option<f64>,
     /// Every trial's outcome.
     pub trials: Vec<TrialSummary>,
     /// Decision vector of the reported solution (non-dimensional).
@@ -87,6 +92,11 @@ pub struct TrialSummary {
     /// violation, status, iterations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub screen: Option<ScreenRecord>,
+    /// Every proximal round of its full solve (of its screening solve for a screened-out
+    /// trial): weight, IPOPT status, iterations, β, feasibility — where a trial's
+    /// iterations go (absent in files written before rounds were recorded).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rounds: Vec<RoundRecord>,
 }
 
 impl From<&TrialOutcome> for TrialSummary {
@@ -101,6 +111,7 @@ impl From<&TrialOutcome> for TrialSummary {
             iterations: t.iterations,
             wall_time_s: t.wall_time_s,
             screen: t.screen.clone(),
+            rounds: t.history.clone(),
         }
     }
 }

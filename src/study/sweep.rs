@@ -186,7 +186,7 @@ impl SweepPass<'_> {
             return Ok(0.0);
         }
         let key = format!("{}#sweep{sweep}", cell.key);
-        let ms = multistart::run_cell_on(
+        let run = multistart::run_cell_on(
             self.executor,
             &chain,
             &cell.problem,
@@ -199,8 +199,9 @@ impl SweepPass<'_> {
                 screen: None,
             },
             &cfg.study.perturbation,
-        )?
-        .multi_start;
+        )?;
+        result.core_seconds = Some(result.core_seconds.unwrap_or(0.0) + run.core_seconds);
+        let ms = run.multi_start;
         let offset = result.trials.len();
         for t in &ms.trials {
             let mut s = TrialSummary::from(t);

@@ -136,6 +136,7 @@ n_seg = 4
             sweep: 0,
             cross_model: None,
             wall_time_s: 0.0,
+            core_seconds: None,
             trials: vec![],
             x: None,
         };
