@@ -5,7 +5,8 @@
     diff_cells.py --json COMMITTED NEW        two JSON files (solution.json, ballistic.json)
 
 Wall times (keys ending in `time_s`, `core_seconds`) are ignored; everything else — β, the
-decision vector, every trial's status, β and iterations — must be equal to the bit. Prints
+decision vector, every trial's status, β and iterations — must be equal to the bit. A
+trial's `rounds` (recorded by newer builds only) are compared when both files have them. Prints
 one line per differing cell with the committed and new objective and exits 1 when any
 differ (2 when a folder is missing).
 """
@@ -14,6 +15,8 @@ import pathlib
 import sys
 
 IGNORED_SUFFIXES = ("time_s", "core_seconds")
+# fields older cell files lack: compared only when both sides carry them
+RECORDED_LATER = {"rounds"}
 
 
 def strip(v):
@@ -31,6 +34,8 @@ def first_difference(a, b, path="$"):
         return path
     if isinstance(a, dict):
         for k in sorted(set(a) | set(b)):
+            if (k not in a or k not in b) and k in RECORDED_LATER:
+                continue
             if k not in a or k not in b:
                 return f"{path}.{k}"
             d = first_difference(a[k], b[k], f"{path}.{k}")
