@@ -340,3 +340,35 @@ fn tops_p4_is_solved_feasibly() {
     assert!(best.validation.as_ref().unwrap().max_mismatch <= 1e-8);
     assert_eq!(best.objective, 13.0);
 }
+
+/// A random start whose leg cannot be propagated (TOPS P1, seed 0, trial 3: the steering
+/// drives the spacecraft into the Sun) is redrawn, deterministically, to one that can; a
+/// start that propagates is kept as drawn.
+#[test]
+fn a_start_that_cannot_be_propagated_is_redrawn() {
+    use sailcycler::leg::mismatch;
+    use sailcycler::propagate::Tolerances;
+    use sailcycler::transfer::{solve, tops};
+    let data =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("papers/tops/data/_tops_ss.json");
+    let entries = tops::load(&data).unwrap();
+    let settings = transfer::config::SolverConfig {
+        trials: 10,
+        seed: 0,
+        ..Default::default()
+    };
+    let p = tops::problem("P1", &entries["P1"], 10, settings, None).unwrap();
+    let tol = Tolerances::new(p.settings.integrator_tol);
+    let propagates = |y: &[f64]| mismatch(&p.shape, &p.point(y).input(), &tol).is_ok();
+    let first = solve::random_start(&p, 0, 3);
+    assert!(!propagates(&first), "draw 0 of trial 3 plunges");
+    let (start, redraws) = solve::trial_start(&p, 0, 3);
+    assert!(redraws >= 1 && propagates(&start), "{redraws} redraws");
+    assert_eq!(
+        solve::trial_start(&p, 0, 3),
+        (start, redraws),
+        "deterministic"
+    );
+    let (kept, none) = solve::trial_start(&p, 0, 0);
+    assert_eq!((kept, none), (solve::random_start(&p, 0, 0), 0));
+}

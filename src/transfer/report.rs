@@ -57,6 +57,9 @@ pub struct TrialSummary {
     pub max_mismatch: Option<f64>,
     /// Validated feasible.
     pub feasible: bool,
+    /// Starts drawn and refused before this trial's start (its leg could not be propagated).
+    #[serde(default)]
+    pub redraws: usize,
 }
 
 /// The report of a transfer solve.
@@ -135,6 +138,7 @@ impl TransferReport {
                     objective: t.objective,
                     max_mismatch: t.validation.as_ref().map(|v| v.max_mismatch),
                     feasible: t.feasible(),
+                    redraws: t.redraws,
                 })
                 .collect(),
         }

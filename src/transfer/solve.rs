@@ -8,6 +8,11 @@
 //! tight validation tolerance; the transfer is feasible when `max |mc_i| ≤ feasibility_tol`.
 //! As a diagnostic, the start is also propagated purely forward through every segment and
 //! its miss at the target state reported.
+//!
+//! A drawn start whose leg cannot be propagated (a random steering can drive the spacecraft
+//! into the Sun, where the integrator's step size underflows) is no start for IPOPT, which
+//! stops at once on it: it is redrawn from the next generator of the same seed, up to
+//! [`MAX_REDRAWS`] times, and the trial records how often (`redraws`).
 
 use super::nlp::{TransferNlp, TransferProblem};
 use crate::error::Result;
@@ -52,6 +57,9 @@ pub struct Trial {
     pub validation: Option<TransferValidation>,
     /// Final decision vector (projected on the bounds).
     pub y: Vec<f64>,
+    /// Starts drawn and refused before this one because their leg could not be propagated.
+    #[serde(default)]
+    pub redraws: usize,
 }
 
 impl Trial {
@@ -70,9 +78,39 @@ pub struct MultiStart {
     pub best: Option<usize>,
 }
 
-/// The starting point of trial `k`.
+/// Redraws of a trial's start before the last draw is used as it is.
+pub const MAX_REDRAWS: usize = 100;
+
+/// The starting point of trial `k`: the first draw ([`random_start_draw`] 0) at which the
+/// leg can be propagated, and the number of draws refused before it (after
+/// [`MAX_REDRAWS`] refusals the last draw is used, and IPOPT reports the failure).
+pub fn trial_start(problem: &TransferProblem, seed: u64, k: usize) -> (Vec<f64>, usize) {
+    let tol = Tolerances::new(problem.settings.integrator_tol);
+    let mut draw = 0;
+    loop {
+        let y = random_start_draw(problem, seed, k, draw);
+        let usable = y.iter().all(|v| v.is_finite())
+            && mismatch(&problem.shape, &problem.point(&y).input(), &tol)
+                .is_ok_and(|m| m.iter().all(|v| v.is_finite()));
+        if usable || draw == MAX_REDRAWS {
+            return (y, draw);
+        }
+        draw += 1;
+    }
+}
+
+/// The first draw of trial `k`'s starting point ([`random_start_draw`] 0).
 pub fn random_start(problem: &TransferProblem, seed: u64, k: usize) -> Vec<f64> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    random_start_draw(problem, seed, k, 0)
+}
+
+/// Draw `draw` of trial `k`'s starting point: uniform within the bounds, from a ChaCha8
+/// generator seeded with `(seed, k, draw)` (draw 0 from `(seed, k)` alone).
+pub fn random_start_draw(problem: &TransferProblem, seed: u64, k: usize, draw: usize) -> Vec<f64> {
+    let stream = seed
+        ^ (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (draw as u64).wrapping_mul(0xD1B5_4A32_D192_ED03);
+    let mut rng = ChaCha8Rng::seed_from_u64(stream);
     let (lo, hi) = problem.bounds();
     let l = problem.layout();
     let mut y: Vec<f64> = lo
@@ -116,6 +154,16 @@ pub fn validate(problem: &TransferProblem, y: &[f64]) -> Result<TransferValidati
 
 /// Run one IPOPT solve from `start` and validate its final point.
 pub fn run_trial(problem: &TransferProblem, k: usize, start: Vec<f64>) -> Result<Trial> {
+    run_trial_redrawn(problem, k, start, 0)
+}
+
+/// [`run_trial`] of a start drawn after `redraws` refused ones.
+fn run_trial_redrawn(
+    problem: &TransferProblem,
+    k: usize,
+    start: Vec<f64>,
+    redraws: usize,
+) -> Result<Trial> {
     let s = &problem.settings;
     let mut nlp = TransferNlp::new(problem, start, s.integrator_tol);
     // IPOPT's own test is on the scaled problem (`tol`) with a loose absolute violation
@@ -147,16 +195,18 @@ pub fn run_trial(problem: &TransferProblem, k: usize, start: Vec<f64>) -> Result
         objective: y[problem.objective_slot()],
         validation,
         y,
+        redraws,
     })
 }
 
-/// Seeded multi-start: `settings.trials` random starts, each solved and validated.
+/// Seeded multi-start: `settings.trials` random starts ([`trial_start`]), each solved and
+/// validated.
 pub fn solve(problem: &TransferProblem) -> Result<MultiStart> {
     let s = &problem.settings;
     let mut trials = Vec::with_capacity(s.trials);
     for k in 0..s.trials {
-        let start = random_start(problem, s.seed, k);
-        trials.push(run_trial(problem, k, start)?);
+        let (start, redraws) = trial_start(problem, s.seed, k);
+        trials.push(run_trial_redrawn(problem, k, start, redraws)?);
     }
     let best = trials
         .iter()
