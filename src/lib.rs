@@ -53,6 +53,7 @@
 
 #![deny(missing_docs)]
 
+pub mod ballistic;
 pub mod chain;
 pub mod check;
 pub mod config;

@@ -1,13 +1,13 @@
-//! The Lambert-arc search of alternating chains (A → B)ⁿ → A (`mit::ballistic::search_chain`):
+//! The Lambert-arc search of alternating chains (A → B)ⁿ → A (`ballistic::search_chain`):
 //! the simple model's Earth–Mars chain reproduces the Aldrin-type reference of `compute()`;
 //! on the eccentric `solar` Earth–Mars and `altaira` Eden–Yavin chains the candidates are
 //! real Lambert chains (the MIT leg mismatches vanish with zero impulses) inside the
 //! problem's linear constraints; the search is deterministic; bad chains are clear errors;
 //! `sailcycler ballistic PROBLEM.toml` writes `seeds.json`.
 
+use sailcycler::ballistic::{self, ChainCandidate, SearchSettings};
 use sailcycler::chain::Chain;
 use sailcycler::config::{ProblemConfig, TimeSpec};
-use sailcycler::mit::ballistic::{self, ChainCandidate, SearchSettings};
 use sailcycler::mit::warm_start::{ballistic_warm_start, seed_warm_start};
 use sailcycler::mit::MitProblem;
 use sailcycler::nlp::warm_start;

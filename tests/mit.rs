@@ -4,10 +4,9 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use sailcycler::ballistic;
 use sailcycler::config::ProblemConfig;
-use sailcycler::mit::{
-    ballistic, check_linearisation, repropagate, scp, smooth, warm_start, MitProblem,
-};
+use sailcycler::mit::{check_linearisation, repropagate, scp, smooth, warm_start, MitProblem};
 
 #[path = "common/mit_chains.rs"]
 mod mit_chains;

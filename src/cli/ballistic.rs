@@ -1,7 +1,7 @@
 //! `sailcycler ballistic [PROBLEM.toml]`: the ballistic Aldrin-type reference, or the
 //! Lambert-arc search of a problem's chain.
 
-use sailcycler::mit::ballistic::SearchSettings;
+use sailcycler::ballistic::SearchSettings;
 use sailcycler::report::{ballistic as report, output};
 use sailcycler::{Error, Result};
 use std::path::{Path, PathBuf};

@@ -40,7 +40,6 @@
 //! `∂t_k/∂T_q = 1 (q < k)`. Checked against forward-mode AD of the same generic
 //! [`MitProblem::constraints`] and against central differences ([`check_linearisation`]).
 
-pub mod ballistic;
 pub mod compare;
 pub mod scp;
 pub mod smooth;

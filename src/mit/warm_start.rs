@@ -1,9 +1,9 @@
 //! Starting points of the MIT ([`MitProblem`]) decision vector: the ballistic Aldrin-type
 //! reference, a candidate of the Lambert-arc chain search, or the generic Lambert chain.
 
-use super::ballistic::{self, ChainCandidate, Reference, N_PAIRS};
 use super::scp::{self, ScpResult, ScpSettings};
 use super::MitProblem;
+use crate::ballistic::{self, ChainCandidate, Reference, N_PAIRS};
 use crate::config::ProblemConfig;
 use crate::error::{Error, Result};
 use crate::lambert;

@@ -24,12 +24,13 @@
 //! alternating chain A, B, …, A it is the candidate of smallest deficit of the Lambert-arc
 //! search of that chain ([`ballistic::search_chain`]).
 
+use crate::ballistic;
 use crate::chain::Chain;
 use crate::config::WarmStart;
 use crate::error::{Error, Result};
 use crate::mit::scp::{self, ScpSettings};
 use crate::mit::warm_start::{ballistic_warm_start, lambert_warm_start, search_warm_start};
-use crate::mit::{ballistic, MitProblem};
+use crate::mit::MitProblem;
 use nalgebra::Vector3;
 use std::f64::consts::FRAC_PI_2;
 use std::path::Path;

@@ -3,10 +3,10 @@
 
 use super::mit::{node_reports, NodeReport};
 use super::output;
+use crate::ballistic::{self, SearchSettings};
 use crate::config::ProblemConfig;
 use crate::error::Result;
 use crate::lambert;
-use crate::mit::ballistic::{self, SearchSettings};
 use crate::mit::warm_start::seed_warm_start;
 use crate::mit::MitProblem;
 use serde::Serialize;
@@ -156,7 +156,7 @@ fn branch_name(b: Option<lambert::Branch>) -> Option<&'static str> {
     })
 }
 
-/// Deficit components of a candidate [m/s] (see `mit::ballistic`).
+/// Deficit components of a candidate [m/s] (see `ballistic`).
 #[derive(Debug, Clone, Serialize)]
 pub struct DeficitReport {
     /// `D_B`: Σ velocity jumps at B.
@@ -192,7 +192,7 @@ pub struct SeedReport {
     pub nodes: Vec<NodeReport>,
     /// Deficit components [m/s].
     pub deficit_m_s: DeficitReport,
-    /// |c|, the refined ballistic residual (module doc of `mit::ballistic`) [m/s].
+    /// |c|, the refined ballistic residual (module doc of `ballistic`) [m/s].
     pub ballistic_residual_m_s: f64,
     /// The MIT decision vector `[t0 | T_k | (v∞⁺_k, v∞⁻_{k+1}) | Δv = 0]` (non-dimensional).
     pub mit_decision_vector: Vec<f64>,

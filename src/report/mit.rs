@@ -2,12 +2,13 @@
 //! names), the IPOPT smoothed-ℓ1 cross-check and the trajectory figure with the impulses
 //! marked.
 
+use crate::ballistic;
 use crate::chain::flyby::max_turning_angle;
 use crate::config::ProblemConfig;
 use crate::error::Result;
 use crate::mit::scp::{ScpIteration, ScpResult, ScpSettings};
 use crate::mit::warm_start::MitWarmStart;
-use crate::mit::{ballistic, repropagate, smooth, vec3, MitProblem};
+use crate::mit::{repropagate, smooth, vec3, MitProblem};
 use serde::Serialize;
 
 /// Smoothing ε of the IPOPT cross-check [m/s].

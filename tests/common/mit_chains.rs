@@ -1,9 +1,10 @@
 //! MIT fixtures shared by `tests/mit.rs` and `benches/nlp.rs`: the near-ballistic example's
 //! chain with other v∞ caps, and the SCP as it was before its second-order correction.
 
+use sailcycler::ballistic;
 use sailcycler::config::ProblemConfig;
 use sailcycler::mit::warm_start::ballistic_warm_start;
-use sailcycler::mit::{ballistic, scp, MitProblem};
+use sailcycler::mit::{scp, MitProblem};
 
 /// The 7-pair simple Earth–Mars chain of the near-ballistic example with v∞ caps
 /// `earth`/`mars` km/s (14 legs, 10 impulses each), started from the ballistic reference.
