@@ -77,6 +77,7 @@ fn trajectory_figure(n_legs: usize) -> TrajectoryFigure {
     TrajectoryFigure {
         title: format!("Earth–Mars cycler, {n_legs} legs"),
         size: (1000, 760),
+        length_unit: "AU".into(),
         star_name: "Sun".into(),
         planet_orbits: orbits(),
         sail: None,
@@ -113,6 +114,7 @@ fn radius_figure() -> RadiusFigure {
     RadiusFigure {
         title: "Heliocentric distance".into(),
         size: (1000, 600),
+        length_unit: "AU".into(),
         time_unit: "days".into(),
         legs,
         planet_radii: vec![

@@ -94,6 +94,7 @@ fn sail_figure(n: usize) -> TrajectoryFigure {
     TrajectoryFigure {
         title: "Earth–Mars sail transfer".into(),
         size: (1100, 800),
+        length_unit: "AU".into(),
         star_name: "Sun".into(),
         planet_orbits: vec![
             NamedCurve {

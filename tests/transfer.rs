@@ -339,6 +339,27 @@ fn tops_p4_is_solved_feasibly() {
     let best = &r.trials[r.best.expect("a feasible P4 transfer")];
     assert!(best.validation.as_ref().unwrap().max_mismatch <= 1e-8);
     assert_eq!(best.objective, 13.0);
+    // its figures: trajectory with the sail's push, r(t), steering; PNG and SVG each
+    let dir = tempfile::tempdir().unwrap();
+    transfer::figures::write_transfer_figures(&p, &best.y, dir.path(), "P4", "TOPS P4").unwrap();
+    for stem in ["P4_xy", "P4_r", "P4_steering"] {
+        let png = std::fs::read(dir.path().join(format!("{stem}.png"))).unwrap();
+        assert!(
+            png.starts_with(b"\x89PNG") && png.len() > 10_000,
+            "{stem}.png"
+        );
+        let svg = std::fs::read_to_string(dir.path().join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("<svg"), "{stem}.svg");
+    }
+    let svg = std::fs::read_to_string(dir.path().join("P4_xy.svg")).unwrap();
+    for text in [
+        "x (L)",
+        "sail push",
+        "departure, t = 0.0000 TU",
+        "arrival, t = 13.0000 TU",
+    ] {
+        assert!(svg.contains(text), "P4_xy.svg lacks {text:?}");
+    }
 }
 
 /// A random start whose leg cannot be propagated (TOPS P1, seed 0, trial 3: the steering

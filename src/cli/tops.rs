@@ -100,6 +100,16 @@ pub fn run(args: TopsArgs) -> sailcycler::Result<()> {
         let result = transfer::solve(&problem)?;
         let report = TransferReport::new(&name, &problem, &result);
         output::write_json(&args.out.join(format!("{name}.json")), &report)?;
+        if let Some(best) = result.best {
+            let title = format!("TOPS {name}: {} ({})", entry.info, report.objective);
+            sailcycler::transfer::figures::write_transfer_figures(
+                &problem,
+                &result.trials[best].y,
+                &args.out,
+                &name,
+                &title,
+            )?;
+        }
         let ok: Vec<_> = report
             .trial_summaries
             .iter()

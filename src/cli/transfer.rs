@@ -47,6 +47,16 @@ pub fn run(args: TransferArgs) -> sailcycler::Result<()> {
     let result = transfer::solve(&problem)?;
     let report = TransferReport::new(&name, &problem, &result);
     output::write_json(&out.join("solution.json"), &report)?;
+    if let Some(best) = result.best {
+        let title = format!("{name}: {}", report.objective);
+        transfer::figures::write_transfer_figures(
+            &problem,
+            &result.trials[best].y,
+            &out,
+            "transfer",
+            &title,
+        )?;
+    }
     if !args.quiet {
         for t in &report.trial_summaries {
             out!(

@@ -124,6 +124,7 @@ pub fn write_reference(out: &Path) -> Result<BallisticReport> {
             rep.vinf_earth_departure_km_s
         ),
         size: (900, 800),
+        length_unit: "AU".into(),
         star_name: "star".into(),
         planet_orbits: planet_orbits(&[earth, mars]),
         legs,

@@ -48,6 +48,7 @@ pub fn write_solution_figures(
     let xy = TrajectoryFigure {
         title: title.to_string(),
         size: (1300, 880),
+        length_unit: "AU".into(),
         star_name: "star".into(),
         planet_orbits: planet_orbits(&chain.planets),
         legs: vec![],
@@ -60,6 +61,7 @@ pub fn write_solution_figures(
     let rt = RadiusFigure {
         title: title.to_string(),
         size: (1000, 520),
+        length_unit: "AU".into(),
         time_unit: time_unit(&chain.system),
         legs: legs
             .iter()
@@ -243,6 +245,7 @@ pub fn mit_figure(p: &MitProblem, x: &[f64], stem: &Path, title: &str) -> Result
     let fig = TrajectoryFigure {
         title: title.to_string(),
         size: (1100, 850),
+        length_unit: "AU".into(),
         star_name: "star".into(),
         planet_orbits: planet_orbits(&p.chain.planets),
         legs,

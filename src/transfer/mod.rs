@@ -8,6 +8,8 @@
 
 pub mod boundary;
 pub mod config;
+#[cfg(feature = "plots")]
+pub mod figures;
 pub mod nlp;
 pub mod problem;
 pub mod report;

@@ -21,6 +21,8 @@ pub struct RadiusFigure {
     pub title: String,
     /// Canvas size in pixels (width, height).
     pub size: (u32, u32),
+    /// Unit of r as the axis names it ("AU", or "L" for a problem in its own length unit).
+    pub length_unit: String,
     /// Unit of the time axis as shown, e.g. "days" or "days since 2000-01-01 TDB"; the
     /// axis reads "t (`<unit>`)".
     pub time_unit: String,
@@ -140,7 +142,10 @@ impl Draw for RadiusFigure {
             .x_label_area_size(layout.x_label_area)
             .y_label_area_size(layout.y_label_area)
             .build_cartesian_2d(t.0..t.1, r.0..r.1)?;
-        let (x_desc, y_desc) = (axis_label("t", &self.time_unit), axis_label("r", "AU"));
+        let (x_desc, y_desc) = (
+            axis_label("t", &self.time_unit),
+            axis_label("r", &self.length_unit),
+        );
         let (t_ticks, r_ticks) = (tick_labeler(t), tick_labeler(r));
         style_mesh(
             &mut chart.configure_mesh(),

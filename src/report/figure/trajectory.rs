@@ -18,13 +18,17 @@ use super::style::{
 };
 use super::{check_markers, check_polyline, FigureError, Marker, NamedCurve};
 
-/// Input of [`trajectory_xy`]. All coordinates are heliocentric x, y in AU.
+/// Input of [`trajectory_xy`]. All coordinates are heliocentric x, y in
+/// [`TrajectoryFigure::length_unit`] (AU for the star systems).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrajectoryFigure {
     /// Title above the plot; empty for none.
     pub title: String,
     /// Canvas size in pixels (width, height); the plot itself is always square.
     pub size: (u32, u32),
+    /// Unit of every coordinate, as the axes name it ("AU", or "L" for a problem in its own
+    /// length unit).
+    pub length_unit: String,
     /// Legend name of the star drawn at the origin (e.g. "Sun"); empty to leave it out
     /// of the legend (it is drawn anyway).
     pub star_name: String,
@@ -273,7 +277,10 @@ impl Draw for TrajectoryFigure {
             .y_label_area_size(layout.y_label_area)
             .build_cartesian_2d(lo[0]..hi[0], lo[1]..hi[1])?;
         let ticks = tick_labeler((lo[0], hi[0]));
-        let (x_desc, y_desc) = (axis_label("x", "AU"), axis_label("y", "AU"));
+        let (x_desc, y_desc) = (
+            axis_label("x", &self.length_unit),
+            axis_label("y", &self.length_unit),
+        );
         style_mesh(
             &mut chart.configure_mesh(),
             &theme,
