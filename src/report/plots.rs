@@ -96,18 +96,8 @@ fn sail_layer(chain: &Chain, x: &[f64], legs: &[Arc]) -> Result<SailLayer> {
         let lv = chain.leg_vars(x, k);
         let beta = x[chain.sail_slot(k)];
         for (i, &[cone, clock]) in lv.controls.iter().enumerate() {
-            let (start, end) = (lv.times[i], lv.times[i + 1]);
-            let slack = 1e-9 * (1.0 + end.abs());
-            let inside: Vec<&(f64, Vector6<f64>)> = arc
-                .iter()
-                .filter(|(t, _)| *t >= start - slack && *t <= end + slack)
-                .collect();
-            let mid = 0.5 * (start + end);
-            let from_mid = |t: f64| (t - mid).abs();
-            let Some(&&(_, state)) = inside
-                .iter()
-                .min_by(|a, b| from_mid(a.0).total_cmp(&from_mid(b.0)))
-            else {
+            let (inside, mid) = segment_samples(arc, lv.times[i], lv.times[i + 1]);
+            let Some(state) = mid else {
                 continue;
             };
             let push = sail_acceleration(&state, &SailControl { cone, clock, beta })? * mm_s2;
@@ -123,6 +113,26 @@ fn sail_layer(chain: &Chain, x: &[f64], legs: &[Arc]) -> Result<SailLayer> {
         segments,
         push_unit: "mm/s²".into(),
     })
+}
+
+/// The samples of `arc` within the segment `[start, end]` (with a relative slack of 1e-9 at
+/// its ends), and the state of the one nearest its mid-time (`None`: no sample inside).
+pub fn segment_samples(
+    arc: &Arc,
+    start: f64,
+    end: f64,
+) -> (Vec<&(f64, Vector6<f64>)>, Option<Vector6<f64>>) {
+    let slack = 1e-9 * (1.0 + end.abs());
+    let inside: Vec<&(f64, Vector6<f64>)> = arc
+        .iter()
+        .filter(|(t, _)| *t >= start - slack && *t <= end + slack)
+        .collect();
+    let mid = 0.5 * (start + end);
+    let nearest = inside
+        .iter()
+        .min_by(|a, b| (a.0 - mid).abs().total_cmp(&(b.0 - mid).abs()))
+        .map(|s| s.1);
+    (inside, nearest)
 }
 
 /// The label of encounter `j` of `planet`: its initial and the node index (`E0`, `M1`, …).

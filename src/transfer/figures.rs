@@ -22,6 +22,7 @@ use crate::report::figure::{
     self, LinePlotFigure, Marker, NamedCurve, RadiusFigure, SailLayer, SailSegment, Series,
     TrajectoryFigure,
 };
+use crate::report::plots::segment_samples;
 use crate::units::{AU_KM, DAY_S};
 use nalgebra::Vector6;
 use std::path::Path;
@@ -90,17 +91,8 @@ pub fn write_transfer_figures(
     let (t0, t1) = (times[0], times[times.len() - 1]);
     let mut segments = Vec::with_capacity(point.controls.len());
     for (i, &[cone, clock]) in point.controls.iter().enumerate() {
-        let (start, end) = (times[i], times[i + 1]);
-        let slack = 1e-9 * (1.0 + end.abs());
-        let inside: Vec<&(f64, Vector6<f64>)> = arc
-            .iter()
-            .filter(|(t, _)| *t >= start - slack && *t <= end + slack)
-            .collect();
-        let mid = 0.5 * (start + end);
-        let Some(&&(_, state)) = inside
-            .iter()
-            .min_by(|a, b| (a.0 - mid).abs().total_cmp(&(b.0 - mid).abs()))
-        else {
+        let (inside, mid) = segment_samples(&arc, times[i], times[i + 1]);
+        let Some(state) = mid else {
             continue;
         };
         let control = SailControl {
