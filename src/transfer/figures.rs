@@ -27,8 +27,9 @@ use crate::units::{AU_KM, DAY_S};
 use nalgebra::Vector6;
 use std::path::Path;
 
-/// Samples per zero-order-hold segment; even, so that one falls on each segment's mid-time.
-const SAMPLES_PER_SEGMENT: usize = 16;
+/// Samples per zero-order-hold segment; even, so that one falls on each segment's mid-time
+/// (a transfer's segments can span a revolution: TOPS P3 has 5 TU each).
+const SAMPLES_PER_SEGMENT: usize = 64;
 
 /// Points of an osculating orbit drawn over one revolution.
 const ORBIT_POINTS: usize = 240;

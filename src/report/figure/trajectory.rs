@@ -276,7 +276,9 @@ impl Draw for TrajectoryFigure {
             .x_label_area_size(layout.x_label_area)
             .y_label_area_size(layout.y_label_area)
             .build_cartesian_2d(lo[0]..hi[0], lo[1]..hi[1])?;
-        let ticks = tick_labeler((lo[0], hi[0]));
+        // the two axes span the same length but not the same values, so plotters may tick
+        // them with different steps: one labeler each
+        let (x_ticks, y_ticks) = (tick_labeler((lo[0], hi[0])), tick_labeler((lo[1], hi[1])));
         let (x_desc, y_desc) = (
             axis_label("x", &self.length_unit),
             axis_label("y", &self.length_unit),
@@ -285,8 +287,8 @@ impl Draw for TrajectoryFigure {
             &mut chart.configure_mesh(),
             &theme,
             (&x_desc, &y_desc),
-            &ticks,
-            &ticks,
+            &x_ticks,
+            &y_ticks,
         )
         .draw()?;
 
