@@ -115,13 +115,12 @@ fn sail_layer(chain: &Chain, x: &[f64], legs: &[Arc]) -> Result<SailLayer> {
     })
 }
 
+/// The samples of a segment and the state at the one nearest its mid-time.
+pub type SegmentSamples<'a> = (Vec<&'a (f64, Vector6<f64>)>, Option<Vector6<f64>>);
+
 /// The samples of `arc` within the segment `[start, end]` (with a relative slack of 1e-9 at
 /// its ends), and the state of the one nearest its mid-time (`None`: no sample inside).
-pub fn segment_samples(
-    arc: &Arc,
-    start: f64,
-    end: f64,
-) -> (Vec<&(f64, Vector6<f64>)>, Option<Vector6<f64>>) {
+pub fn segment_samples(arc: &Arc, start: f64, end: f64) -> SegmentSamples<'_> {
     let slack = 1e-9 * (1.0 + end.abs());
     let inside: Vec<&(f64, Vector6<f64>)> = arc
         .iter()
