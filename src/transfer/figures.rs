@@ -13,10 +13,11 @@
 //! ([`TransferProblem::time_unit_days`] set), else in the problem's own units L and TU
 //! (μ = 1); the push is in mm/s² or L/TU².
 
-use super::nlp::TransferProblem;
+use super::nlp::{Point, TransferProblem};
 use crate::dynamics::{sail_acceleration, SailControl};
 use crate::error::Result;
 use crate::kepler;
+use crate::leg::Arc;
 use crate::propagate::Tolerances;
 use crate::report::figure::{
     self, LinePlotFigure, Marker, NamedCurve, RadiusFigure, SailLayer, SailSegment, Series,
@@ -90,25 +91,7 @@ pub fn write_transfer_figures(
     arc.extend(backward);
     let times = &point.times;
     let (t0, t1) = (times[0], times[times.len() - 1]);
-    let mut segments = Vec::with_capacity(point.controls.len());
-    for (i, &[cone, clock]) in point.controls.iter().enumerate() {
-        let (inside, mid) = segment_samples(&arc, times[i], times[i + 1]);
-        let Some(state) = mid else {
-            continue;
-        };
-        let control = SailControl {
-            cone,
-            clock,
-            beta: point.beta,
-        };
-        let push = sail_acceleration(&state, &control)? * units.push_scale;
-        segments.push(SailSegment {
-            points: inside.iter().map(|(_, s)| [s[0], s[1]]).collect(),
-            cone_deg: cone.abs().to_degrees(),
-            midpoint: [state[0], state[1]],
-            push: [push[0], push[1]],
-        });
-    }
+    let segments = sail_segments(&point, &arc, &units)?;
     let ends = [
         ("D", "departure", t0, point.start.x),
         ("A", "arrival", t1, point.target.x),
@@ -162,6 +145,41 @@ pub fn write_transfer_figures(
             .collect(),
     };
     figure::radius_vs_time(dir.join(format!("{name}_r")), &radius)?;
+    let steering = steering_figure(&point, &units, title);
+    figure::line_plot(dir.join(format!("{name}_steering")), &steering)?;
+    Ok(())
+}
+
+/// The sail segments of the sampled `arc` of `point`: the samples within each segment, its
+/// |cone| and its push `β cos²a / r² n̂` at the sample nearest its mid-time, in the figure's
+/// units.
+fn sail_segments(point: &Point, arc: &Arc, units: &FigureUnits) -> Result<Vec<SailSegment>> {
+    let times = &point.times;
+    let mut segments = Vec::with_capacity(point.controls.len());
+    for (i, &[cone, clock]) in point.controls.iter().enumerate() {
+        let (inside, mid) = segment_samples(arc, times[i], times[i + 1]);
+        let Some(state) = mid else {
+            continue;
+        };
+        let control = SailControl {
+            cone,
+            clock,
+            beta: point.beta,
+        };
+        let push = sail_acceleration(&state, &control)? * units.push_scale;
+        segments.push(SailSegment {
+            points: inside.iter().map(|(_, s)| [s[0], s[1]]).collect(),
+            cone_deg: cone.abs().to_degrees(),
+            midpoint: [state[0], state[1]],
+            push: [push[0], push[1]],
+        });
+    }
+    Ok(segments)
+}
+
+/// The cone and clock angle of every segment of `point` against time, as steps.
+fn steering_figure(point: &Point, units: &FigureUnits, title: &str) -> LinePlotFigure {
+    let times = &point.times;
     let steps = |angle: &dyn Fn([f64; 2]) -> f64| -> Vec<[f64; 2]> {
         point
             .controls
@@ -176,7 +194,7 @@ pub fn write_transfer_figures(
             })
             .collect()
     };
-    let steering = LinePlotFigure {
+    LinePlotFigure {
         title: title.to_string(),
         size: (1000, 520),
         x_label: format!("t ({})", units.time),
@@ -194,9 +212,7 @@ pub fn write_transfer_figures(
             },
         ],
         log_y: false,
-    };
-    figure::line_plot(dir.join(format!("{name}_steering")), &steering)?;
-    Ok(())
+    }
 }
 
 /// The steering `[cone, clock]` with a non-negative cone: `(a, c)` and `(−a, c + π)` point
