@@ -48,7 +48,6 @@ use super::storage::{cell_path, read_cell, CellResult, TrialSummary};
 use super::CellSpec;
 use crate::chain::Chain;
 use crate::error::{Error, Result};
-use crate::mit::compare::CrossModel;
 use crate::nlp::solve::TrialOutcome;
 use crate::nlp::validate::validate;
 use crate::report::output::write_json;
@@ -380,10 +379,7 @@ fn replace_by_resolve(r: &mut CellResult, chain: &Chain, trial: TrialOutcome) ->
     r.feasible_trials += 1;
     r.wall_time_s += trial.wall_time_s;
     r.core_seconds = Some(r.core_seconds.unwrap_or(0.0) + trial.wall_time_s);
-    if let Some(cm) = &r.cross_model {
-        let mit_dv = chain.system.units().kms_to_nd(cm.mit_dv_m_s / 1000.0);
-        r.cross_model = Some(CrossModel::new(chain, &trial.x, mit_dv)?);
-    }
+    r.refresh_cross_model(chain, &trial.x)?;
     r.x = Some(trial.x);
     Ok(())
 }
@@ -464,10 +460,7 @@ fn carry_from_neighbours(
     r.status = "neighbour solution".into();
     r.converged = Some(false);
     r.max_violation = n.max_violation;
-    if let Some(cm) = &r.cross_model {
-        let mit_dv = chain.system.units().kms_to_nd(cm.mit_dv_m_s / 1000.0);
-        r.cross_model = Some(CrossModel::new(&chain, x, mit_dv)?);
-    }
+    r.refresh_cross_model(&chain, x)?;
     Ok((r, Some(n.key.clone())))
 }
 

@@ -67,6 +67,18 @@ pub struct CellResult {
     pub x: Option<Vec<f64>>,
 }
 
+impl CellResult {
+    /// After the reported point changed to `x`: its cross-model check against the MIT
+    /// optimum the cell already carries, recomputed for `x` (nothing without one).
+    pub fn refresh_cross_model(&mut self, chain: &crate::chain::Chain, x: &[f64]) -> Result<()> {
+        if let Some(cm) = &self.cross_model {
+            let mit_dv = chain.system.units().kms_to_nd(cm.mit_dv_m_s / 1000.0);
+            self.cross_model = Some(CrossModel::new(chain, x, mit_dv)?);
+        }
+        Ok(())
+    }
+}
+
 /// A trial's outcome as stored in a cell file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrialSummary {

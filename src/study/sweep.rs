@@ -17,7 +17,6 @@
 use super::multistart::{self, Executor};
 use super::{cell_path, read_cell, CellResult, CellSpec, StudyConfig, TrialSummary};
 use crate::error::{Error, Result};
-use crate::mit::compare::CrossModel;
 use crate::report::output::write_json;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -226,10 +225,7 @@ impl SweepPass<'_> {
                 result.converged = Some(best.converged);
                 result.max_violation = best.validation.as_ref().map(|v| v.max_violation);
                 result.x = Some(best.x.clone());
-                if let Some(c) = result.cross_model {
-                    let mit_dv = chain.system.units().kms_to_nd(c.mit_dv_m_s / 1000.0);
-                    result.cross_model = Some(CrossModel::new(&chain, &best.x, mit_dv)?);
-                }
+                result.refresh_cross_model(&chain, &best.x)?;
                 Ok(gain)
             }
         }
