@@ -31,6 +31,18 @@ fn folder_with_a_non_minimum() -> (tempfile::TempDir, StudyConfig, f64) {
     (tmp, cfg, optimum)
 }
 
+/// A plain audit (default options, threads) of the folder `dir`.
+fn plain_audit(cfg: &StudyConfig, dir: &Path) -> sailcycler::study::audit::AuditReport {
+    audit_study(
+        cfg,
+        dir,
+        &AuditOptions::default(),
+        &Executor::Threads,
+        |_, _, _| {},
+    )
+    .unwrap()
+}
+
 fn beta_of(dir: &Path, key: &str) -> f64 {
     read_cell(dir, key).unwrap().beta.unwrap()
 }
@@ -40,14 +52,7 @@ fn a_non_minimum_falls_and_an_update_replaces_it() {
     let (tmp, cfg, optimum) = folder_with_a_non_minimum();
     let dir: PathBuf = tmp.path().into();
     let stored = beta_of(&dir, "n3_v1");
-    let report = audit_study(
-        &cfg,
-        &dir,
-        &AuditOptions::default(),
-        &Executor::Threads,
-        |_, _, _| {},
-    )
-    .unwrap();
+    let report = plain_audit(&cfg, &dir);
     assert_eq!(report.audited.len(), 2);
     let by_key = |k: &str| report.audited.iter().find(|a| a.key == k).unwrap().clone();
     assert_eq!(by_key("n3_v0.5").verdict, Verdict::Pass);
@@ -77,14 +82,7 @@ fn a_non_minimum_falls_and_an_update_replaces_it() {
         "{} vs the grid's {optimum}",
         updated.beta.unwrap()
     );
-    let again = audit_study(
-        &cfg,
-        &dir,
-        &AuditOptions::default(),
-        &Executor::Threads,
-        |_, _, _| {},
-    )
-    .unwrap();
+    let again = plain_audit(&cfg, &dir);
     assert!(again.all_pass(), "the updated folder audits clean");
 }
 
@@ -239,14 +237,7 @@ fn a_carry_fills_a_cell_from_its_tighter_neighbour_and_leaves_the_grid_monotone(
     assert!(b11 <= solved + 1e-6, "{b11} vs the study's own {solved}");
     let s = sailcycler::study::outputs::write_outputs(&cfg, dir, false).unwrap();
     assert_eq!((s.finished, s.monotonicity_violations), (4, 0));
-    let again = audit_study(
-        &cfg,
-        dir,
-        &AuditOptions::default(),
-        &Executor::Threads,
-        |_, _, _| {},
-    )
-    .unwrap();
+    let again = plain_audit(&cfg, dir);
     assert!(again.all_pass(), "{}", again.to_markdown());
 }
 
