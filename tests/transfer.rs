@@ -7,18 +7,30 @@ use sailcycler::leg::LegJacobian;
 use sailcycler::propagate::Tolerances;
 use sailcycler::transfer::{self, TransferConfig, TransferProblem};
 
-/// A softmax-grid min-β transfer from a circular orbit to a free point on an inclined
-/// ellipse, or to Mars of the `solar` system at the arrival epoch.
-fn derivative_case(moving: bool) -> TransferProblem {
+/// The three kinds of boundary pairs whose derivatives are checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Ends {
+    /// A circular orbit to a free point on an inclined ellipse (both phases free).
+    Phases,
+    /// Earth at a fixed date to Mars of the `solar` system at the arrival epoch.
+    Moving,
+    /// The same with the departure date free in a window (Mars met at `t_dep + T`).
+    FreeDeparture,
+}
+
+/// A softmax-grid transfer between the ends of `ends` (min-β between orbits, min-time
+/// between planets).
+fn derivative_case(ends: Ends) -> TransferProblem {
+    let moving = ends != Ends::Phases;
     let target = if moving {
         "body = \"Mars\""
     } else {
         "elements = { a = 1.3, e = 0.1, i_deg = 3.0, raan_deg = 20.0, argp_deg = 40.0, nu_deg = 200.0 }\nfree_phase = true"
     };
-    let start = if moving {
-        "body = \"Earth\"\nepoch = \"2030-01-01\""
-    } else {
-        "elements = { a = 1.0, nu_deg = 10.0 }\nfree_phase = true"
+    let start = match ends {
+        Ends::Phases => "elements = { a = 1.0, nu_deg = 10.0 }\nfree_phase = true",
+        Ends::Moving => "body = \"Earth\"\nepoch = \"2030-01-01\"",
+        Ends::FreeDeparture => "body = \"Earth\"\nepoch_window = [\"2030-01-01\", \"2031-06-30\"]",
     };
     let objective = if moving { "min_time" } else { "min_beta" };
     let time = if moving {
@@ -45,13 +57,16 @@ fn interior_point(p: &TransferProblem) -> Vec<f64> {
     for s in [l.start_phase, l.target_phase].into_iter().flatten() {
         y[s] = 0.2;
     }
+    if let Some(s) = l.departure {
+        y[s] += 0.37;
+    }
     y
 }
 
 #[test]
 fn jacobian_and_hessian_match_central_differences() {
     let tol = Tolerances::new(1e-13);
-    for moving in [false, true] {
+    for moving in [Ends::Phases, Ends::Moving, Ends::FreeDeparture] {
         let p = derivative_case(moving);
         let y = interior_point(&p);
         let n = y.len();
@@ -74,7 +89,7 @@ fn jacobian_and_hessian_match_central_differences() {
                 let an = jac[r * n + k];
                 assert!(
                     (fd - an).abs() <= 1e-6 * (1.0 + an.abs()),
-                    "moving {moving}: ∂mc_{r}/∂y_{k}: analytic {an}, differences {fd}"
+                    "{moving:?}: ∂mc_{r}/∂y_{k}: analytic {an}, differences {fd}"
                 );
             }
             // column k of the Hessian: ∂/∂y_k of λᵀ ∂mc/∂y
@@ -85,10 +100,64 @@ fn jacobian_and_hessian_match_central_differences() {
                 let an = h[(c, k)];
                 assert!(
                     (fd - an).abs() <= 1e-5 * (1.0 + an.abs()),
-                    "moving {moving}: H[{c}, {k}]: exact {an}, differences {fd}"
+                    "{moving:?}: H[{c}, {k}]: exact {an}, differences {fd}"
                 );
             }
         }
+    }
+}
+
+/// A departure date left free in its window is a minimum along it: the solve's departure
+/// lies inside the window, the same transfer written with that date fixed has the same
+/// states and mismatch, and fixing the date 10 days earlier or later (re-solved from the
+/// optimum's steering and time of flight) gives no shorter flight.
+#[test]
+fn a_free_departure_date_is_optimal_along_the_date() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/transfer_earth_mars_window.toml"
+    ))
+    .unwrap();
+    let cfg = TransferConfig::from_toml(&text).unwrap();
+    let free = cfg.to_problem().unwrap();
+    let result = transfer::solve(&free).unwrap();
+    let best = &result.trials[result.best.expect("a feasible transfer")];
+    let l = free.layout();
+    let slot = l.departure.expect("the departure date is a variable");
+    let (lo, hi) = free.bounds();
+    let t_dep = best.y[slot];
+    assert!(
+        lo[slot] < t_dep && t_dep < hi[slot],
+        "departure {t_dep} at the window's edge"
+    );
+    let days = free.time_unit_days.unwrap();
+    let fixed_at = |shift_days: f64| {
+        let mut c = cfg.clone();
+        let system = free.system.as_ref().unwrap();
+        c.start.epoch_window = None;
+        c.start.epoch = system.date_of_time(t_dep + shift_days / days);
+        c.to_problem().unwrap()
+    };
+    // the same point with the date fixed (to the second): the same leg inputs
+    let same = fixed_at(0.0);
+    let mut y: Vec<f64> = best.y.clone();
+    y.remove(slot);
+    let (a, b) = (free.point(&best.y), same.point(&y));
+    assert!((a.start.x - b.start.x).amax() < 1e-6, "start states differ");
+    assert!(
+        (a.target.x - b.target.x).amax() < 1e-6,
+        "target states differ"
+    );
+    for shift in [-10.0, 10.0] {
+        let p = fixed_at(shift);
+        let t = transfer::solve::run_trial(&p, 0, y.clone()).unwrap();
+        assert!(t.feasible(), "shift {shift} d: {}", t.status);
+        assert!(
+            t.objective >= best.objective - 1e-9,
+            "departing {shift} days off the optimum flies {} < {} TU",
+            t.objective,
+            best.objective
+        );
     }
 }
 
@@ -284,6 +353,41 @@ fn bad_inputs_are_refused_naming_field_value_and_range() {
         e.contains("`target.body` = Mars") && e.contains("system"),
         "{e}"
     );
+    let planets = "objective = \"min_time\"\nsystem = \"solar\"\n[sail]\nc_sail = 0.1\n[start]\nbody = \"Earth\"\nepoch_window = [\"2030-01-01\", \"2031-01-01\"]\n[target]\nbody = \"Mars\"\n[time]\ntof_min = 2.0\ntof_max = 9.0\n";
+    assert!(TransferConfig::from_toml(planets)
+        .unwrap()
+        .to_problem()
+        .is_ok());
+    for (from, to, expected) in [
+        (
+            "[\"2030-01-01\", \"2031-01-01\"]",
+            "[\"2031-01-01\", \"2030-01-01\"]",
+            "`start.epoch_window[1]` = 2030-01-01",
+        ),
+        (
+            "[\"2030-01-01\", \"2031-01-01\"]",
+            "[\"2030-01-01\"]",
+            "two TDB dates",
+        ),
+        (
+            "[\"2030-01-01\", \"2031-01-01\"]",
+            "[\"2030-01-01\", \"2031-02-30\"]",
+            "`start.epoch_window[1]` = \"2031-02-30\"",
+        ),
+        (
+            "epoch_window",
+            "epoch = \"2030-01-01\"\nepoch_window",
+            "one of `epoch` (fixed) and `epoch_window`",
+        ),
+        (
+            "body = \"Mars\"",
+            "body = \"Mars\"\nepoch_window = [\"2030-01-01\", \"2031-01-01\"]",
+            "`target.epoch_window`",
+        ),
+    ] {
+        let e = refusal(&planets.replacen(from, to, 1));
+        assert!(e.contains(expected), "{to}: {e}");
+    }
 }
 
 /// A target out of reach at the bound (r = 1 → r = 3 in 1 TU with a weak sail): every

@@ -75,11 +75,15 @@ pub fn run(args: TransferArgs) -> sailcycler::Result<()> {
         Some(b) => {
             if !args.quiet {
                 out!(
-                    "{name}: {} = {:.10} (tof {:.6} TU{}, c_sail {:.6}), {}/{} trials feasible, mismatch {:.1e}; wrote {}",
+                    "{name}: {} = {:.10} (tof {:.6} TU{}{}, c_sail {:.6}), {}/{} trials feasible, mismatch {:.1e}; wrote {}",
                     report.objective,
                     b.objective,
                     b.tof,
                     b.tof_days.map_or(String::new(), |d| format!(" = {d:.3} days")),
+                    match (&b.departure_date, &b.arrival_date) {
+                        (Some(d), Some(a)) => format!(", {d} → {a} TDB"),
+                        _ => String::new(),
+                    },
                     b.c_sail,
                     report.feasible_trials,
                     report.trials,

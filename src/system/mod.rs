@@ -352,6 +352,18 @@ impl StarSystem {
         self.calendar_epoch.is_some()
     }
 
+    /// The TDB date and time `t` TU after the system epoch, `YYYY-MM-DDThh:mm:ss` (rounded
+    /// to the second), or `None` for a system without a calendar: the inverse of
+    /// [`Self::time_of_date`].
+    pub fn date_of_time(&self, t: f64) -> Option<String> {
+        let when = self.epoch()? + hifitime::Duration::from_seconds(t * self.units().time_s());
+        let when = when.round(hifitime::Duration::from_seconds(1.0));
+        let (y, mo, d, h, mi, s, _) = when.to_gregorian(hifitime::TimeScale::TDB);
+        let sign = if y < 0 { "-" } else { "" };
+        let y = y.unsigned_abs();
+        Some(format!("{sign}{y:04}-{mo:02}-{d:02}T{h:02}:{mi:02}:{s:02}"))
+    }
+
     /// The TDB date `days` whole days (86 400 s of TDB each) after the date `date`, as
     /// `YYYY-MM-DDThh:mm:ss` (exact: no rounding through TU). Errors as
     /// [`Self::time_of_date`], naming `field`.

@@ -5,7 +5,10 @@
 //! ```text
 //! Fixed:   x = x̄                                   (no parameter)
 //! Phase:   x(τ) = kepler(elements, τ)              (τ: time along the orbit from ν₀, a decision variable)
-//! Moving:  x(T) = planet(t_dep + T)                (T: the time of flight)
+//! Moving:  x(T) = planet(t_dep + T)                (T: the time of flight; with a free
+//!                                                   departure also t_dep, a decision variable)
+//! Departure: x(t) = planet(t)                      (t: the departure epoch, a decision
+//!                                                   variable within its window)
 //! ```
 //! with `dx/ds = [v; a]` and `d²x/ds² = [a; ȧ]` (exact, by a second-order dual number
 //! through the same generic ephemeris code).
@@ -26,12 +29,21 @@ pub enum Boundary {
         /// The orbit, with the starting true anomaly.
         elements: Elements,
     },
-    /// A planet, met where it is at `epoch + T` (rendezvous target).
+    /// A planet, met where it is at `epoch + s` (rendezvous target): `s = T` after a fixed
+    /// departure at `epoch`, or `s = t_dep + T` with `epoch = 0` after a free one.
     Moving {
         /// The planet (its ephemeris).
         planet: Box<Planet>,
-        /// The departure epoch \[TU since the system epoch\].
+        /// The fixed departure epoch \[TU since the system epoch\] (0 when it is free).
         epoch: f64,
+    },
+    /// A planet left at a free departure epoch `t ∈ window` (a decision variable): the
+    /// state `planet(t)`.
+    Departure {
+        /// The planet (its ephemeris).
+        planet: Box<Planet>,
+        /// Earliest and latest departure epoch \[TU since the system epoch\].
+        window: [f64; 2],
     },
 }
 
@@ -60,6 +72,7 @@ impl Boundary {
             }
             Boundary::Phase { elements } => elements.state_at(seed).rv(),
             Boundary::Moving { planet, epoch } => planet.state_at(seed + *epoch).rv(),
+            Boundary::Departure { planet, .. } => planet.state_at(seed).rv(),
         };
         BoundaryState {
             x: x.map(|d| d.re),
@@ -73,7 +86,9 @@ impl Boundary {
         match self {
             Boundary::Fixed(_) => None,
             Boundary::Phase { elements } => Some(elements.period()),
-            Boundary::Moving { planet, .. } => Some(planet.period()),
+            Boundary::Moving { planet, .. } | Boundary::Departure { planet, .. } => {
+                Some(planet.period())
+            }
         }
     }
 }

@@ -99,6 +99,11 @@ pub struct BoundaryConfig {
     /// Departure epoch of a body start: a TDB date `YYYY-MM-DD` of the system's calendar.
     #[serde(default)]
     pub epoch: Option<String>,
+    /// Instead of `epoch`: the departure epoch is a decision variable between these two
+    /// TDB dates (`["2030-01-01", "2031-12-31"]`; a window one synodic period long leaves it
+    /// free, the ephemerides' geometry repeating with that period).
+    #[serde(default)]
+    pub epoch_window: Option<Vec<String>>,
     /// With `elements`: the phase on the orbit is a decision variable (the point may slide
     /// along the orbit; `nu_deg` is its starting value).
     #[serde(default)]
@@ -143,6 +148,14 @@ impl Default for LegConfig {
             grid: "uniform".to_owned(),
         }
     }
+}
+
+/// The departure epoch of a transfer \[TU since the system epoch\]: fixed, or free within a
+/// window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Departure {
+    Fixed(f64),
+    Window([f64; 2]),
 }
 
 /// Largest number of segments accepted.
@@ -224,9 +237,9 @@ impl TransferConfig {
                 ));
             }
         }
-        let start_epoch = self.start_epoch(system.as_ref())?;
-        let start = self.boundary("start", &self.start, system.as_ref(), start_epoch)?;
-        let target = self.boundary("target", &self.target, system.as_ref(), start_epoch)?;
+        let departure = self.departure(system.as_ref())?;
+        let start = self.boundary("start", &self.start, system.as_ref(), departure)?;
+        let target = self.boundary("target", &self.target, system.as_ref(), departure)?;
         let l = &self.leg;
         if l.n_seg == 0 || l.n_seg > MAX_SEGMENTS {
             return Err(Error::invalid(
@@ -283,6 +296,11 @@ impl TransferConfig {
             exact_hessian,
             settings: s.clone(),
             time_unit_days: system.as_ref().map(|sys| sys.units().time_days()),
+            departure_epoch: match departure {
+                Departure::Fixed(t) => t,
+                Departure::Window(w) => w[0],
+            },
+            system,
         })
     }
 
@@ -361,8 +379,9 @@ impl TransferConfig {
         }
     }
 
-    /// The departure epoch \[TU since the system epoch\] of a body start, else 0.
-    fn start_epoch(&self, system: Option<&StarSystem>) -> Result<f64> {
+    /// The departure epoch \[TU since the system epoch\] of a body start (0 without one),
+    /// or its window.
+    fn departure(&self, system: Option<&StarSystem>) -> Result<Departure> {
         if let Some(e) = &self.target.epoch {
             return Err(Error::invalid(
                 "target.epoch",
@@ -370,10 +389,44 @@ impl TransferConfig {
                 "no epoch on the target (it is start.epoch + time of flight)",
             ));
         }
-        match (&self.start.epoch, system) {
-            (None, _) => Ok(0.0),
-            (Some(date), Some(s)) => s.time_of_date("start.epoch", date),
-            (Some(date), None) => Err(Error::invalid("start.epoch", date, "only with `system`")),
+        if self.target.epoch_window.is_some() {
+            return Err(Error::invalid(
+                "target.epoch_window",
+                format!("{:?}", self.target.epoch_window),
+                "no window on the target (bound the time of flight, or the start's epoch)",
+            ));
+        }
+        let date = |field: &str, d: &str| match system {
+            Some(s) => s.time_of_date(field, d),
+            None => Err(Error::invalid(field, d, "only with `system`")),
+        };
+        match (&self.start.epoch, &self.start.epoch_window) {
+            (None, None) => Ok(Departure::Fixed(0.0)),
+            (Some(d), None) => date("start.epoch", d).map(Departure::Fixed),
+            (Some(_), Some(_)) => Err(Error::invalid(
+                "start.epoch_window",
+                "given with start.epoch",
+                "one of `epoch` (fixed) and `epoch_window` (free within it)",
+            )),
+            (None, Some(w)) => {
+                if w.len() != 2 {
+                    return Err(Error::invalid(
+                        "start.epoch_window",
+                        format!("{} dates", w.len()),
+                        "two TDB dates [earliest, latest]",
+                    ));
+                }
+                let lo = date("start.epoch_window[0]", &w[0])?;
+                let hi = date("start.epoch_window[1]", &w[1])?;
+                if hi <= lo {
+                    return Err(Error::invalid(
+                        "start.epoch_window[1]",
+                        &w[1],
+                        format!("a date after start.epoch_window[0] = {}", w[0]),
+                    ));
+                }
+                Ok(Departure::Window([lo, hi]))
+            }
         }
     }
 
@@ -383,7 +436,7 @@ impl TransferConfig {
         side: &str,
         b: &BoundaryConfig,
         system: Option<&StarSystem>,
-        start_epoch: f64,
+        departure: Departure,
     ) -> Result<Boundary> {
         let given = [b.state.is_some(), b.elements.is_some(), b.body.is_some()];
         if given.iter().filter(|&&g| g).count() != 1 {
@@ -407,6 +460,13 @@ impl TransferConfig {
             return Err(Error::invalid(
                 format!("{side}.epoch"),
                 b.epoch.as_deref().unwrap_or(""),
+                "only with `body`",
+            ));
+        }
+        if b.epoch_window.is_some() && b.body.is_none() {
+            return Err(Error::invalid(
+                format!("{side}.epoch_window"),
+                format!("{:?}", b.epoch_window),
                 "only with `body`",
             ));
         }
@@ -465,19 +525,27 @@ impl TransferConfig {
         };
         let planet = sys.planet(name)?.clone();
         if side == "start" {
-            if b.epoch.is_none() {
+            if b.epoch.is_none() && b.epoch_window.is_none() {
                 return Err(Error::invalid(
                     "start.epoch",
                     "missing",
-                    "a TDB date YYYY-MM-DD with a body start",
+                    "a TDB date YYYY-MM-DD (or start.epoch_window) with a body start",
                 ));
             }
-            let x = planet.state_at(start_epoch).rv();
-            Ok(Boundary::Fixed(x))
+            Ok(match departure {
+                Departure::Fixed(t) => Boundary::Fixed(planet.state_at(t).rv()),
+                Departure::Window(window) => Boundary::Departure {
+                    planet: Box::new(planet),
+                    window,
+                },
+            })
         } else {
             Ok(Boundary::Moving {
                 planet: Box::new(planet),
-                epoch: start_epoch,
+                epoch: match departure {
+                    Departure::Fixed(t) => t,
+                    Departure::Window(_) => 0.0,
+                },
             })
         }
     }

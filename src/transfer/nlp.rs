@@ -4,16 +4,19 @@
 //! minimise  T  (min_time, β = c_sail fixed)   or   β  (min_beta, T fixed)
 //! s.t.      mc(y) = x_bck − x_fwd = 0                                   (6 equalities)
 //!           −π/2 + 10⁻³ ≤ a_i ≤ π/2 − 10⁻³,  0 ≤ c_i ≤ 2π,  T_min ≤ T ≤ T_max,
-//!           |w_j| ≤ 4 (softmax grid),  0 ≤ β ≤ β_max,  |τ| ≤ P (free phase on an orbit of period P)
+//!           |w_j| ≤ 4 (softmax grid),  0 ≤ β ≤ β_max,  |τ| ≤ P (free phase on an orbit of period P),
+//!           t_lo ≤ t_dep ≤ t_hi (free departure epoch of a body start)
 //! ```
-//! Decision vector `y = (a_0, c_0, …, a_{n−1}, c_{n−1}, T, w_0 … w_{n−2}, β, τ_start, τ_target)`,
-//! the logits only on the softmax grid, β only for `min_beta`, each τ only for a boundary
-//! with a free phase. The cone may be negative (`n̂·û_r = cos a ≥ 0` either way), as in
+//! Decision vector
+//! `y = (a_0, c_0, …, a_{n−1}, c_{n−1}, T, w_0 … w_{n−2}, β, t_dep, τ_start, τ_target)`,
+//! the logits only on the softmax grid, β only for `min_beta`, `t_dep` only for a body start
+//! with an epoch window, each τ only for a boundary with a free phase. The cone may be negative (`n̂·û_r = cos a ≥ 0` either way), as in
 //! pykep's `zoh_ss_point2point`, so the steering direction crosses the sun line smoothly.
 //!
 //! The leg inputs `w = (x0, x1, t_0 … t_n, (a_i, c_i), β)` ([`LegIndex`]) are functions of
-//! `y`: `t_i = T S_i(w)` (softmax grid, [`grid`]; uniform: `S_i = i/n`), `x0 = x0(τ_s)`,
-//! `x1 = x1(τ_t)` or `x1(T)` ([`Boundary`]). Jacobian (`J = ∂w/∂y`):
+//! `y`: `t_i = T S_i(w)` (softmax grid, [`grid`]; uniform: `S_i = i/n`), `x0 = x0(τ_s)` or
+//! `x0(t_dep)`, `x1 = x1(τ_t)`, `x1(T)` or `x1(t_dep + T)` ([`Boundary`]; the dynamics are
+//! autonomous, so the leg's own clock starts at 0). Jacobian (`J = ∂w/∂y`):
 //! ```text
 //! ∂mc/∂y = ∂mc/∂w · J                   (the leg's analytic blocks, the grid's chain rule)
 //! ```
@@ -22,8 +25,10 @@
 //! ∇²_y(λᵀ mc) = Jᵀ H_w J + Σ_k g_k ∇²_y w_k
 //! Σ_i g_i ∂²t_i/∂T∂w_j   = σ_j D_j,                       D_j = Σ_{i>j} g_i − Σ_i S_i g_i
 //! Σ_i g_i ∂²t_i/∂w_j∂w_k = T (δ_jk σ_j D_j − σ_j σ_k (D_j + D_k))
-//! Σ_d g_{x,d} ∂²x_d/∂s²  = g_x · [a; ȧ]                   (s = τ or T of a boundary)
+//! Σ_d g_{x,d} ∂²x_d/∂s²  = g_x · [a; ȧ]                   (s = τ, t_dep or T of a boundary)
 //! ```
+//! A target met at `t_dep + T` depends on both: its curvature `g_x1 · [a; ȧ]` enters all
+//! four entries of the (T, t_dep) block.
 
 use super::boundary::{Boundary, BoundaryState};
 pub use super::problem::{Objective, TimeGrid, TransferProblem};
@@ -50,6 +55,8 @@ pub struct Layout {
     pub logits: usize,
     /// Slot of β, if free.
     pub beta: Option<usize>,
+    /// Slot of the departure epoch of a body start, if free.
+    pub departure: Option<usize>,
     /// Slot of the start's phase, if free.
     pub start_phase: Option<usize>,
     /// Slot of the target's phase, if free.
@@ -129,12 +136,14 @@ impl TransferProblem {
             })
         };
         let beta = slot(self.objective == Objective::MinBeta);
+        let departure = slot(matches!(self.start, Boundary::Departure { .. }));
         let start_phase = slot(matches!(self.start, Boundary::Phase { .. }));
         let target_phase = slot(matches!(self.target, Boundary::Phase { .. }));
         Layout {
             n,
             logits,
             beta,
+            departure,
             start_phase,
             target_phase,
             len,
@@ -160,6 +169,10 @@ impl TransferProblem {
         }
         if let Some(b) = l.beta {
             hi[b] = self.c_sail_max;
+        }
+        if let (Some(s), Boundary::Departure { window, .. }) = (l.departure, &self.start) {
+            lo[s] = window[0];
+            hi[s] = window[1];
         }
         for (slot, b) in [(l.start_phase, &self.start), (l.target_phase, &self.target)] {
             if let (Some(s), Some(p)) = (slot, b.period()) {
@@ -193,10 +206,12 @@ impl TransferProblem {
             Some(b) => y[b],
             None => self.c_sail.unwrap_or(0.0),
         };
-        let start = self.start.eval(l.start_phase.map_or(0.0, |s| y[s]));
+        let start = self
+            .start
+            .eval(self.start_parameter(&l).map_or(0.0, |s| y[s]));
         let target = self.target.eval(match (&self.target, l.target_phase) {
             (_, Some(s)) => y[s],
-            (Boundary::Moving { .. }, None) => tof,
+            (Boundary::Moving { .. }, None) => tof + l.departure.map_or(0.0, |s| y[s]),
             _ => 0.0,
         });
         Point {
@@ -209,13 +224,21 @@ impl TransferProblem {
         }
     }
 
-    /// The slot of the parameter of the target state, if it has one (its phase, or the
-    /// time of flight for a moving target).
-    fn target_parameter(&self, l: &Layout) -> Option<usize> {
+    /// The slot of the parameter of the start state, if it has one (its phase, or its
+    /// free departure epoch).
+    fn start_parameter(&self, l: &Layout) -> Option<usize> {
+        l.start_phase.or(l.departure)
+    }
+
+    /// The slots the target state's parameter is the sum of: its phase; or, for a moving
+    /// target, the time of flight and, after a free departure, the departure epoch.
+    fn target_parameters(&self, l: &Layout) -> Vec<usize> {
         match (&self.target, l.target_phase) {
-            (_, Some(s)) => Some(s),
-            (Boundary::Moving { .. }, None) => Some(l.tof()),
-            _ => None,
+            (_, Some(s)) => vec![s],
+            (Boundary::Moving { .. }, None) => {
+                [Some(l.tof()), l.departure].into_iter().flatten().collect()
+            }
+            _ => Vec::new(),
         }
     }
 
@@ -225,10 +248,10 @@ impl TransferProblem {
         let ix = LegIndex::new(l.n);
         let mut j = DMatrix::zeros(ix.len(), l.len());
         for d in 0..6 {
-            if let Some(s) = l.start_phase {
+            if let Some(s) = self.start_parameter(&l) {
                 j[(ix.x0(d), s)] = p.start.dx[d];
             }
-            if let Some(s) = self.target_parameter(&l) {
+            for s in self.target_parameters(&l) {
                 j[(ix.x1(d), s)] = p.target.dx[d];
             }
         }
@@ -277,10 +300,10 @@ impl TransferProblem {
             if let Some(b) = l.beta {
                 put(r, b, work.d_beta[r]);
             }
-            if let Some(s) = l.start_phase {
+            if let Some(s) = self.start_parameter(&l) {
                 put(r, s, (work.d_x0 * p.start.dx)[r]);
             }
-            if let Some(s) = self.target_parameter(&l) {
+            for s in self.target_parameters(&l) {
                 put(r, s, (work.d_x1 * p.target.dx)[r]);
             }
         }
@@ -328,11 +351,15 @@ impl TransferProblem {
         // the boundaries' curvature along their parameters
         let gx0 = Vector6::from_fn(|d, _| g[ix.x0(d)]);
         let gx1 = Vector6::from_fn(|d, _| g[ix.x1(d)]);
-        if let Some(s) = l.start_phase {
+        if let Some(s) = self.start_parameter(&l) {
             h[(s, s)] += gx0.dot(&p.start.d2x);
         }
-        if let Some(s) = self.target_parameter(&l) {
-            h[(s, s)] += gx1.dot(&p.target.d2x);
+        let target = self.target_parameters(&l);
+        let curvature = gx1.dot(&p.target.d2x);
+        for &a in &target {
+            for &b in &target {
+                h[(a, b)] += curvature;
+            }
         }
         Ok(h)
     }

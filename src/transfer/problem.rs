@@ -3,6 +3,7 @@
 
 use super::boundary::Boundary;
 use crate::leg::LegShape;
+use crate::system::StarSystem;
 use serde::{Deserialize, Serialize};
 
 /// What is minimised.
@@ -50,6 +51,12 @@ pub struct TransferProblem {
     pub settings: SolverConfig,
     /// Days per TU when the problem has a system.
     pub time_unit_days: Option<f64>,
+    /// The departure epoch \[TU since the system epoch\]: the fixed one (0 without a
+    /// body start), or with a free departure the window's start (the decision vector holds
+    /// the epoch itself).
+    pub departure_epoch: f64,
+    /// The star system of bodies and calendar dates, if any.
+    pub system: Option<StarSystem>,
 }
 
 /// Solver and multi-start settings.

@@ -28,6 +28,13 @@ pub struct TransferSolution {
     pub tof_days: Option<f64>,
     /// The sail's c_sail (β).
     pub c_sail: f64,
+    /// Departure epoch \[TU since the system epoch; 0 without a system\] (a decision
+    /// variable with `start.epoch_window`).
+    pub departure_tu: f64,
+    /// Departure date (TDB), with a system that has a calendar.
+    pub departure_date: Option<String>,
+    /// Arrival date (TDB), with a system that has a calendar.
+    pub arrival_date: Option<String>,
     /// Departure state.
     pub start_state: Vec<f64>,
     /// Arrival state.
@@ -102,11 +109,16 @@ impl TransferReport {
                 })
                 .collect();
             let tof = t.y[l.tof()];
+            let departure = l.departure.map_or(problem.departure_epoch, |s| t.y[s]);
+            let date = |t: f64| problem.system.as_ref().and_then(|s| s.date_of_time(t));
             TransferSolution {
                 objective: t.objective,
                 tof,
                 tof_days: problem.time_unit_days.map(|d| tof * d),
                 c_sail: p.beta,
+                departure_tu: departure,
+                departure_date: date(departure),
+                arrival_date: date(departure + tof),
                 start_state: p.start.x.as_slice().to_vec(),
                 target_state: p.target.x.as_slice().to_vec(),
                 segments,

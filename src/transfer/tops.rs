@@ -123,5 +123,7 @@ pub fn problem(
         exact_hessian: settings.hessian == "exact",
         settings,
         time_unit_days: None,
+        departure_epoch: 0.0,
+        system: None,
     })
 }
