@@ -13,6 +13,7 @@
 //! with `dx/ds = [v; a]` and `d²x/ds² = [a; ȧ]` (exact, by a second-order dual number
 //! through the same generic ephemeris code).
 
+use crate::scalar::Scalar;
 use crate::system::ephemeris::Elements;
 use crate::system::Planet;
 use nalgebra::Vector6;
@@ -59,21 +60,27 @@ pub struct BoundaryState {
 }
 
 impl Boundary {
+    /// The state `x(s)` for any scalar `s` (ignored for [`Boundary::Fixed`]): the one
+    /// definition of the boundary, differentiated by [`Self::eval`] and by the AD checks.
+    pub fn state<D: Scalar>(&self, s: D) -> Vector6<D> {
+        match self {
+            Boundary::Fixed(x) => x.map(D::from),
+            Boundary::Phase { elements } => elements.state_at(s).rv(),
+            Boundary::Moving { planet, epoch } => planet.state_at(s + D::from(*epoch)).rv(),
+            Boundary::Departure { planet, .. } => planet.state_at(s).rv(),
+        }
+    }
+
     /// The state at parameter `s` (ignored for [`Boundary::Fixed`]) and its derivatives.
     pub fn eval(&self, s: f64) -> BoundaryState {
-        let seed = Dual2_64::new(s, 1.0, 0.0);
-        let x = match self {
-            Boundary::Fixed(x) => {
-                return BoundaryState {
-                    x: *x,
-                    dx: Vector6::zeros(),
-                    d2x: Vector6::zeros(),
-                }
-            }
-            Boundary::Phase { elements } => elements.state_at(seed).rv(),
-            Boundary::Moving { planet, epoch } => planet.state_at(seed + *epoch).rv(),
-            Boundary::Departure { planet, .. } => planet.state_at(seed).rv(),
-        };
+        if let Boundary::Fixed(x) = self {
+            return BoundaryState {
+                x: *x,
+                dx: Vector6::zeros(),
+                d2x: Vector6::zeros(),
+            };
+        }
+        let x = self.state(Dual2_64::new(s, 1.0, 0.0));
         BoundaryState {
             x: x.map(|d| d.re),
             dx: x.map(|d| d.v1),

@@ -35,9 +35,10 @@ pub use super::problem::{Objective, TimeGrid, TransferProblem};
 use crate::error::Result;
 use crate::leg::grid::{chain_to_grid, node_times, partial_sums, softmax};
 use crate::leg::hessian::{LegHessian, LegIndex};
-use crate::leg::{LegInput, LegJacobian};
+use crate::leg::{mismatch, LegInput, LegJacobian};
 use crate::nlp::ipopt::NlpProblem;
 use crate::propagate::Tolerances;
+use crate::scalar::Scalar;
 use nalgebra::{DMatrix, Vector6};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -206,14 +207,8 @@ impl TransferProblem {
             Some(b) => y[b],
             None => self.c_sail.unwrap_or(0.0),
         };
-        let start = self
-            .start
-            .eval(self.start_parameter(&l).map_or(0.0, |s| y[s]));
-        let target = self.target.eval(match (&self.target, l.target_phase) {
-            (_, Some(s)) => y[s],
-            (Boundary::Moving { .. }, None) => tof + l.departure.map_or(0.0, |s| y[s]),
-            _ => 0.0,
-        });
+        let start = self.start.eval(self.start_argument(&l, y));
+        let target = self.target.eval(self.target_argument(&l, y));
         Point {
             times,
             sigma,
@@ -222,6 +217,41 @@ impl TransferProblem {
             start,
             target,
         }
+    }
+
+    /// The start state's parameter at `y` (0 when it has none).
+    fn start_argument<D: Scalar>(&self, l: &Layout, y: &[D]) -> D {
+        self.start_parameter(l).map_or(D::zero(), |s| y[s])
+    }
+
+    /// The target state's parameter at `y`: its phase, `T` or `t_dep + T` (0 when it has
+    /// none).
+    fn target_argument<D: Scalar>(&self, l: &Layout, y: &[D]) -> D {
+        self.target_parameters(l)
+            .iter()
+            .fold(D::zero(), |sum, &s| sum + y[s])
+    }
+
+    /// The mismatch `mc(y)` for any scalar: the constraint map itself, with which the
+    /// validation re-propagates and through which the AD checks differentiate
+    /// ([`Self::mismatch_jacobian`] and [`Self::lagrangian_hessian`] are its hand-derived
+    /// derivatives).
+    pub fn mismatch_at<D: Scalar>(&self, y: &[D], tol: &Tolerances) -> Result<Vector6<D>> {
+        let l = self.layout();
+        let n = l.n;
+        let mut w = vec![D::zero(); n];
+        w[..l.logits].copy_from_slice(&y[l.tof() + 1..l.tof() + 1 + l.logits]);
+        let times = node_times(D::zero(), y[l.tof()], &w);
+        let controls: Vec<[D; 2]> = (0..n).map(|i| [y[l.cone(i)], y[l.clock(i)]]).collect();
+        let beta = l.beta.map_or(D::from(self.c_sail.unwrap_or(0.0)), |b| y[b]);
+        let input = LegInput {
+            x0: self.start.state(self.start_argument(&l, y)),
+            x1: self.target.state(self.target_argument(&l, y)),
+            times: &times,
+            controls: &controls,
+            beta,
+        };
+        Ok(mismatch(&self.shape, &input, tol)?)
     }
 
     /// The slot of the parameter of the start state, if it has one (its phase, or its

@@ -134,8 +134,8 @@ pub fn random_start_draw(problem: &TransferProblem, seed: u64, k: usize, draw: u
 pub fn validate(problem: &TransferProblem, y: &[f64]) -> Result<TransferValidation> {
     let s = &problem.settings;
     let tol = Tolerances::new(s.validation_tol);
+    let mc = problem.mismatch_at(y, &tol)?;
     let p = problem.point(y);
-    let mc = mismatch(&problem.shape, &p.input(), &tol)?;
     let forward = LegShape {
         n_seg: problem.shape.n_seg,
         cut: 1.0,

@@ -364,6 +364,92 @@ pub fn hessian(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> 
     Ok(())
 }
 
+/// Relative step of the transfer checks' central differences.
+pub const TRANSFER_FD_STEP: f64 = 1e-6;
+
+/// The transfers of [`transfer`]: a min-β softmax leg between two free phases on orbits, a
+/// min-time leg from Earth on a fixed date to Mars at arrival, and the same with the
+/// departure date free (Mars met at `t_dep + T`).
+const TRANSFER_PROBLEMS: [(&str, &str); 3] = [
+    (
+        "orbit to orbit, free phases",
+        "objective = \"min_beta\"\n[sail]\nc_sail = 0.05\n[start]\nelements = { a = 1.0, nu_deg = 10.0 }\nfree_phase = true\n[target]\nelements = { a = 1.3, e = 0.1, i_deg = 3.0, raan_deg = 20.0, argp_deg = 40.0, nu_deg = 200.0 }\nfree_phase = true\n[time]\ntof = 4.5\n[leg]\nn_seg = 4\ncut = 0.4\ngrid = \"softmax\"",
+    ),
+    (
+        "Earth 2030-01-01 to Mars",
+        "objective = \"min_time\"\nsystem = \"solar\"\n[sail]\nc_sail = 0.05\n[start]\nbody = \"Earth\"\nepoch = \"2030-01-01\"\n[target]\nbody = \"Mars\"\n[time]\ntof_min = 3.0\ntof_max = 6.0\n[leg]\nn_seg = 4\ncut = 0.4\ngrid = \"softmax\"",
+    ),
+    (
+        "Earth to Mars, free departure date",
+        "objective = \"min_time\"\nsystem = \"solar\"\n[sail]\nc_sail = 0.05\n[start]\nbody = \"Earth\"\nepoch_window = [\"2030-01-01\", \"2031-06-30\"]\n[target]\nbody = \"Mars\"\n[time]\ntof_min = 3.0\ntof_max = 6.0\n[leg]\nn_seg = 4\ncut = 0.4\ngrid = \"softmax\"",
+    ),
+];
+
+/// The transfer NLP's hand-derived derivatives (`transfer::nlp`: the leg's blocks through
+/// the grid's and the boundaries' chain rule) against the generic constraint map
+/// `mismatch_at`: the Jacobian `∂mc/∂y` vs AD (`Dual64`) and central differences, the
+/// Hessian of `λᵀ mc` vs hyper-dual second derivatives and central differences of the
+/// analytic Jacobian, on seeded random points inside the bounds (logits and boundary
+/// parameters moved off their starting values).
+pub fn transfer(table: &mut Table, cases: usize, seed: u64, tol: &Tolerances) -> Result<()> {
+    use sailcycler::leg::hessian::LegHessian;
+    use sailcycler::leg::LegJacobian;
+    use sailcycler::transfer::TransferConfig;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7472_616e);
+    for (name, text) in TRANSFER_PROBLEMS {
+        let p = TransferConfig::from_toml(text)?.to_problem()?;
+        let l = p.layout();
+        for k in 0..cases.min(3) {
+            let mut y = sailcycler::transfer::solve::random_start(&p, seed, k);
+            for j in 0..l.logits {
+                y[l.logit(j)] = rng.random_range(-0.5..0.5);
+            }
+            for s in [l.start_phase, l.target_phase].into_iter().flatten() {
+                y[s] = rng.random_range(-0.5..0.5);
+            }
+            let lambda = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            let n = y.len();
+            let mut work = LegJacobian::default();
+            let (_, rows) = p.mismatch_jacobian(&y, &mut work, tol)?;
+            // row-major 6 × n → column-major, as the references
+            let jac: Vec<f64> = (0..n * 6).map(|i| rows[(i % 6) * n + i / 6]).collect();
+            let ad = jacobian_ad(&y, |q: &[Dual64]| p.mismatch_at(q, tol))?;
+            // the step of the smooth maps: legs of several TU with strong curvature leave a
+            // truncation error of ~1e-6 relative at the legs' step
+            let fd = jacobian_fd(&y, TRANSFER_FD_STEP, |q: &[f64]| p.mismatch_at(q, tol))?;
+            let label = format!("{name}, point {k}");
+            let b = BlockCheck::compare("transfer ∂mc/∂y", &jac, &ad, &fd);
+            table.add("transfer", &label, &b, Thresholds::PROPAGATED);
+            let h = p.lagrangian_hessian(&y, &lambda, &mut LegHessian::default(), tol)?;
+            let exact: Vec<f64> = (0..n * n).map(|i| h[(i / n, i % n)]).collect();
+            let ad = sailcycler::check::hessian_hyperdual(&y, |q| {
+                let mc = p.mismatch_at(q, tol)?;
+                Ok((0..6).fold(num_dual::HyperDual64::from(0.0), |acc, r| {
+                    acc + mc[r] * lambda[r]
+                }))
+            })?;
+            let mut fd = vec![0.0; n * n];
+            let mut q = y.clone();
+            for c in 0..n {
+                let step = TRANSFER_FD_STEP * y[c].abs().max(1.0);
+                q[c] = y[c] + step;
+                let (_, jp) = p.mismatch_jacobian(&q, &mut work, tol)?;
+                q[c] = y[c] - step;
+                let (_, jm) = p.mismatch_jacobian(&q, &mut work, tol)?;
+                q[c] = y[c];
+                for r in 0..n {
+                    fd[r * n + c] = (0..6)
+                        .map(|i| lambda[i] * (jp[i * n + r] - jm[i * n + r]) / (2.0 * step))
+                        .sum();
+                }
+            }
+            let b = BlockCheck::compare("transfer ∇²(λᵀmc)", &exact, &ad, &fd);
+            table.add("transfer", &label, &b, sailcycler::check::LEG_HESSIAN);
+        }
+    }
+    Ok(())
+}
+
 /// Thresholds of the Kepler STM: AD through the same closed-form-in-χ code agrees to
 /// rounding; FD (step 1e-7) over up to three revolutions, where STM entries reach O(100).
 pub const KEPLER: Thresholds = Thresholds {

@@ -86,6 +86,7 @@ fn run(args: &Args, tol: &Tolerances) -> sailcycler::Result<Table> {
     checks::ephemerides(&mut table, args.legs, args.seed)?;
     checks::nlp(&mut table, args.legs, args.seed, tol)?;
     checks::hessian(&mut table, args.legs, args.seed, tol)?;
+    checks::transfer(&mut table, args.legs, args.seed, tol)?;
     checks::kepler(&mut table, args.legs, args.seed)?;
     checks::mit(&mut table, args.legs, args.seed)?;
     Ok(table)
