@@ -251,7 +251,7 @@ impl TransferProblem {
             controls: &controls,
             beta,
         };
-        Ok(mismatch(&self.shape, &input, tol)?)
+        mismatch(&self.shape, &input, tol)
     }
 
     /// The slot of the parameter of the start state, if it has one (its phase, or its
