@@ -130,7 +130,7 @@ fn a_free_departure_date_is_optimal_along_the_date() {
         lo[slot] < t_dep && t_dep < hi[slot],
         "departure {t_dep} at the window's edge"
     );
-    let days = free.time_unit_days.unwrap();
+    let days = free.time_unit_days().unwrap();
     let fixed_at = |shift_days: f64| {
         let mut c = cfg.clone();
         let system = free.system.as_ref().unwrap();

@@ -267,6 +267,15 @@ fn circular(a: f64, nu0: f64) -> Elements {
     }
 }
 
+/// `when` as a TDB date `YYYY-MM-DDThh:mm:ss` (proleptic Gregorian, a leading `-` for a
+/// negative year), the form [`StarSystem::time_of_date`] reads.
+fn tdb_date(when: hifitime::Epoch) -> String {
+    let (y, mo, d, h, mi, s, _) = when.to_gregorian(hifitime::TimeScale::TDB);
+    let sign = if y < 0 { "-" } else { "" };
+    let y = y.unsigned_abs();
+    format!("{sign}{y:04}-{mo:02}-{d:02}T{h:02}:{mi:02}:{s:02}")
+}
+
 impl StarSystem {
     /// The built-in system called `name` (docs/data.md).
     pub fn by_name(name: &str) -> Result<StarSystem> {
@@ -357,11 +366,7 @@ impl StarSystem {
     /// [`Self::time_of_date`].
     pub fn date_of_time(&self, t: f64) -> Option<String> {
         let when = self.epoch()? + hifitime::Duration::from_seconds(t * self.units().time_s());
-        let when = when.round(hifitime::Duration::from_seconds(1.0));
-        let (y, mo, d, h, mi, s, _) = when.to_gregorian(hifitime::TimeScale::TDB);
-        let sign = if y < 0 { "-" } else { "" };
-        let y = y.unsigned_abs();
-        Some(format!("{sign}{y:04}-{mo:02}-{d:02}T{h:02}:{mi:02}:{s:02}"))
+        Some(tdb_date(when.round(hifitime::Duration::from_seconds(1.0))))
     }
 
     /// The TDB date `days` whole days (86 400 s of TDB each) after the date `date`, as
@@ -369,11 +374,7 @@ impl StarSystem {
     /// [`Self::time_of_date`], naming `field`.
     pub fn date_plus_days(&self, field: &str, date: &str, days: i64) -> Result<String> {
         let (when, _) = self.parse_date(field, date)?;
-        let later = when + hifitime::Duration::from_days(days as f64);
-        let (y, mo, d, h, mi, s, _) = later.to_gregorian(hifitime::TimeScale::TDB);
-        let sign = if y < 0 { "-" } else { "" };
-        let y = y.unsigned_abs();
-        Ok(format!("{sign}{y:04}-{mo:02}-{d:02}T{h:02}:{mi:02}:{s:02}"))
+        Ok(tdb_date(when + hifitime::Duration::from_days(days as f64)))
     }
 
     /// A TDB date parsed (see [`Self::time_of_date`]), with the system's calendar epoch.

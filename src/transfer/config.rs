@@ -295,7 +295,6 @@ impl TransferConfig {
             grid,
             exact_hessian,
             settings: s.clone(),
-            time_unit_days: system.as_ref().map(|sys| sys.units().time_days()),
             departure_epoch: match departure {
                 Departure::Fixed(t) => t,
                 Departure::Window(w) => w[0],

@@ -10,7 +10,7 @@
 //!   sail direction, so that `0 ≤ a ≤ 90°` and `0 ≤ c < 360°`.
 //!
 //! Lengths are in AU and times in days for a transfer of a star system
-//! ([`TransferProblem::time_unit_days`] set), else in the problem's own units L and TU
+//! ([`TransferProblem::time_unit_days`] given), else in the problem's own units L and TU
 //! (μ = 1); the push is in mm/s² or L/TU².
 
 use super::nlp::{Point, TransferProblem};
@@ -51,7 +51,7 @@ struct FigureUnits {
 
 impl FigureUnits {
     fn of(problem: &TransferProblem) -> Self {
-        match problem.time_unit_days {
+        match problem.time_unit_days() {
             Some(days) => {
                 let tu_s = days * DAY_S;
                 Self {

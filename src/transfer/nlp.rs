@@ -196,17 +196,8 @@ impl TransferProblem {
     /// The leg inputs of `y`.
     pub fn point(&self, y: &[f64]) -> Point {
         let l = self.layout();
-        let n = l.n;
-        let mut w = vec![0.0; n];
-        w[..l.logits].copy_from_slice(&y[l.tof() + 1..l.tof() + 1 + l.logits]);
+        let (w, times, controls, beta) = self.leg_parts(&l, y);
         let sigma = softmax(&w);
-        let tof = y[l.tof()];
-        let times = node_times(0.0, tof, &w);
-        let controls = (0..n).map(|i| [y[l.cone(i)], y[l.clock(i)]]).collect();
-        let beta = match l.beta {
-            Some(b) => y[b],
-            None => self.c_sail.unwrap_or(0.0),
-        };
         let start = self.start.eval(self.start_argument(&l, y));
         let target = self.target.eval(self.target_argument(&l, y));
         Point {
@@ -217,6 +208,17 @@ impl TransferProblem {
             start,
             target,
         }
+    }
+
+    /// The leg inputs of `y` apart from the boundary states: the grid logits `w` (0 beyond
+    /// the free ones), the node times `t_i = T S_i(w)`, the per-segment `[cone, clock]` and β.
+    fn leg_parts<D: Scalar>(&self, l: &Layout, y: &[D]) -> (Vec<D>, Vec<D>, Vec<[D; 2]>, D) {
+        let mut w = vec![D::zero(); l.n];
+        w[..l.logits].copy_from_slice(&y[l.tof() + 1..l.tof() + 1 + l.logits]);
+        let times = node_times(D::zero(), y[l.tof()], &w);
+        let controls = (0..l.n).map(|i| [y[l.cone(i)], y[l.clock(i)]]).collect();
+        let beta = l.beta.map_or(D::from(self.c_sail.unwrap_or(0.0)), |b| y[b]);
+        (w, times, controls, beta)
     }
 
     /// The start state's parameter at `y` (0 when it has none).
@@ -238,12 +240,7 @@ impl TransferProblem {
     /// derivatives).
     pub fn mismatch_at<D: Scalar>(&self, y: &[D], tol: &Tolerances) -> Result<Vector6<D>> {
         let l = self.layout();
-        let n = l.n;
-        let mut w = vec![D::zero(); n];
-        w[..l.logits].copy_from_slice(&y[l.tof() + 1..l.tof() + 1 + l.logits]);
-        let times = node_times(D::zero(), y[l.tof()], &w);
-        let controls: Vec<[D; 2]> = (0..n).map(|i| [y[l.cone(i)], y[l.clock(i)]]).collect();
-        let beta = l.beta.map_or(D::from(self.c_sail.unwrap_or(0.0)), |b| y[b]);
+        let (_, times, controls, beta) = self.leg_parts(&l, y);
         let input = LegInput {
             x0: self.start.state(self.start_argument(&l, y)),
             x1: self.target.state(self.target_argument(&l, y)),

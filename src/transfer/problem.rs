@@ -49,8 +49,6 @@ pub struct TransferProblem {
     pub exact_hessian: bool,
     /// Solver settings.
     pub settings: SolverConfig,
-    /// Days per TU when the problem has a system.
-    pub time_unit_days: Option<f64>,
     /// The departure epoch \[TU since the system epoch\]: the fixed one (0 without a
     /// body start), or with a free departure the window's start (the decision vector holds
     /// the epoch itself).
@@ -93,5 +91,12 @@ impl Default for SolverConfig {
             feasibility_tol: 1e-8,
             hessian: "exact".to_owned(),
         }
+    }
+}
+
+impl TransferProblem {
+    /// Days per TU when the problem has a system.
+    pub fn time_unit_days(&self) -> Option<f64> {
+        self.system.as_ref().map(|s| s.units().time_days())
     }
 }

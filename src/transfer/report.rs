@@ -114,7 +114,7 @@ impl TransferReport {
             TransferSolution {
                 objective: t.objective,
                 tof,
-                tof_days: problem.time_unit_days.map(|d| tof * d),
+                tof_days: problem.time_unit_days().map(|d| tof * d),
                 c_sail: p.beta,
                 departure_tu: departure,
                 departure_date: date(departure),

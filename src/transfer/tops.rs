@@ -122,7 +122,6 @@ pub fn problem(
         grid: TimeGrid::Uniform,
         exact_hessian: settings.hessian == "exact",
         settings,
-        time_unit_days: None,
         departure_epoch: 0.0,
         system: None,
     })
